@@ -1,0 +1,15 @@
+"""afcjax: batched JAX simulation of active force control on a quarter-car suspension."""
+import jax as _jax
+
+# float64 is the default (MODEL.md section 6); float32 is an explicit option.
+_jax.config.update("jax_enable_x64", True)
+
+from importlib.metadata import PackageNotFoundError as _NF, version as _version  # noqa: E402
+
+from .params import PATHS as PATHS, Params as Params, Static as Static  # noqa: E402
+from .simulate import Result as Result, simulate as simulate  # noqa: E402
+
+try:
+    __version__ = _version("afcjax")
+except _NF:  # running from a source tree
+    __version__ = "0.0.0"

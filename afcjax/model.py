@@ -1,0 +1,135 @@
+"""The quarter-car vector field and its controllers (MODEL.md sections 1-4).
+
+State vector (one lane), all from static equilibrium:
+  0 zs, 1 vs      body displacement (m) and velocity (m/s)
+  2 zu, 3 vu      wheel displacement (m) and velocity (m/s)
+  4 q             `filtered` loop: low-pass estimate of the disturbance, N
+  5 mhat          estimated mass M^, kg
+  6 fa_lag        actuator output when a lag is on, N
+  7 hold          `sampled` loop: held force command F_a[k], N
+  8.. quadratures of the metrics (left out of the error norm):
+  8 int e^2, 9 int t|e|, 10 int accel^2, 11 int fa^2, 12 int Ft, 13 int Ft^2, 14 int |e| over the last 2 s
+"""
+from __future__ import annotations
+
+import jax.numpy as jnp
+
+from .params import Params, Static
+from .roads import external_force, road_height
+
+ZS, VS, ZU, VU, Q, MH, FA, HOLD = range(8)
+I_E2, I_TE, I_A2, I_F2, I_FT, I_FT2, I_ESS = range(8, 15)
+N_STATE = 15
+ERROR_MASK = tuple([True] * 8 + [False] * 7)
+OBS = ("zs", "zu", "zr", "e", "accel", "fa", "mhat", "e_abs_after_2s", "travel_abs", "fhat")
+
+
+def initial_state(p: Params, dtype) -> jnp.ndarray:
+    y = jnp.zeros(N_STATE, dtype)
+    return y.at[MH].set(p.afc.mass0)
+
+
+def sprung_mass(p: Params):
+    return p.vehicle.ms0 + p.vehicle.payload
+
+
+def body_forces(static: Static, p: Params, t, y):
+    """S: every force on the body except the actuator's, N (upward positive)."""
+    v = p.vehicle
+    s = v.ks * (y[ZU] - y[ZS]) + v.c * (y[VU] - y[VS])
+    return s - external_force(p.disturbance, t) - v.payload_weight * v.payload * v.g
+
+
+def pd_force(p: Params, y):
+    e = p.reference.height - y[ZS]
+    return p.gains.ka * (p.gains.kp * e - p.gains.kd * y[VS])
+
+
+def _saturate(p: Params, u):
+    return jnp.clip(u, -p.actuator.f_max, p.actuator.f_max)
+
+
+def _lagged(p: Params, u, y):
+    """Measured actuator output: the lag state if tau > 0, else the (saturated) command."""
+    return jnp.where(p.actuator.tau > 0, y[FA], _saturate(p, u))
+
+
+def actuator(static: Static, p: Params, t, y):
+    """(F_a measured, command into the lag, body force sum S)."""
+    S = body_forces(static, p, t, y)
+    m_s = sprung_mass(p)
+    if static.controller == "passive":
+        u = jnp.zeros_like(y[ZS])
+    elif static.controller == "pd":
+        u = pd_force(p, y)
+    elif static.loop == "filtered":
+        u = pd_force(p, y) + y[Q]
+    elif static.loop == "sampled":
+        u = y[HOLD]
+    else:  # ideal: solve the algebraic loop exactly, so that M^ zs'' = Ka PD
+        return (m_s / y[MH]) * pd_force(p, y) - S, jnp.zeros_like(S), S
+    return _lagged(p, u, y), _saturate(p, u), S
+
+
+def vector_field(static: Static):
+    def f(t, y, p: Params):
+        v = p.vehicle
+        m_s = sprung_mass(p)
+        fa, u, S = actuator(static, p, t, y)
+        zr = road_height(static.road, p.disturbance.road, t)
+        a_s = (S + fa) / m_s
+        a_u = (v.kt * (zr - y[ZU]) - v.ks * (y[ZU] - y[ZS]) - v.c * (y[VU] - y[VS]) - fa) / v.mu
+        e = p.reference.height - y[ZS]
+        zero = jnp.zeros_like(a_s)
+        dq = (fa - y[MH] * a_s - y[Q]) / p.afc.tau_f if (static.controller == "afc" and static.loop == "filtered") else zero
+        if static.controller == "afc" and static.mass == "ilc":
+            dm = p.gains.A * e - p.gains.B * y[VS]
+            dm = jnp.where((y[MH] <= p.afc.mass_min) & (dm < 0), 0.0, dm)
+            dm = jnp.where((y[MH] >= p.afc.mass_max) & (dm > 0), 0.0, dm)
+        else:
+            dm = zero
+        tau = jnp.where(p.actuator.tau > 0, p.actuator.tau, 1.0)
+        dfa = jnp.where(p.actuator.tau > 0, (u - y[FA]) / tau, 0.0)
+        ft = v.kt * (y[ZU] - zr)
+        in_window = t >= static.t_end - 2.0
+        return jnp.stack([
+            y[VS], a_s, y[VU], a_u, dq, dm, dfa, zero,
+            e**2, t * jnp.abs(e), a_s**2, fa**2, ft, ft**2, jnp.where(in_window, jnp.abs(e), 0.0),
+        ])
+
+    return f
+
+
+def sample_update(static: Static):
+    """Zero-order-hold AFC: F^_d[k] = F_a[k-1] - M^ zs''(t_k), F_a[k] = Ka PD(t_k) + F^_d[k]."""
+
+    def update(t, y, p: Params):
+        fa, _, S = actuator(static, p, t, y)
+        a_s = (S + fa) / sprung_mass(p)
+        fhat = fa - y[MH] * a_s
+        return y.at[HOLD].set(pd_force(p, y) + fhat)
+
+    return update
+
+
+def observe(static: Static):
+    """Per-grid-point outputs, in the order of OBS."""
+    f = vector_field(static)
+
+    def obs(t, y, p: Params):
+        fa, _, S = actuator(static, p, t, y)
+        a_s = f(t, y, p)[VS]
+        e = p.reference.height - y[ZS]
+        zr = road_height(static.road, p.disturbance.road, t)
+        # The estimate the controller uses: the filter output, or the raw Eq. (1) value.
+        fhat = y[Q] if static.loop == "filtered" else fa - y[MH] * a_s
+        return jnp.stack([
+            y[ZS], y[ZU], zr, e, a_s, fa, y[MH],
+            jnp.where(t >= 2.0, jnp.abs(e), 0.0), jnp.abs(y[ZS] - y[ZU]), fhat,
+        ])
+
+    return obs
+
+
+def diverged(y):
+    return jnp.abs(y[ZS]) > 1.0

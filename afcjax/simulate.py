@@ -1,0 +1,140 @@
+"""Build, cache and call the compiled batched solver; the public `simulate` API."""
+from __future__ import annotations
+
+import dataclasses
+import functools
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pandas as pd
+
+from . import dopri, metrics, model, params as P
+from .roads import breakpoints
+
+
+def default_max_steps(static: P.Static, ts_min: float) -> int:
+    """Enough steps for the run: adaptive steps plus, when sampled, one per sample instant."""
+    base = int(2000 * static.t_end) + 1000
+    if static.controller == "afc" and static.loop == "sampled":
+        base += int(1.2 * static.t_end / ts_min) + 1000
+    return base
+
+
+def solve_one(static: P.Static, p: P.Params) -> dopri.Solution:
+    """One lane: the vector field, integrator and observations wired together (pure JAX)."""
+    dtype = jnp.dtype(static.dtype)
+    sampled = static.controller == "afc" and static.loop == "sampled"
+    grid = dopri.Grid(static.t_end, static.n_grid, static.save_stride, static.points_per_step)
+    return dopri.solve(
+        model.vector_field(static), model.initial_state(p, dtype), p,
+        grid=grid, observe=model.observe(static),
+        breakpoints=breakpoints(static.road, p.disturbance, static.t_end),
+        rtol=p.solver.rtol, atol=p.solver.atol, h_min=p.solver.h_min, h_max=p.solver.h_max,
+        period=p.afc.Ts if sampled else jnp.inf,
+        update=model.sample_update(static) if sampled else None,
+        diverged=model.diverged, error_mask=model.ERROR_MASK, max_steps=static.max_steps,
+    )
+
+
+class BatchOut(NamedTuple):
+    metrics: dict  # name -> (n,)
+    status: jax.Array
+    steps: jax.Array
+    rejected: jax.Array
+    n_rhs: jax.Array
+    traj: jax.Array | None  # (n, n_t, len(model.OBS))
+
+
+def solve_batch(static: P.Static, p: P.Params) -> BatchOut:
+    sol = jax.vmap(lambda q: solve_one(static, q))(p)
+    m = metrics.compute(sol, p, static)
+    return BatchOut(m, sol.status, sol.n_accepted, sol.n_rejected, sol.n_rhs, sol.traj)
+
+
+@functools.lru_cache(maxsize=64)
+def compiled(static: P.Static):
+    """jit(solve_batch) for one static config; one compile per batch shape."""
+    return jax.jit(functools.partial(solve_batch, static))
+
+
+def finalize_static(static: P.Static, p: P.Params) -> P.Static:
+    P.check_static(static)
+    if static.max_steps == 0:
+        ts_min = float(np.min(np.asarray(p.afc.Ts)))
+        static = dataclasses.replace(static, max_steps=default_max_steps(static, ts_min))
+    return static
+
+
+def batch_params(overrides: dict | None = None, base: P.Params | None = None, dtype="float64"):
+    """Params whose leaves are all arrays of one batch shape (n,), from dotted-path overrides."""
+    p = P.with_overrides(base or P.Params(), overrides or {})
+    leaves = [np.asarray(x, dtype=float) for x in jax.tree_util.tree_leaves(p)]
+    n = int(max([x.size for x in leaves] + [1]))
+    for path in P.PATHS:
+        size = np.asarray(P.get_path(p, path)).size
+        if size not in (1, n):
+            raise ValueError(f"parameter {path!r} has {size} values; every batched parameter needs 1 or {n}")
+    return jax.tree_util.tree_map(lambda x: np.broadcast_to(np.asarray(x, dtype).reshape(-1), (n,)).copy(), p), n
+
+
+class Result(NamedTuple):
+    metrics: pd.DataFrame  # one row per scenario
+    t: np.ndarray | None  # trajectory times, s
+    traj: dict | None  # name -> (n, n_t) array, names as model.OBS
+    params: P.Params  # the batch that was run
+
+
+def simulate(
+    controller: str = "afc",
+    *,
+    loop: str = "filtered",
+    mass: str = "ilc",
+    road: str = "bump_hole",
+    t_end: float = 20.0,
+    overrides: dict | None = None,
+    trajectory_dt: float | None = None,
+    dt_save: float = 1e-3,
+    dtype: str = "float64",
+    max_steps: int = 0,
+    **kw,
+) -> Result:
+    """Simulate one scenario or a batch.
+
+    overrides: {'vehicle.payload': [0, 100, 200], 'gains.kp': 0.5, ...}; any
+        parameter path (see afcjax.params.PATHS). Arrays of length n make a
+        batch of n; scalars broadcast. Keyword arguments with '__' for '.'
+        (vehicle__payload=100) are accepted too.
+    trajectory_dt: keep z_s, z_u, z_r, e, accel, F_a, M^ ... every this many seconds
+        (a multiple of dt_save), or None for metrics only.
+    """
+    overrides = dict(overrides or {})
+    overrides.update({k.replace("__", "."): v for k, v in kw.items()})
+    stride = 0 if trajectory_dt is None else int(round(trajectory_dt / dt_save))
+    if trajectory_dt is not None and (stride < 1 or abs(stride * dt_save - trajectory_dt) > 1e-9):
+        raise ValueError(f"trajectory_dt must be a positive multiple of dt_save={dt_save}; got {trajectory_dt}")
+    static = P.Static(controller, loop, mass, road, float(t_end), float(dt_save), stride, 8, max_steps, dtype)
+    P.check_static(static)
+    p, n = batch_params(overrides, dtype=dtype)
+    P.check_params(p, static)
+    static = finalize_static(static, p)
+    out = compiled(static)(p)
+    return Result(to_frame(out, static), *_trajectory(out, static), p)
+
+
+def to_frame(out: BatchOut, static: P.Static) -> pd.DataFrame:
+    df = pd.DataFrame({k: np.asarray(v) for k, v in out.metrics.items()})
+    df.insert(0, "controller", static.controller)
+    df["status"] = metrics.status_names(out.status)
+    df["steps"] = np.asarray(out.steps)
+    df["rejected"] = np.asarray(out.rejected)
+    return df
+
+
+def _trajectory(out: BatchOut, static: P.Static):
+    if out.traj is None:
+        return None, None
+    tr = np.asarray(out.traj)
+    t = np.arange(tr.shape[1]) * static.dt_save * static.save_stride
+    return t, {name: tr[..., i] for i, name in enumerate(model.OBS)}
