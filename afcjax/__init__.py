@@ -4,10 +4,16 @@ import jax as _jax
 # float64 is the default (MODEL.md section 6); float32 is an explicit option.
 _jax.config.update("jax_enable_x64", True)
 
+import os as _os  # noqa: E402
+
+if _os.environ.get("AFCJAX_CACHE_DIR"):  # persistent compilation cache across processes
+    _jax.config.update("jax_compilation_cache_dir", _os.environ["AFCJAX_CACHE_DIR"])
+    _jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
+
 from importlib.metadata import PackageNotFoundError as _NF, version as _version  # noqa: E402
 
 from .params import PATHS as PATHS, Params as Params, Static as Static  # noqa: E402
-from .simulate import Result as Result, simulate as simulate  # noqa: E402
+from .core import Result as Result, simulate as simulate  # noqa: E402
 
 try:
     __version__ = _version("afcjax")

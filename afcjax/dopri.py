@@ -64,14 +64,18 @@ class Solution(NamedTuple):
     n_rhs: jax.Array
 
 
-def rk_step(f, t, y, f0, h, args):
-    """One Dormand-Prince step: 5th-order solution, error estimate, stages."""
+def rk_step(f, t, y, f0, h, args, t_left=jnp.inf):
+    """One Dormand-Prince step: 5th-order solution, error estimate, stages.
+
+    Stage times are clipped to t_left, the last float before a breakpoint the step
+    lands on, so that the step sees the left limit of a jump in f, never its right side.
+    """
     ks = [f0]
     for i in range(1, 6):
         dy = sum(a * k for a, k in zip(A[i], ks))
-        ks.append(f(t + C[i] * h, y + h * dy, args))
+        ks.append(f(jnp.minimum(t + C[i] * h, t_left), y + h * dy, args))
     y5 = y + h * sum(b * k for b, k in zip(B[:6], ks))
-    ks.append(f(t + h, y5, args))
+    ks.append(f(jnp.minimum(t + h, t_left), y5, args))
     err = h * sum(e * k for e, k in zip(E, ks) if e != 0)
     return y5, err, jnp.stack(ks)
 
@@ -104,7 +108,7 @@ def initial_step(f, t0, y0, f0, args, rtol, atol, mask):
 def _next_stop(t, breakpoints, k_sample, period, t_end):
     later = jnp.where(breakpoints > t, breakpoints, jnp.inf)
     t_bp = jnp.min(later, initial=jnp.inf)
-    t_sp = k_sample * period
+    t_sp = jnp.where(jnp.isfinite(period), k_sample * period, jnp.inf)  # 0 * inf would be NaN
     return jnp.minimum(jnp.minimum(t_bp, t_sp), t_end), t_sp
 
 
@@ -125,6 +129,7 @@ def solve(
     diverged: Callable | None = None,
     error_mask: tuple | None = None,
     max_steps: int = 100_000,
+    h0=None,
 ) -> Solution:
     """Integrate y' = f(t, y, args) on [0, grid.t_end] for one lane.
 
@@ -136,6 +141,7 @@ def solve(
         At a sample instant it sees the state after the update.
     diverged(y): True stops the lane with status DIVERGED (non-finite always does).
     error_mask: which components enter the error norm (quadrature states may be left out).
+    h0: first step; None picks it (Hairer). Fixed-step mode: h0 = h_max = h with huge tolerances.
     """
     dtype = y0.dtype
     n_state = y0.shape[0]
@@ -147,7 +153,9 @@ def solve(
     if sampled:
         y0 = update(t0, y0, args)
     f0 = f(t0, y0, args)
-    h = jax.lax.stop_gradient(jnp.minimum(initial_step(f, t0, y0, f0, args, rtol, atol, mask), h_cap))
+    if h0 is None:
+        h0 = initial_step(f, t0, y0, f0, args, rtol, atol, mask)
+    h = jax.lax.stop_gradient(jnp.minimum(h0, h_cap))
 
     obs0 = observe(t0, y0, args)
     n_obs = obs0.shape[0]
@@ -181,7 +189,8 @@ def solve(
         t_stop, t_sp = _next_stop(t, breakpoints, c["k"], period, grid.t_end)
         land = t + 1.01 * h_prop >= t_stop
         h = jax.lax.stop_gradient(jnp.where(land, t_stop - t, h_prop))
-        y5, err, ks = rk_step(f, t, y, c["f"], h, args)
+        t_left = jnp.where(land, jnp.nextafter(t_stop, -jnp.inf), jnp.inf)
+        y5, err, ks = rk_step(f, t, y, c["f"], h, args, t_left)
         en = error_norm(err, y, y5, rtol, atol, mask)
         en = jnp.where(jnp.isfinite(en), en, jnp.inf)
         accept = (en <= 1.0) | (h <= h_min)

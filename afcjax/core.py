@@ -47,7 +47,11 @@ class BatchOut(NamedTuple):
     traj: jax.Array | None  # (n, n_t, len(model.OBS))
 
 
+TRACES = {"solve_batch": 0}  # incremented only while tracing: lets tests assert "no recompile"
+
+
 def solve_batch(static: P.Static, p: P.Params) -> BatchOut:
+    TRACES["solve_batch"] += 1
     sol = jax.vmap(lambda q: solve_one(static, q))(p)
     m = metrics.compute(sol, p, static)
     return BatchOut(m, sol.status, sol.n_accepted, sol.n_rejected, sol.n_rhs, sol.traj)
@@ -70,13 +74,13 @@ def finalize_static(static: P.Static, p: P.Params) -> P.Static:
 def batch_params(overrides: dict | None = None, base: P.Params | None = None, dtype="float64"):
     """Params whose leaves are all arrays of one batch shape (n,), from dotted-path overrides."""
     p = P.with_overrides(base or P.Params(), overrides or {})
-    leaves = [np.asarray(x, dtype=float) for x in jax.tree_util.tree_leaves(p)]
-    n = int(max([x.size for x in leaves] + [1]))
-    for path in P.PATHS:
-        size = np.asarray(P.get_path(p, path)).size
-        if size not in (1, n):
-            raise ValueError(f"parameter {path!r} has {size} values; every batched parameter needs 1 or {n}")
-    return jax.tree_util.tree_map(lambda x: np.broadcast_to(np.asarray(x, dtype).reshape(-1), (n,)).copy(), p), n
+    values = {path: np.asarray(P.get_path(p, path), dtype=dtype).reshape(-1) for path in P.PATHS}
+    n = max(v.size for v in values.values())
+    for path, v in values.items():
+        if v.size not in (1, n):
+            raise ValueError(f"parameter {path!r} has {v.size} values; every batched parameter needs 1 or {n}")
+        p = P.set_path(p, path, np.broadcast_to(v, (n,)).copy())
+    return p, n
 
 
 class Result(NamedTuple):

@@ -1,0 +1,16 @@
+import os
+import sys
+
+import pytest
+
+sys.path.insert(0, os.path.dirname(__file__))
+
+import afcjax  # noqa: E402,F401  (turns on x64 before any test builds arrays)
+
+
+@pytest.fixture(scope="session")
+def paper_runs():
+    """Passive, PD and AFC on the paper's scenario (tight tolerance, 1 ms trajectory), shared."""
+    from afcjax import paper
+
+    return paper.run()

@@ -1,0 +1,76 @@
+"""Physical invariants of the quarter car and its controllers (MODEL.md sections 1-4)."""
+import jax.numpy as jnp
+import numpy as np
+from scipy.integrate import solve_ivp
+
+import afcjax
+from afcjax import dopri, model
+from afcjax.params import Params, Static
+
+QUIET = {"disturbance.constant.on": 0.0, "disturbance.harmonic.on": 0.0}
+TIGHT = {"solver.rtol": 1e-10, "solver.atol": 1e-12}
+
+
+def test_passive_energy_never_increases():
+    """No inputs, body and wheel displaced: the stored + kinetic energy only decays."""
+    static = Static("passive", road="flat", t_end=3.0)
+    p = Params()
+    y0 = model.initial_state(p, jnp.float64).at[model.ZS].set(0.05).at[model.VU].set(-0.3)
+    grid = dopri.Grid(3.0, 3000, 1, 8)
+    off = afcjax.params.with_overrides(p, QUIET)
+    sol = dopri.solve(model.vector_field(static), y0, off, grid=grid, observe=lambda t, y, a: y,
+                      breakpoints=jnp.asarray([jnp.inf]), rtol=1e-10, atol=1e-13, error_mask=model.ERROR_MASK)
+    y = np.asarray(sol.traj)
+    v = p.vehicle
+    energy = (0.5 * v.ms0 * y[:, model.VS] ** 2 + 0.5 * v.mu * y[:, model.VU] ** 2
+              + 0.5 * v.ks * (y[:, model.ZS] - y[:, model.ZU]) ** 2 + 0.5 * v.kt * y[:, model.ZU] ** 2)
+    assert energy[0] > 1.0
+    assert np.all(np.diff(energy) <= 1e-9 * energy[0])
+    assert energy[-1] < 0.01 * energy[0]
+
+
+def test_pd_steady_sag_matches_closed_form():
+    fc = 3500.0
+    r = afcjax.simulate("pd", road="flat", overrides={**TIGHT, "disturbance.harmonic.on": 0.0})
+    v, g = Params().vehicle, Params().gains
+    kpd = g.ka * g.kp
+    zu = -fc / v.kt
+    zs = (v.ks * zu + kpd * 0.04 - fc) / (v.ks + kpd)
+    assert abs(r.metrics.zs_final[0] - zs) < 1e-8
+
+
+def test_ideal_loop_gives_analytic_closed_loop():
+    """`ideal`: M^ zs'' = Ka (Kp e - Kd zs'), whatever the disturbances, payload and M^ (fixed)."""
+    over = {**TIGHT, "vehicle.payload": 120.0, "afc.mass0": 200.0}
+    r = afcjax.simulate("afc", loop="ideal", mass="fixed", overrides=over, trajectory_dt=0.01)
+    g = Params().gains
+    M = 200.0
+    sol = solve_ivp(lambda t, x: [x[1], g.ka * (g.kp * (0.04 - x[0]) - g.kd * x[1]) / M], (0, 20), [0, 0],
+                    t_eval=r.t, rtol=1e-12, atol=1e-14, method="DOP853")
+    assert np.max(np.abs(r.traj["zs"][0] - sol.y[0])) < 1e-8
+
+
+def test_afc_estimate_tracks_minus_S():
+    """With M^ = m_s, the filtered estimate q follows -S (all body forces but F_a), not F_d."""
+    over = {**TIGHT, "vehicle.payload": 100.0, "afc.mass0": 390.0, "disturbance.harmonic.freq": 0.5}
+    r = afcjax.simulate("afc", mass="fixed", road="flat", overrides=over, trajectory_dt=0.001)
+    tr = {k: v[0] for k, v in r.traj.items()}
+    minus_S = tr["fa"] - 390.0 * tr["accel"]  # F_a - m_s zs'' = -S by Newton's law on the body
+    late = r.t > 4.0  # after the ~10 Hz wheel ring from the t = 0 steps has died out (3% damping)
+    err = np.abs(tr["fhat"][late] - minus_S[late])
+    assert np.max(err) < 0.01 * np.max(np.abs(minus_S[late]))
+    # -S includes the payload's weight and the spring force, so it is not F_d alone.
+    fd = 3500.0 + 100.0 * np.sin(2 * np.pi * 0.5 * r.t[late])
+    assert np.max(np.abs(tr["fhat"][late] - fd)) > 500.0
+
+
+def test_payload_adds_weight_and_inertia():
+    """Passive sag grows by m_p g / (ks kt / (ks + kt)) with weight on, and not at all with it off."""
+    base = {**TIGHT, **QUIET}
+    r = afcjax.simulate("passive", road="flat", overrides={**base, "vehicle.payload": [0.0, 100.0, 100.0],
+                                                             "vehicle.payload_weight": [1.0, 1.0, 0.0]})
+    k = 18812.0 * 250000.0 / (18812.0 + 250000.0)
+    zf = r.metrics.zs_final.to_numpy()
+    assert abs(zf[0]) < 1e-12
+    assert abs(zf[1] - (-100.0 * 9.81 / k)) < 1e-6
+    assert abs(zf[2]) < 1e-12

@@ -1,0 +1,58 @@
+"""The public API: batching, compile-once, metrics and bad input."""
+import numpy as np
+import pytest
+
+import afcjax
+from afcjax import core as S
+
+
+def test_batch_equals_loop_of_single_runs():
+    payloads = [0.0, 150.0, 300.0]
+    batch = afcjax.simulate("afc", overrides={"vehicle.payload": payloads}).metrics
+    for i, m in enumerate(payloads):
+        one = afcjax.simulate("afc", overrides={"vehicle.payload": m}).metrics.iloc[0]
+        assert batch.steps[i] == one.steps
+        for k in ("zs_min", "e_rms", "itae", "fa_peak", "mhat_final", "tyre_load_rms"):
+            assert batch[k][i] == pytest.approx(one[k], rel=1e-10, abs=1e-15)
+
+
+def test_second_call_with_new_values_does_not_recompile():
+    afcjax.simulate("pd", overrides={"gains.kp": [0.3, 0.4]})
+    before = S.TRACES["solve_batch"]
+    afcjax.simulate("pd", overrides={"gains.kp": [0.5, 0.9], "vehicle.payload": [10.0, 20.0]})
+    assert S.TRACES["solve_batch"] == before
+
+
+def test_metrics_shape_and_nan_rules():
+    df = afcjax.simulate("pd", overrides={"vehicle.payload": [0.0, 50.0]}).metrics
+    assert len(df) == 2 and set(afcjax.metrics.METRICS) <= set(df.columns)
+    assert df.mhat_final.isna().all() and (df.status == "ok").all()
+
+
+def test_diverging_scenario_is_a_status_not_a_crash():
+    """A huge fixed M^ with the sampled loop is unstable: its row says so, the other is fine."""
+    df = afcjax.simulate("afc", loop="sampled", mass="fixed", t_end=3.0,
+                         overrides={"afc.mass0": [290.0, 900.0], "afc.Ts": 0.002}).metrics
+    assert list(df.status) == ["ok", "diverged"]
+    assert np.isnan(df.e_rms[1]) and np.isfinite(df.e_rms[0])
+
+
+@pytest.mark.parametrize("kw,needle", [
+    (dict(overrides={"vehicle.ms0": -1.0}), "vehicle.ms0"),
+    (dict(overrides={"vehicle.kt": 0.0}), "vehicle.kt"),
+    (dict(overrides={"solver.rtol": 0.0}), "solver.rtol"),
+    (dict(overrides={"afc.Ts": -0.001}), "afc.Ts"),
+    (dict(overrides={"vehicle.payloda": 1.0}), "vehicle.payload"),
+    (dict(t_end=0.0), "t_end"),
+    (dict(loop="magic"), "loop"),
+    (dict(mass="guess"), "mass"),
+    (dict(loop="ideal", overrides={"actuator.tau": 0.01}), "ideal"),
+])
+def test_bad_values_raise_clear_errors(kw, needle):
+    with pytest.raises(ValueError, match=needle.replace(".", r"\.")):
+        afcjax.simulate("afc", **kw)
+
+
+def test_unknown_controller():
+    with pytest.raises(ValueError, match="controller"):
+        afcjax.simulate("lqr")
