@@ -1,10 +1,19 @@
 """afcjax: batched JAX simulation of active force control on a quarter-car suspension."""
+import os as _os
+
 import jax as _jax
+
+# One XLA CPU device per core, so sweeps can give each device its own adaptive loop
+# (a jit-sharded while_loop would wait for the slowest lane on any device).
+# Must happen before the backend starts; AFCJAX_CPU_DEVICES overrides the count.
+try:
+    _n = int(_os.environ.get("AFCJAX_CPU_DEVICES", len(_os.sched_getaffinity(0))))
+    _jax.config.update("jax_num_cpu_devices", max(_n, 1))
+except (RuntimeError, AttributeError, ValueError):  # backend already started, or no affinity API
+    pass
 
 # float64 is the default (MODEL.md section 6); float32 is an explicit option.
 _jax.config.update("jax_enable_x64", True)
-
-import os as _os  # noqa: E402
 
 if _os.environ.get("AFCJAX_CACHE_DIR"):  # persistent compilation cache across processes
     _jax.config.update("jax_compilation_cache_dir", _os.environ["AFCJAX_CACHE_DIR"])

@@ -263,3 +263,32 @@ def check_params(params: Params, static: Static) -> None:
     lo, hi = np.asarray(params.afc.mass_min), np.asarray(params.afc.mass_max)
     if (lo >= hi).any():
         raise ValueError("afc.mass_min must be below afc.mass_max")
+
+
+# ---------------------------------------------------------------- units and derived axes
+
+UNITS = {
+    "vehicle.ms0": "kg", "vehicle.payload": "kg", "vehicle.mu": "kg", "vehicle.ks": "N/m", "vehicle.c": "N s/m",
+    "vehicle.kt": "N/m", "vehicle.g": "m/s^2", "vehicle.payload_weight": "1",
+    "disturbance.constant.on": "1", "disturbance.constant.force": "N", "disturbance.constant.onset": "s",
+    "disturbance.harmonic.on": "1", "disturbance.harmonic.amplitude": "N", "disturbance.harmonic.freq": "Hz",
+    "disturbance.harmonic.onset": "s", "disturbance.road.height": "m", "disturbance.road.onset": "s",
+    "disturbance.road.duration": "s", "gains.kp": "1", "gains.kd": "s", "gains.ka": "N/m", "gains.A": "kg/(m s)",
+    "gains.B": "kg/m", "afc.mass0": "kg", "afc.tau_f": "s", "afc.Ts": "s", "afc.mass_min": "kg",
+    "afc.mass_max": "kg", "actuator.tau": "s", "actuator.f_max": "N", "reference.height": "m",
+    "solver.rtol": "1", "solver.atol": "1", "solver.h_min": "s", "solver.h_max": "s",
+    "afc.mass0_ratio": "1",
+}
+
+# name -> (target path, description). The target is computed per scenario from the ratio.
+DERIVED = {"afc.mass0_ratio": ("afc.mass0", "M^_0 / m_s, with m_s = ms0 + payload")}
+
+
+def resolve_derived(overrides: dict) -> dict:
+    """Replace derived paths by the parameters they set, e.g. mass0 = ratio * (ms0 + payload)."""
+    out = dict(overrides)
+    if "afc.mass0_ratio" in out:
+        ratio = np.asarray(out.pop("afc.mass0_ratio"), dtype=float)
+        ms = np.asarray(out.get("vehicle.ms0", Vehicle.ms0), float) + np.asarray(out.get("vehicle.payload", 0.0), float)
+        out["afc.mass0"] = ratio * ms
+    return out

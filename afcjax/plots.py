@@ -43,3 +43,108 @@ def paper_figure(name, key, ylabel, window, t, trajs: dict, reference=None, road
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     return fig
+
+
+# ---------------------------------------------------------------- robustness heatmaps
+
+FAILED_COLOR = "#d9d9d9"
+
+
+def axis_label(path: str) -> str:
+    from .params import DERIVED, UNITS
+
+    name = DERIVED[path][1].split(",")[0] if path in DERIVED else path
+    unit = UNITS.get(path, "")
+    return f"{name} ({unit})" if unit and unit != "1" else name
+
+
+def cell_table(df, x, y, metric, reduce):
+    """Reduce `metric` over all other axes per (x, y) cell; failed: any scenario in the cell not ok."""
+    g = df.assign(_bad=df.status != "ok", _v=df[metric].where(df.status == "ok")).groupby([y, x])
+    val = getattr(g["_v"], reduce)().unstack()
+    bad = g["_bad"].any().unstack()
+    return val.columns.to_numpy(), val.index.to_numpy(), val.to_numpy(), bad.to_numpy()
+
+
+def heatmap_figure(spec, df, metric):
+    import matplotlib.colors as mcolors
+    import numpy as np
+    from matplotlib.patches import Patch
+
+    from .metrics import UNITS
+
+    x, y, red = spec.plot["x"], spec.plot["y"], spec.plot["reduce"]
+    labels = [c.label for c in spec.controllers]
+    cells = {lab: cell_table(df[df.controller == lab], x, y, metric, red) for lab in labels}
+    finite = np.concatenate([c[2][np.isfinite(c[2])].ravel() for c in cells.values()] + [np.array([])])
+    lo, hi = (finite.min(), finite.max()) if finite.size else (0.0, 1.0)
+    use_log = finite.size and lo > 0 and hi / lo > 100
+    norm = mcolors.LogNorm(lo, hi) if use_log else mcolors.Normalize(lo, hi if hi > lo else lo + 1)
+    fig, axes = plt.subplots(1, len(labels), figsize=(4.6 * len(labels) + 1.2, 4.2), squeeze=False,
+                             sharey=True, layout="constrained")
+    mesh = None
+    for ax, lab in zip(axes[0], labels):
+        xs, ys, val, bad = cells[lab]
+        ax.set_facecolor("white")
+        mesh = ax.pcolormesh(xs, ys, np.ma.masked_invalid(np.where(bad, np.nan, val)), norm=norm,
+                             cmap="viridis", shading="nearest")
+        if bad.any():
+            ax.pcolor(xs, ys, np.ma.masked_where(~bad, np.ones_like(val)), hatch="xx", cmap=mcolors.ListedColormap(
+                [FAILED_COLOR]), edgecolor="0.45", lw=0, shading="nearest")
+        thr = spec.plot["threshold"]
+        if thr:
+            tx, ty, tv, tb = cell_table(df[df.controller == lab], x, y, thr[0], red)
+            tv = np.where(tb, np.nanmax(tv[np.isfinite(tv)], initial=thr[1]) * 10 + 1, tv)
+            if np.nanmin(tv) < thr[1] < np.nanmax(tv):
+                ax.contour(tx, ty, tv, levels=[thr[1]], colors="white", linewidths=1.6, linestyles="--")
+        ax.set_title(lab)
+        ax.set_xlabel(axis_label(x))
+    axes[0][0].set_ylabel(axis_label(y))
+    unit = UNITS.get(metric, "")
+    cb = fig.colorbar(mesh, ax=axes[0].tolist(), shrink=0.9)
+    cb.set_label(f"{metric} ({unit})" + (f", {red} over other axes" if len(df.columns) and _n_axes(spec) > 2 else ""))
+    handles = [Patch(facecolor=FAILED_COLOR, hatch="xx", edgecolor="0.45", label="failed (diverged or max_steps)")]
+    if spec.plot["threshold"]:
+        from matplotlib.lines import Line2D
+
+        m, v = spec.plot["threshold"]
+        handles.append(Line2D([], [], color="white", ls="--", lw=1.6, label=f"{m} = {v:g}"))
+    leg = fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=8, facecolor="0.8")
+    leg.get_frame().set_edgecolor("0.5")
+    fig.suptitle(f"{spec.name}: {metric}")
+    return fig
+
+
+def _n_axes(spec):
+    return len(spec.samples["ranges"]) if spec.samples else len(spec.axes)
+
+
+def scatter_figure(spec, df, metric):
+    """Random or 1-axis sweeps: metric against the first axis, failed points marked."""
+    from .metrics import UNITS
+
+    x = spec.plot["x"]
+    fig, ax = plt.subplots(figsize=(6.5, 4), layout="constrained")
+    for c in spec.controllers:
+        g = df[df.controller == c.label]
+        ok = g.status == "ok"
+        ax.plot(g[x][ok], g[metric][ok], ".", ms=4, label=c.label)
+        if (~ok).any():
+            ax.plot(g[x][~ok], np.zeros((~ok).sum()), "x", color="k", label=f"{c.label}: failed")
+    ax.set_xlabel(axis_label(x))
+    ax.set_ylabel(f"{metric} ({UNITS.get(metric, '')})")
+    ax.legend(fontsize=8)
+    ax.set_title(f"{spec.name}: {metric}")
+    return fig
+
+
+def save_heatmap(spec, df, metric, out):
+    grid = not spec.samples and spec.plot["y"] is not None
+    fig = heatmap_figure(spec, df, metric) if grid else scatter_figure(spec, df, metric)
+    for ext in ("png", "svg"):
+        fig.savefig(out / f"heatmap_{metric}.{ext}", dpi=110)
+    plt.close(fig)
+    return fig
+
+
+import numpy as np  # noqa: E402  (used by scatter_figure)

@@ -1,0 +1,34 @@
+"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE."""
+from __future__ import annotations
+
+import sys
+
+COMMANDS = {
+    "sweep": ("afcjax.sweep", "run a sweep file: robustness maps over scenarios x controllers"),
+    "paper": ("afcjax.paper", "reproduce the paper's figures 10-14 (PD vs AFC)"),
+    "tune": ("afcjax.tune", "tune gains by gradient descent over a scenario batch"),
+}
+
+
+def usage() -> str:
+    lines = ["usage: afcjax COMMAND [options]   (afcjax COMMAND --help for each)", "", "commands:"]
+    lines += [f"  {name:<6} {text}" for name, (_, text) in COMMANDS.items()]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or argv[0] in ("-h", "--help"):
+        print(usage())
+        return 0
+    if argv[0] not in COMMANDS:
+        print(f"afcjax: unknown command {argv[0]!r}\n\n{usage()}", file=sys.stderr)
+        return 2
+    import importlib
+
+    mod = importlib.import_module(COMMANDS[argv[0]][0])
+    return mod.main(argv[1:]) or 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

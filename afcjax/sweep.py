@@ -1,0 +1,246 @@
+"""`python -m afcjax.sweep FILE`: thousands of scenarios in parallel, robustness maps.
+
+Flow: sweep file -> validated spec -> scenario table -> fixed-size chunks (last one
+padded) -> one batched call per chunk on all local devices -> chunk Parquet files
+(atomic, so an interrupted sweep resumes) -> results.parquet/csv, summary, heatmaps.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import shutil
+import sys
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import core, io, metrics as M, params as P, parallel, sweepfile
+
+STATE = ".sweep-state.json"  # what the chunks in this folder were computed from
+
+
+class Refused(Exception):
+    """The out dir holds another sweep's results."""
+
+
+def static_for(spec, ctrl, table) -> P.Static:
+    st = P.Static(ctrl.controller, ctrl.loop, ctrl.mass, spec.model["road"], spec.model["t_end"],
+                  spec.model["dt_save"], 0, 8, spec.model["max_steps"], spec.model["dtype"])
+    if st.max_steps == 0:
+        ts = table.get("afc.Ts", ctrl.base.get("afc.Ts", spec.base.get("afc.Ts", P.AFC.Ts)))
+        st = dataclasses.replace(st, max_steps=core.default_max_steps(st, float(np.min(ts))))
+    return st
+
+
+def chunk_params(spec, ctrl, table, lo, hi, size):
+    """Params for scenarios [lo, hi), padded to `size` by repeating the last scenario."""
+    idx = np.minimum(np.arange(lo, lo + size), hi - 1)
+    cols = {k: np.asarray(v)[idx] for k, v in table.items()}
+    over = P.resolve_derived({**spec.base, **ctrl.base, **cols})
+    over = {k: (np.broadcast_to(np.asarray(v, float), (size,)) if np.ndim(v) else v) for k, v in over.items()}
+    p, _ = core.batch_params(over, dtype=spec.model["dtype"])
+    return p
+
+
+def check_all(spec, table):
+    """Validate every scenario's parameters before anything runs."""
+    for ctrl in spec.controllers:
+        over = P.resolve_derived({**spec.base, **ctrl.base, **table})
+        for path, v in over.items():
+            P.check_value(path, v)
+
+
+def chunk_frame(out, spec, ctrl, table, lo, hi):
+    n = hi - lo
+    df = pd.DataFrame({"scenario": np.arange(lo, hi)})
+    for k, v in table.items():
+        df[k] = np.asarray(v)[lo:hi]
+    df["controller"] = ctrl.label
+    for k in M.METRICS:
+        df[k] = np.asarray(out.metrics[k])[:n]
+    df["status"] = M.status_names(np.asarray(out.status)[:n])
+    df["steps"] = np.asarray(out.steps)[:n]
+    df["rejected"] = np.asarray(out.rejected)[:n]
+    return df
+
+
+def prepare_out(spec, out: Path, overwrite: bool):
+    state = {"hash": spec.hash, "file": spec.file}
+    f = out / STATE
+    if f.exists():
+        old = json.loads(f.read_text())
+        if old.get("hash") != spec.hash:
+            if not overwrite:
+                raise Refused(f"{out} holds results of another version of the sweep file ({old.get('file')}); "
+                              f"pass --overwrite to replace them, or --out to write elsewhere")
+            shutil.rmtree(out / "chunks", ignore_errors=True)
+    elif overwrite:
+        shutil.rmtree(out / "chunks", ignore_errors=True)
+    (out / "chunks").mkdir(parents=True, exist_ok=True)
+    io.atomic_json(f, state)
+
+
+def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None):
+    """Run (or resume) a sweep into `out`; returns the results DataFrame."""
+    from tqdm import tqdm
+
+    t_start, wall0 = datetime.now(timezone.utc), time.perf_counter()
+    table = spec.scenarios()
+    check_all(spec, table)
+    n = spec.n_scenarios()
+    ndev = parallel.n_devices()
+    size = parallel.round_up(min(chunk_size or spec.chunk_size, parallel.round_up(n, ndev)), ndev)
+    prepare_out(spec, out, overwrite)
+    jobs = [(ci, lo, min(lo + size, n)) for ci in range(len(spec.controllers)) for lo in range(0, n, size)]
+    path = lambda ci, lo: out / "chunks" / f"c{ci:02d}_{lo:09d}.parquet"
+    todo = [j for j in jobs if not path(j[0], j[1]).exists()]
+    stop_after = int(os.environ.get("AFCJAX_STOP_AFTER_CHUNKS", "0"))  # fault injection for resume tests
+    bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), unit="chunk", disable=quiet,
+               desc=spec.name, dynamic_ncols=True)
+    done_scen, t_run, compile_s = 0, time.perf_counter(), {}
+    pending = None
+    for job in todo + [None]:  # one job ahead: chunk k+1 computes while chunk k is written
+        launched = None
+        if job is not None:
+            ci, lo, hi = job
+            ctrl = spec.controllers[ci]
+            fn = parallel.sharded(static_for(spec, ctrl, table))
+            t0 = time.perf_counter()
+            res = fn(chunk_params(spec, ctrl, table, lo, hi, size))
+            if ctrl.label not in compile_s:
+                import jax
+
+                jax.block_until_ready(res)
+                compile_s[ctrl.label] = time.perf_counter() - t0
+            launched = (job, res)
+        if pending is not None:
+            (pci, plo, phi), pres = pending
+            df = chunk_frame(pres, spec, spec.controllers[pci], table, plo, phi)
+            io.atomic_write(path(pci, plo), lambda p: df.to_parquet(p, index=False))
+            done_scen += phi - plo
+            bar.update(1)
+            bar.set_postfix(scen_per_s=f"{done_scen / (time.perf_counter() - t_run):.0f}")
+            if stop_after and bar.n - (len(jobs) - len(todo)) >= stop_after:
+                bar.close()
+                raise KeyboardInterrupt(f"stopped after {stop_after} chunks (AFCJAX_STOP_AFTER_CHUNKS)")
+        pending = launched
+    bar.close()
+    wall = time.perf_counter() - wall0
+    df = assemble(out, jobs, path)
+    meta = dict(
+        name=spec.name, sweep_file=spec.file, sweep_hash=spec.hash, sweep=spec.parsed,
+        versions=versions(), start_time=t_start.isoformat(), wall_time_s=wall,
+        scenarios_per_s=(done_scen / (time.perf_counter() - t_run)) if done_scen else None,
+        scenarios=n, rows=len(df), chunk_size=size, device_count=ndev, compile_s=compile_s,
+        resumed_chunks=len(jobs) - len(todo), units=units(spec),
+        status_counts=df.groupby("controller")["status"].value_counts().unstack(fill_value=0).to_dict("index"),
+    )
+    io.atomic_json(out / "meta.json", meta)
+    write_summary(spec, df, out)
+    from . import plots
+
+    for metric in spec.metrics:
+        plots.save_heatmap(spec, df, metric, out)
+    return df
+
+
+def assemble(out, jobs, path):
+    """Chunks -> results.parquet and results.csv, each written atomically."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    def write_parquet(p):
+        writer = None
+        for ci, lo, _ in jobs:
+            t = pq.read_table(path(ci, lo))
+            writer = writer or pq.ParquetWriter(p, t.schema)
+            writer.write_table(t)
+        writer.close()
+
+    io.atomic_write(out / "results.parquet", write_parquet)
+
+    def write_csv(p):
+        with open(p, "w") as fh:
+            for i, (ci, lo, _) in enumerate(jobs):
+                pd.read_parquet(path(ci, lo)).to_csv(fh, index=False, header=i == 0, float_format="%.10g")
+
+    io.atomic_write(out / "results.csv", write_csv)
+    del pa
+    return pd.read_parquet(out / "results.parquet")
+
+
+def units(spec):
+    cols = list(spec.samples["ranges"]) if spec.samples else list(spec.axes)
+    return {**{c: P.UNITS.get(c, "") for c in cols}, **M.UNITS, "scenario": "", "controller": ""}
+
+
+def versions():
+    import jax
+
+    import afcjax
+
+    return {"afcjax": afcjax.__version__, "jax": jax.__version__, "numpy": np.__version__}
+
+
+def write_summary(spec, df, out):
+    rows = []
+    thr = spec.plot["threshold"]
+    for label, g in df.groupby("controller", sort=False):
+        ok = g.status == "ok"
+        row = {"controller": label, "scenarios": len(g), "share_ok": ok.mean()}
+        if thr:
+            row[f"share_{thr[0]}<={thr[1]:g}"] = (ok & (g[thr[0]] <= thr[1])).mean()
+        for m in spec.metrics:
+            row[f"{m}_worst"] = g[m].max() if ok.all() else np.nan  # a failed scenario is the worst case
+            row[f"{m}_median"] = g.loc[ok, m].median()
+        row["steps_mean"] = g.steps.mean()
+        row["steps_max"] = g.steps.max()
+        rows.append(row)
+    s = pd.DataFrame(rows)
+    io.atomic_write(out / "summary.csv", lambda p: s.to_csv(p, index=False, float_format="%.6g"))
+    return s
+
+
+def load_results(folder) -> tuple[pd.DataFrame, dict]:
+    """A finished sweep folder -> (results DataFrame, meta dict)."""
+    folder = Path(folder)
+    return pd.read_parquet(folder / "results.parquet"), json.loads((folder / "meta.json").read_text())
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(
+        prog="afcjax sweep", description="Run a sweep file: scenarios x controllers, in parallel, "
+        "into results/<name>/ (results.parquet/csv, summary.csv, meta.json, heatmaps).")
+    ap.add_argument("file", help="sweep file (YAML), e.g. sweeps/payload.yaml")
+    ap.add_argument("--out", type=Path, help="output folder (default results/<name>)")
+    ap.add_argument("--overwrite", action="store_true", help="replace results of a changed sweep file")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default from the file, 512)")
+    args = ap.parse_args(argv)
+    try:
+        spec = sweepfile.load(args.file)
+        out = args.out or Path("results") / spec.name
+        df = run(spec, out, overwrite=args.overwrite, quiet=args.quiet, chunk_size=args.chunk_size)
+    except (io.FileError, Refused) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except ValueError as e:  # a bad value found while expanding the scenarios
+        print(f"error: {args.file}: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as e:
+        print(f"\ninterrupted{': ' + str(e) if str(e) else ''}; rerun the same command to resume", file=sys.stderr)
+        return 130
+    meta = json.loads((out / "meta.json").read_text())
+    if not args.quiet:
+        print(pd.read_csv(out / "summary.csv").to_string(index=False))
+        print(f"{len(df)} rows in {meta['wall_time_s']:.1f} s on {meta['device_count']} device(s) -> {out}/")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

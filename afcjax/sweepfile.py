@@ -1,0 +1,264 @@
+"""Sweep file (YAML) -> validated SweepSpec. Nothing runs or is written here."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import metrics as M, params as P
+from .io import Doc, check_keys, flatten, number, type_name
+
+TOP = ("name", "description", "base", "model", "controllers", "axes", "samples", "metrics", "plot",
+       "chunk_size", "trajectories")
+MODEL_KEYS = ("road", "t_end", "dt_save", "dtype", "max_steps")
+CTRL_KEYS = ("label", "controller", "loop", "mass", "base")
+REDUCE = ("max", "mean", "min")
+AXIS_PATHS = P.PATHS + tuple(P.DERIVED)
+
+
+@dataclass(frozen=True)
+class Controller:
+    label: str
+    controller: str
+    loop: str = "filtered"
+    mass: str = "ilc"
+    base: dict = field(default_factory=dict)  # path -> value
+
+
+@dataclass
+class SweepSpec:
+    name: str
+    file: str
+    hash: str
+    parsed: dict
+    base: dict
+    model: dict
+    controllers: list
+    axes: dict  # path -> values (grid)
+    samples: dict | None
+    metrics: list
+    plot: dict
+    chunk_size: int
+    trajectories: dict
+
+    def scenarios(self):
+        """{column: values} for every scenario (grid product, or random/LHS draws)."""
+        if self.samples:
+            return draw_samples(self.samples)
+        names = list(self.axes)
+        mesh = np.meshgrid(*[self.axes[k] for k in names], indexing="ij")
+        return {k: m.reshape(-1) for k, m in zip(names, mesh)}
+
+    def n_scenarios(self):
+        if self.samples:
+            return self.samples["n"]
+        return int(np.prod([len(v) for v in self.axes.values()])) if self.axes else 1
+
+
+def draw_samples(s):
+    rng = np.random.default_rng(s["seed"])
+    n, names = s["n"], list(s["ranges"])
+    if s["method"] == "lhs":  # one draw per stratum on each axis, strata shuffled independently
+        u = (np.stack([rng.permutation(n) for _ in names], 1) + rng.random((n, len(names)))) / n
+    else:
+        u = rng.random((n, len(names)))
+    return {k: lo + (hi - lo) * u[:, i] for i, (k, (lo, hi)) in enumerate(s["ranges"].items())}
+
+
+def _choice(doc, key, value, options):
+    if value not in options:
+        hint = P.closest(str(value), options)
+        raise doc.error(key, f"must be one of {', '.join(options)}; got {value!r}"
+                        + (f" (did you mean {hint!r}?)" if hint else ""))
+    return value
+
+
+def _check_values(doc, key, path, values):
+    target = P.DERIVED[path][0] if path in P.DERIVED else path
+    try:
+        P.check_value(target, values)
+    except ValueError as e:
+        raise doc.error(key, str(e)) from None
+
+
+def _axis(doc, key, path, spec):
+    if path not in AXIS_PATHS:
+        hint = P.closest(path, AXIS_PATHS)
+        raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))
+    if isinstance(spec, list):
+        spec = {"values": spec}
+    check_keys(doc, spec, ("values", "linspace", "logspace"), key)
+    if len(spec) != 1:
+        raise doc.error(key, "give exactly one of values:, linspace: [start, stop, num] or logspace: [start, stop, num]")
+    (kind, v), = spec.items()
+    if not isinstance(v, list):
+        raise doc.error(f"{key}.{kind}", f"must be a list; got {type_name(v)}")
+    if kind == "values":
+        vals = np.array([number(doc, f"{key}.values", x) for x in v], float)
+    else:
+        if len(v) != 3:
+            raise doc.error(f"{key}.{kind}", "must be [start, stop, num]")
+        a, b = (number(doc, f"{key}.{kind}", x) for x in v[:2])
+        num = number(doc, f"{key}.{kind}", v[2], integer=True)
+        if num < 1:
+            raise doc.error(f"{key}.{kind}", f"num must be >= 1; got {num}")
+        if kind == "logspace" and (a <= 0 or b <= 0):
+            raise doc.error(f"{key}.{kind}", "logspace start and stop are values (not exponents) and must be > 0")
+        vals = np.linspace(a, b, num) if kind == "linspace" else np.geomspace(a, b, num)
+    if vals.size == 0:
+        raise doc.error(key, "the axis is empty")
+    _check_values(doc, key, path, vals)
+    return vals
+
+
+def _controllers(doc, raw):
+    if raw is None:
+        raw = ["pd", "afc"]
+    if not isinstance(raw, list) or not raw:
+        raise doc.error("controllers", "must be a non-empty list, e.g. [pd, afc]")
+    out = []
+    for i, c in enumerate(raw):
+        key = f"controllers[{i}]"
+        if isinstance(c, str):
+            c = {"controller": c}
+        check_keys(doc, c, CTRL_KEYS, key)
+        kind = _choice(doc, f"{key}.controller", c.get("controller"), P.CONTROLLERS)
+        loop = _choice(doc, f"{key}.loop", c.get("loop", "filtered"), P.LOOPS)
+        mass = _choice(doc, f"{key}.mass", c.get("mass", "ilc"), P.MASS_LAWS)
+        base = flatten(doc, c.get("base"), "", f"{key}.base")
+        for path, (v, k) in base.items():
+            _check_values(doc, k, path, v)
+        label = str(c.get("label", kind if kind != "afc" or loop == "filtered" else f"afc_{loop}"))
+        out.append(Controller(label, kind, loop, mass, {p: v for p, (v, _) in base.items()}))
+    labels = [c.label for c in out]
+    if len(set(labels)) != len(labels):
+        raise doc.error("controllers", f"labels must be unique; got {labels} (add label: to tell them apart)")
+    return out
+
+
+def _samples(doc, s):
+    check_keys(doc, s, ("n", "method", "seed", "ranges"), "samples")
+    n = number(doc, "samples.n", s.get("n"), integer=True)
+    if n < 1:
+        raise doc.error("samples.n", f"must be >= 1; got {n}")
+    method = _choice(doc, "samples.method", s.get("method", "lhs"), ("lhs", "random"))
+    seed = number(doc, "samples.seed", s.get("seed", 0), integer=True)
+    ranges = s.get("ranges")
+    if not isinstance(ranges, dict) or not ranges:
+        raise doc.error("samples.ranges", "must map parameter paths to [low, high]")
+    out = {}
+    for path, r in ranges.items():
+        key = f"samples.ranges.{path}"
+        if path not in AXIS_PATHS:
+            hint = P.closest(path, AXIS_PATHS)
+            raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))
+        if not isinstance(r, list) or len(r) != 2:
+            raise doc.error(key, "must be [low, high]")
+        lo, hi = (number(doc, key, x) for x in r)
+        if not lo < hi:
+            raise doc.error(key, f"low must be below high; got [{lo}, {hi}]")
+        _check_values(doc, key, path, np.array([lo, hi]))
+        out[path] = (float(lo), float(hi))
+    return dict(n=n, method=method, seed=seed, ranges=out)
+
+
+def _model(doc, m):
+    m = m or {}
+    check_keys(doc, m, MODEL_KEYS, "model")
+    out = {"road": _choice(doc, "model.road", m.get("road", "bump_hole"), P.ROADS)}
+    out["t_end"] = float(number(doc, "model.t_end", m.get("t_end", 20.0)))
+    out["dt_save"] = float(number(doc, "model.dt_save", m.get("dt_save", 1e-3)))
+    out["dtype"] = _choice(doc, "model.dtype", m.get("dtype", "float64"), ("float64", "float32"))
+    out["max_steps"] = number(doc, "model.max_steps", m.get("max_steps", 0), integer=True)
+    if out["t_end"] <= 0:
+        raise doc.error("model.t_end", f"must be > 0 s; got {out['t_end']}")
+    if not 0 < out["dt_save"] <= min(out["t_end"], 0.005):
+        raise doc.error("model.dt_save", f"must be in (0, 0.005] s (never coarser than tau_f); got {out['dt_save']}")
+    if out["max_steps"] < 0:
+        raise doc.error("model.max_steps", "must be >= 0 (0: automatic)")
+    return out
+
+
+def _plot(doc, p, axis_names, metric_names):
+    p = p or {}
+    check_keys(doc, p, ("x", "y", "reduce", "threshold"), "plot")
+    x = p.get("x", axis_names[0] if axis_names else None)
+    y = p.get("y", axis_names[1] if len(axis_names) > 1 else None)
+    for k, v in (("x", x), ("y", y)):
+        if v is not None and v not in axis_names:
+            raise doc.error(f"plot.{k}", f"must be one of the swept parameters {axis_names}; got {v!r}")
+    out = dict(x=x, y=y, reduce=_choice(doc, "plot.reduce", p.get("reduce", "max"), REDUCE), threshold=None)
+    t = p.get("threshold")
+    if t is not None:
+        check_keys(doc, t, ("metric", "value"), "plot.threshold")
+        metric = _choice(doc, "plot.threshold.metric", t.get("metric"), M.METRICS)
+        out["threshold"] = (metric, float(number(doc, "plot.threshold.value", t.get("value"))))
+    return out
+
+
+def _trajectories(doc, t):
+    t = t or {}
+    check_keys(doc, t, ("worst", "scenarios"), "trajectories")
+    out = {"scenarios": [], "worst": None}
+    if "scenarios" in t:
+        s = t["scenarios"]
+        if not isinstance(s, list):
+            raise doc.error("trajectories.scenarios", "must be a list of scenario indices")
+        out["scenarios"] = [number(doc, "trajectories.scenarios", i, integer=True) for i in s]
+    if "worst" in t:
+        w = t["worst"]
+        check_keys(doc, w, ("metric", "n"), "trajectories.worst")
+        out["worst"] = (_choice(doc, "trajectories.worst.metric", w.get("metric"), M.METRICS),
+                        number(doc, "trajectories.worst.n", w.get("n", 3), integer=True))
+    return out
+
+
+def load(path) -> SweepSpec:
+    """Parse and validate a sweep file; raises io.FileError (file, key path, line)."""
+    doc = Doc(path)
+    d = doc.data
+    check_keys(doc, d, TOP, "")
+    name = d.get("name")
+    if not isinstance(name, str) or not name.strip() or "/" in name:
+        raise doc.error("name", f"must be a non-empty string without '/'; got {name!r}")
+    base = flatten(doc, d.get("base"), "", "base")
+    for p_, (v, k) in base.items():
+        _check_values(doc, k, p_, v)
+    axes_raw = d.get("axes") or {}
+    if not isinstance(axes_raw, dict):
+        raise doc.error("axes", f"must be a mapping of parameter path -> values; got {type_name(axes_raw)}")
+    if axes_raw and d.get("samples"):
+        raise doc.error("samples", "give axes: (a grid) or samples: (random draws), not both")
+    axes = {str(k): _axis(doc, f"axes.{k}", str(k), v) for k, v in axes_raw.items()}
+    samples = _samples(doc, d["samples"]) if d.get("samples") else None
+    names = list(samples["ranges"]) if samples else list(axes)
+    mets = d.get("metrics", ["e_max_after_2s", "e_rms"])
+    if not isinstance(mets, list) or not mets:
+        raise doc.error("metrics", "must be a non-empty list of metric names")
+    mets = [_choice(doc, f"metrics[{i}]", m, M.METRICS) for i, m in enumerate(mets)]
+    chunk = number(doc, "chunk_size", d.get("chunk_size", 512), integer=True)
+    if chunk < 1:
+        raise doc.error("chunk_size", f"must be >= 1; got {chunk}")
+    spec = SweepSpec(
+        name=name, file=str(path), hash=doc.hash, parsed=d, base={k: v for k, (v, _) in base.items()},
+        model=_model(doc, d.get("model")), controllers=_controllers(doc, d.get("controllers")), axes=axes,
+        samples=samples, metrics=mets, plot=_plot(doc, d.get("plot"), names, mets), chunk_size=chunk,
+        trajectories=_trajectories(doc, d.get("trajectories")),
+    )
+    _check_combinations(doc, spec)
+    return spec
+
+
+def _check_combinations(doc, spec):
+    """Cross-parameter checks (e.g. ideal loop without lag) on the first scenario of each controller."""
+    from .core import batch_params
+
+    first = {k: v[:1] for k, v in spec.scenarios().items()}
+    for i, c in enumerate(spec.controllers):
+        over = P.resolve_derived({**spec.base, **c.base, **first})
+        static = P.Static(c.controller, c.loop, c.mass, spec.model["road"], spec.model["t_end"], spec.model["dt_save"])
+        try:
+            p, _ = batch_params(over)
+            P.check_params(p, static)
+        except ValueError as e:
+            raise doc.error(f"controllers[{i}]", str(e)) from None
