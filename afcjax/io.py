@@ -61,10 +61,11 @@ class Doc:
         self.hash = hashlib.sha256(self.text.encode()).hexdigest()
 
     def error(self, key, message):
-        line = self.lines.get(key)
-        while line is None and "." in key:  # fall back to the enclosing key's line
-            key_up = key.rsplit(".", 1)[0]
-            line, key = self.lines.get(key_up), key_up
+        up = key
+        line = self.lines.get(up)
+        while line is None and "." in up:  # a key written in shorthand: use the enclosing key's line
+            up = up.rsplit(".", 1)[0]
+            line = self.lines.get(up)
         return FileError(self.path, key, line, message)
 
 

@@ -99,11 +99,13 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None):
     jobs = [(ci, lo, min(lo + size, n)) for ci in range(len(spec.controllers)) for lo in range(0, n, size)]
     path = lambda ci, lo: out / "chunks" / f"c{ci:02d}_{lo:09d}.parquet"
     todo = [j for j in jobs if not path(j[0], j[1]).exists()]
-    stop_after = int(os.environ.get("AFCJAX_STOP_AFTER_CHUNKS", "0"))  # fault injection for resume tests
+    # Test hooks: stop after N chunks (deterministic interruption), or pause after each chunk (to kill by PID).
+    stop_after = int(os.environ.get("AFCJAX_STOP_AFTER_CHUNKS", "0"))
+    pause = float(os.environ.get("AFCJAX_SLOW_CHUNKS_S", "0"))
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), unit="chunk", disable=quiet,
                desc=spec.name, dynamic_ncols=True)
     done_scen, t_run, compile_s = 0, time.perf_counter(), {}
-    pending = None
+    pending, n_new = None, 0
     for job in todo + [None]:  # one job ahead: chunk k+1 computes while chunk k is written
         launched = None
         if job is not None:
@@ -123,9 +125,11 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None):
             df = chunk_frame(pres, spec, spec.controllers[pci], table, plo, phi)
             io.atomic_write(path(pci, plo), lambda p: df.to_parquet(p, index=False))
             done_scen += phi - plo
+            n_new += 1
             bar.update(1)
             bar.set_postfix(scen_per_s=f"{done_scen / (time.perf_counter() - t_run):.0f}")
-            if stop_after and bar.n - (len(jobs) - len(todo)) >= stop_after:
+            time.sleep(pause)
+            if stop_after and n_new >= stop_after:
                 bar.close()
                 raise KeyboardInterrupt(f"stopped after {stop_after} chunks (AFCJAX_STOP_AFTER_CHUNKS)")
         pending = launched

@@ -1,0 +1,238 @@
+"""Sweep files: grid expansion, validation, execution, resume, outputs."""
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import afcjax
+from afcjax import io, sweep, sweepfile
+
+SMALL = """\
+name: tiny
+model: {t_end: 2.5}
+controllers: [pd, afc]
+axes:
+  vehicle.payload: {values: [0, 250, 500]}
+  disturbance.constant.force: {linspace: [0, 5000, 3]}
+metrics: [e_max_after_2s, e_rms]
+plot: {x: vehicle.payload, y: disturbance.constant.force, threshold: {metric: e_max_after_2s, value: 0.005}}
+chunk_size: 4
+"""
+
+
+def write(tmp_path, text, name="s.yaml"):
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("tiny")
+    spec = sweepfile.load(write(d, SMALL))
+    df = sweep.run(spec, d / "out", quiet=True)
+    return spec, df, d / "out"
+
+
+def test_grid_expansion(tmp_path):
+    spec = sweepfile.load(write(tmp_path, SMALL.replace("{linspace: [0, 5000, 3]}", "{logspace: [10, 1000, 3]}")))
+    sc = spec.scenarios()
+    assert spec.n_scenarios() == 9
+    assert list(sc["vehicle.payload"]) == [0, 0, 0, 250, 250, 250, 500, 500, 500]
+    assert np.allclose(sc["disturbance.constant.force"][:3], [10, 100, 1000])
+
+
+def test_lhs_samples_cover_each_stratum(tmp_path):
+    text = SMALL.split("axes:")[0] + "samples: {n: 20, method: lhs, seed: 3, ranges: {vehicle.payload: [0, 500]}}\n"
+    sc = sweepfile.load(write(tmp_path, text)).scenarios()["vehicle.payload"]
+    assert sorted(np.floor(sc / 25).astype(int)) == list(range(20))
+
+
+BAD = [
+    ("nmae: x\n", "nmae", "did you mean 'name'"),
+    (SMALL.replace("vehicle.payload: {values", "vehicle.paylod: {values"), "axes.vehicle.paylod", "vehicle.payload"),
+    (SMALL.replace("chunk_size: 4", "chunk_size: four"), "chunk_size", "integer"),
+    (SMALL.replace("{values: [0, 250, 500]}", "{values: []}"), "axes.vehicle.payload", "empty"),
+    (SMALL.replace("{values: [0, 250, 500]}", "{values: [0, -5]}"), "axes.vehicle.payload", ">= 0"),
+    (SMALL.replace("controllers: [pd, afc]", "controllers: [pd, lqr]"), "controllers[1].controller", "one of"),
+    (SMALL.replace("t_end: 2.5", "t_end: -1"), "model.t_end", "> 0"),
+    (SMALL.replace("model: {t_end: 2.5}", "base: {vehicle: {kt: 0}}"), "base.vehicle.kt", "> 0"),
+    (SMALL.replace("metrics: [e_max_after_2s, e_rms]", "metrics: [e_max]"), "metrics[0]", "one of"),
+    (SMALL.replace("name: tiny", "name: tiny\n  bad: [1"), "", "YAML syntax"),
+]
+
+
+@pytest.mark.parametrize("text,key,needle", BAD)
+def test_validation_errors_name_file_key_and_line(tmp_path, text, key, needle):
+    f = write(tmp_path, text)
+    with pytest.raises(io.FileError) as e:
+        sweepfile.load(f)
+    msg = str(e.value)
+    assert str(f) in msg and needle in msg and key in msg
+    assert e.value.line is not None or "no such file" in msg
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(io.FileError, match="no such file"):
+        sweepfile.load(tmp_path / "nope.yaml")
+
+
+def test_error_line_number(tmp_path):
+    f = write(tmp_path, SMALL.replace("chunk_size: 4", "chunk_size: -3"))
+    with pytest.raises(io.FileError) as e:
+        sweepfile.load(f)
+    assert e.value.line == SMALL.splitlines().index("chunk_size: 4") + 1
+
+
+def test_mangled_files_always_give_a_clear_error(tmp_path):
+    """Property: any mangling of a valid file loads or raises FileError with a message; never anything else."""
+    from hypothesis import HealthCheck, given, settings, strategies as st
+
+    lines = SMALL.splitlines()
+
+    @settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+    @given(st.integers(0, len(lines) - 1), st.sampled_from(["drop", "dup", "junk", "indent", "value"]),
+           st.text(alphabet="abc:[]{}-, 0.9#'\"", max_size=12))
+    def check(i, how, junk):
+        mangled = list(lines)
+        if how == "drop":
+            del mangled[i]
+        elif how == "dup":
+            mangled.insert(i, mangled[i])
+        elif how == "junk":
+            mangled[i] = mangled[i] + junk
+        elif how == "indent":
+            mangled[i] = "   " + mangled[i]
+        else:
+            head = mangled[i].split(":")[0]
+            mangled[i] = f"{head}: {junk}"
+        f = tmp_path / "m.yaml"
+        f.write_text("\n".join(mangled) + "\n")
+        try:
+            sweepfile.load(f)
+        except io.FileError as e:
+            assert str(f) in str(e) and len(str(e)) > len(str(f)) + 5
+
+    check()
+
+
+def test_cli_bad_file_exit_2_no_traceback_nothing_written(tmp_path):
+    f = write(tmp_path, SMALL.replace("vehicle.payload: {values", "vehicle.payloda: {values"))
+    out = tmp_path / "out"
+    r = subprocess.run([sys.executable, "-m", "afcjax.sweep", str(f), "--out", str(out)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr and "vehicle.payloda" in r.stderr and str(f) in r.stderr
+    assert not out.exists()
+
+
+def test_rows_equal_single_scenario_api_calls(tiny_run):
+    spec, df, _ = tiny_run
+    assert len(df) == 18 and set(df.controller) == {"pd", "afc"}
+    for _, row in df[df.scenario.isin([1, 8])].iterrows():
+        one = afcjax.simulate(row.controller, t_end=2.5, overrides={
+            "vehicle.payload": row["vehicle.payload"],
+            "disturbance.constant.force": row["disturbance.constant.force"]}).metrics.iloc[0]
+        assert row.steps == one.steps and row.status == one.status
+        for m in ("e_rms", "zs_min", "fa_peak", "itae"):
+            assert row[m] == pytest.approx(one[m], rel=1e-10)
+
+
+def test_outputs_and_meta(tiny_run):
+    spec, df, out = tiny_run
+    for f in ("results.parquet", "results.csv", "summary.csv", "meta.json",
+              "heatmap_e_max_after_2s.png", "heatmap_e_rms.svg"):
+        assert (out / f).exists(), f
+    res, meta = sweep.load_results(out)
+    assert meta["sweep_hash"] == spec.hash and meta["device_count"] >= 1
+    assert meta["units"]["vehicle.payload"] == "kg" and meta["units"]["e_rms"] == "m"
+    assert set(res.columns) >= {"vehicle.payload", "disturbance.constant.force", "controller", "status", "steps"}
+    csv = pd.read_csv(out / "results.csv")
+    assert len(csv) == len(res)
+    summ = pd.read_csv(out / "summary.csv")
+    assert list(summ.controller) == ["pd", "afc"]
+    assert summ.set_index("controller").loc["afc", "share_e_max_after_2s<=0.005"] == 1.0
+
+
+def test_heatmap_figure_objects(tiny_run):
+    from afcjax import plots
+
+    spec, df, _ = tiny_run
+    fig = plots.heatmap_figure(spec, df, "e_max_after_2s")
+    panels = [a for a in fig.axes if a.get_title() in ("pd", "afc")]
+    assert [a.get_title() for a in panels] == ["pd", "afc"]
+    assert panels[0].get_xlabel() == "vehicle.payload (kg)"
+    assert panels[0].get_ylabel() == "disturbance.constant.force (N)"
+    cbar = [a for a in fig.axes if a not in panels]
+    assert len(cbar) == 1 and "e_max_after_2s (m)" in cbar[0].get_ylabel()
+    assert any("failed" in t.get_text() for t in fig.legends[0].get_texts())
+
+
+def test_failed_cells_are_marked(tmp_path):
+    """A diverging cell is hatched, never coloured as a number."""
+    from afcjax import plots
+
+    text = """\
+    name: unstable
+    model: {t_end: 1.0}
+    controllers: [{controller: afc, loop: sampled, mass: fixed}]
+    axes:
+      afc.mass0_ratio: {values: [1.0, 2.5]}
+      afc.Ts: {values: [0.002, 0.004]}
+    chunk_size: 4
+    """
+    spec = sweepfile.load(write(tmp_path, text))
+    df = sweep.run(spec, tmp_path / "o", quiet=True)
+    assert set(df.status[df["afc.mass0_ratio"] == 2.5]) == {"diverged"}
+    assert df.e_rms[df.status != "ok"].isna().all()
+    fig = plots.heatmap_figure(spec, df, "e_rms")
+    hatched = [c for a in fig.axes for c in a.collections if c.get_hatch()]
+    assert hatched
+
+
+def test_resume_after_interruption_is_identical(tmp_path, tiny_run, monkeypatch):
+    _, full, _ = tiny_run
+    spec = sweepfile.load(write(tmp_path, SMALL))
+    monkeypatch.setenv("AFCJAX_STOP_AFTER_CHUNKS", "2")
+    with pytest.raises(KeyboardInterrupt):
+        sweep.run(spec, tmp_path / "out", quiet=True)
+    assert len(list((tmp_path / "out" / "chunks").glob("*.parquet"))) == 2
+    assert not (tmp_path / "out" / "results.parquet").exists()
+    monkeypatch.delenv("AFCJAX_STOP_AFTER_CHUNKS")
+    resumed = sweep.run(spec, tmp_path / "out", quiet=True)
+    pd.testing.assert_frame_equal(resumed, full, check_exact=True)
+
+
+def test_changed_file_refused_without_overwrite(tmp_path, tiny_run):
+    _, _, out = tiny_run
+    spec = sweepfile.load(write(tmp_path, SMALL.replace("name: tiny", "name: tiny  # edited")))
+    with pytest.raises(sweep.Refused, match="--overwrite"):
+        sweep.run(spec, out, quiet=True)
+
+
+def test_real_kill_then_resume(tmp_path, tiny_run):
+    """Kill a sweep subprocess by PID once its first chunk is on disk; rerun finishes identically."""
+    _, full, _ = tiny_run
+    f = write(tmp_path, SMALL)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "afcjax.sweep", str(f), "--out", str(out), "--quiet"]
+    env = dict(os.environ, AFCJAX_SLOW_CHUNKS_S="1.0")
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t0 = time.time()
+    while not list(out.glob("chunks/*.parquet")) and time.time() - t0 < 240 and proc.poll() is None:
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    n_done = len(list(out.glob("chunks/*.parquet")))
+    assert 1 <= n_done < 10 and not (out / "results.parquet").exists()
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    res = pd.read_parquet(out / "results.parquet")
+    pd.testing.assert_frame_equal(res, full, check_exact=True)
