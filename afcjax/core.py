@@ -23,7 +23,9 @@ def default_max_steps(static: P.Static, ts_min: float) -> int:
 
 
 def solve_one(static: P.Static, p: P.Params) -> dopri.Solution:
-    """One lane: the vector field, integrator and observations wired together (pure JAX)."""
+    """The vector field, integrator and observations wired together (pure JAX).
+
+    p's leaves are scalars (one lane) or (lanes,) arrays; the Solution is lanes-last."""
     dtype = jnp.dtype(static.dtype)
     sampled = static.controller == "afc" and static.loop == "sampled"
     grid = dopri.Grid(static.t_end, static.n_grid, static.save_stride, static.points_per_step)
@@ -35,6 +37,7 @@ def solve_one(static: P.Static, p: P.Params) -> dopri.Solution:
         period=p.afc.Ts if sampled else jnp.inf,
         update=model.sample_update(static) if sampled else None,
         diverged=model.diverged, error_mask=model.ERROR_MASK, max_steps=static.max_steps,
+        observe_rows=model.N_DYNAMIC,
     )
 
 
@@ -51,8 +54,10 @@ TRACES = {"solve_batch": 0}  # incremented only while tracing: lets tests assert
 
 
 def solve_batch(static: P.Static, p: P.Params) -> BatchOut:
+    """A batch: every leaf of p is (lanes,); the integrator runs all lanes natively."""
     TRACES["solve_batch"] += 1
-    sol = jax.vmap(lambda q: solve_one(static, q))(p)
+    sol = solve_one(static, p)
+    sol = sol._replace(y=sol.y.T, obs_max=sol.obs_max.T, obs_min=sol.obs_min.T)  # lanes first
     m = metrics.compute(sol, p, static)
     return BatchOut(m, sol.status, sol.n_accepted, sol.n_rejected, sol.n_rhs, sol.traj)
 

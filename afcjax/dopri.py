@@ -1,9 +1,11 @@
-"""afcjax's own Dormand-Prince 5(4) integrator, for one lane; vmap it for a batch.
+"""afcjax's own Dormand-Prince 5(4) integrator, batched over lanes natively.
 
 Generic: it knows a vector field, a state, parameters, per-lane breakpoints and
-an optional periodic update map. Under vmap the while loop runs until the
-slowest lane is done, so every lane carries its own `done` flag and finished
-lanes are frozen with `where`.
+an optional periodic update map. Arrays are structure-of-arrays: a state is
+(n_state, lanes) and every per-lane scalar is (lanes,), so each model line is one
+contiguous vector op (measured ~2x faster on CPU than vmap over one-lane code; see
+benchmarks/NOTES.md). The loop runs until the slowest lane is done; finished lanes
+are frozen with `where`. A 1-D y0 is treated as one lane.
 
 Differentiation: forward mode goes through the loop. Step sizes are wrapped in
 `stop_gradient`, so tangents are those of the discretised solution on the steps
@@ -53,19 +55,19 @@ class Grid(NamedTuple):
 
 
 class Solution(NamedTuple):
-    y: jax.Array  # final state
-    t: jax.Array  # time reached
-    obs_max: jax.Array  # running max of observe() over the grid
-    obs_min: jax.Array  # running min of observe() over the grid
-    traj: jax.Array | None  # (n // stride + 1, n_obs) or None
-    status: jax.Array  # OK, MAX_STEPS or DIVERGED
+    y: jax.Array  # final state (n_state, lanes)
+    t: jax.Array  # time reached (lanes,)
+    obs_max: jax.Array  # running max of observe() over the grid (n_obs, lanes)
+    obs_min: jax.Array  # running min of observe() over the grid (n_obs, lanes)
+    traj: jax.Array | None  # (lanes, n // stride + 1, n_obs) or None
+    status: jax.Array  # OK, MAX_STEPS or DIVERGED (lanes,)
     n_accepted: jax.Array
     n_rejected: jax.Array
     n_rhs: jax.Array
 
 
-def rk_step(f, t, y, f0, h, args, t_left=jnp.inf):
-    """One Dormand-Prince step: 5th-order solution, error estimate, stages.
+def rk_step(f, t, y, f0, h, args, t_left):
+    """One Dormand-Prince step: 5th-order solution, error estimate, the 7 stages.
 
     Stage times are clipped to t_left, the last float before a breakpoint the step
     lands on, so that the step sees the left limit of a jump in f, never its right side.
@@ -77,25 +79,37 @@ def rk_step(f, t, y, f0, h, args, t_left=jnp.inf):
     y5 = y + h * sum(b * k for b, k in zip(B[:6], ks))
     ks.append(f(jnp.minimum(t + h, t_left), y5, args))
     err = h * sum(e * k for e, k in zip(E, ks) if e != 0)
-    return y5, err, jnp.stack(ks)
+    return y5, err, ks  # a list: stacking would materialise a (7, n, lanes) copy
 
 
-def dense(y0, h, ks, theta):
-    """Quartic interpolant y(t0 + theta h) from the step's stages."""
-    powers = jnp.stack([theta, theta**2, theta**3, theta**4])
-    return y0 + h * (jnp.asarray(P, ks.dtype) @ powers) @ ks
+def dense(y0, h, ks, theta, rows=None):
+    """Quartic interpolant y(t0 + theta h) and its time derivative, from the step's stages.
+
+    Written as elementwise sums over the 7 stages: an einsum here lowers to one tiny
+    matrix product per lane, which was the slowest part of the loop on CPU.
+    """
+    rows = slice(rows)
+    y, dy = y0[rows], 0.0
+    for s in range(7):
+        if not P[s].any():
+            continue
+        w = theta * (P[s, 0] + theta * (P[s, 1] + theta * (P[s, 2] + theta * P[s, 3])))
+        dw = P[s, 0] + theta * (2 * P[s, 1] + theta * (3 * P[s, 2] + theta * 4 * P[s, 3]))
+        y = y + (h * w) * ks[s][rows]
+        dy = dy + dw * ks[s][rows]
+    return y, dy
 
 
 def error_norm(err, y0, y1, rtol, atol, mask):
     scale = atol + rtol * jnp.maximum(jnp.abs(y0), jnp.abs(y1))
-    r = jnp.where(mask, (err / scale) ** 2, 0.0)
-    return jnp.sqrt(jnp.sum(r) / jnp.sum(mask))
+    r = jnp.where(mask[:, None], (err / scale) ** 2, 0.0)
+    return jnp.sqrt(jnp.sum(r, axis=0) / jnp.sum(mask))
 
 
 def initial_step(f, t0, y0, f0, args, rtol, atol, mask):
     """Hairer's starting step (as scipy's select_initial_step), order 5."""
     scale = atol + jnp.abs(y0) * rtol
-    norm = lambda v: jnp.sqrt(jnp.sum(jnp.where(mask, (v / scale) ** 2, 0.0)) / jnp.sum(mask))
+    norm = lambda v: jnp.sqrt(jnp.sum(jnp.where(mask[:, None], (v / scale) ** 2, 0.0), axis=0) / jnp.sum(mask))
     d0, d1 = norm(y0), norm(f0)
     h0 = jnp.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / jnp.maximum(d1, 1e-300))
     f1 = f(t0 + h0, y0 + h0 * f0, args)
@@ -107,88 +121,100 @@ def initial_step(f, t0, y0, f0, args, rtol, atol, mask):
 
 def _next_stop(t, breakpoints, k_sample, period, t_end):
     later = jnp.where(breakpoints > t, breakpoints, jnp.inf)
-    t_bp = jnp.min(later, initial=jnp.inf)
+    t_bp = jnp.min(later, axis=0, initial=jnp.inf)
     t_sp = jnp.where(jnp.isfinite(period), k_sample * period, jnp.inf)  # 0 * inf would be NaN
     return jnp.minimum(jnp.minimum(t_bp, t_sp), t_end), t_sp
 
 
-def solve(
-    f: Callable,
-    y0: jax.Array,
-    args,
-    *,
-    grid: Grid,
-    observe: Callable,
-    breakpoints: jax.Array,
-    rtol,
-    atol,
-    h_min=0.0,
-    h_max=jnp.inf,
-    period=jnp.inf,
-    update: Callable | None = None,
-    diverged: Callable | None = None,
-    error_mask: tuple | None = None,
-    max_steps: int = 100_000,
-    h0=None,
-) -> Solution:
-    """Integrate y' = f(t, y, args) on [0, grid.t_end] for one lane.
+def _freeze(mask, new, old):
+    """Per-lane select over a carry whose leaves all have lanes on their last axis."""
+    return jax.tree_util.tree_map(lambda a, b: jnp.where(mask, a, b), new, old)
 
-    breakpoints: times no step may cross (pad with inf). After landing on one the
-        derivative is evaluated afresh (no FSAL across a jump in f).
-    period: sample period; at t = k*period (k = 0, 1, ...) `update(t, y, args)`
+
+def solve(f: Callable, y0: jax.Array, args, **kw) -> Solution:
+    """Integrate y' = f(t, y, args) on [0, grid.t_end].
+
+    y0: (n_state, lanes), or (n_state,) for one lane. f sees t (lanes,), y
+    (n_state, lanes) and returns the same shape; args leaves are (lanes,) or scalars.
+
+    Keywords:
+    grid: a Grid (static). observe(t, y, dy, args): vector recorded on the save grid
+        (max, min, trajectory); dy is the derivative of the dense interpolant (f itself
+        at step ends), so observing a rate costs no extra evaluation of f. At a sample
+        instant it sees the state after the update.
+    breakpoints: (n_bp, lanes) or (n_bp,) times no step may cross (pad with inf). After
+        landing on one the derivative is evaluated afresh (no FSAL across a jump in f).
+    rtol, atol, h_min, h_max: per lane or scalar. A step <= h_min is accepted whatever its error.
+    period: sample period per lane; at t = k*period (k = 0, 1, ...) `update(t, y, args)`
         replaces the state, e.g. a zero-order-hold controller. inf: none.
-    observe(t, y, args): vector recorded on the save grid (max, min, trajectory).
-        At a sample instant it sees the state after the update.
     diverged(y): True stops the lane with status DIVERGED (non-finite always does).
     error_mask: which components enter the error norm (quadrature states may be left out).
+    max_steps: static bound on accepted + rejected steps per lane.
     h0: first step; None picks it (Hairer). Fixed-step mode: h0 = h_max = h with huge tolerances.
+    observe_rows: observe() sees only the first this many state rows (None: all); the
+        dense output skips the rest, e.g. quadrature states.
     """
+    if y0.ndim == 1:  # one lane
+        bp = jnp.asarray(kw.pop("breakpoints"))
+        sol = _solve(f, y0[:, None], args, breakpoints=bp.reshape(bp.shape[0], -1), **kw)
+        return jax.tree_util.tree_map(lambda x: x[0] if x.ndim == 3 else x[..., 0], sol)
+    return _solve(f, y0, args, **kw)
+
+
+def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0.0, h_max=jnp.inf,
+           period=jnp.inf, update=None, diverged=None, error_mask=None, max_steps=100_000, h0=None,
+           observe_rows=None):
     dtype = y0.dtype
-    n_state = y0.shape[0]
+    n_state, lanes = y0.shape
+    lane = lambda x: jnp.broadcast_to(jnp.asarray(x, dtype), (lanes,))
+    rtol, atol, h_min, h_max, period = map(lane, (rtol, atol, h_min, h_max, period))
+    breakpoints = jnp.broadcast_to(jnp.asarray(breakpoints, dtype), (breakpoints.shape[0], lanes))
     mask = jnp.ones(n_state, bool) if error_mask is None else jnp.asarray(error_mask, bool)
     dt = grid.t_end / grid.n
     h_cap = jnp.minimum(h_max, (grid.points_per_step - 1) * dt)
-    t0 = jnp.zeros((), dtype)
+    t0 = jnp.zeros(lanes, dtype)
     sampled = update is not None
     if sampled:
         y0 = update(t0, y0, args)
     f0 = f(t0, y0, args)
     if h0 is None:
         h0 = initial_step(f, t0, y0, f0, args, rtol, atol, mask)
-    h = jax.lax.stop_gradient(jnp.minimum(h0, h_cap))
+    h = jax.lax.stop_gradient(jnp.minimum(lane(h0), h_cap))
 
-    obs0 = observe(t0, y0, args)
+    obs0 = observe(t0, y0[:observe_rows], f0[:observe_rows], args)
     n_obs = obs0.shape[0]
     n_traj = grid.n // grid.stride + 1 if grid.stride else 0
-    traj = jnp.zeros((n_traj, n_obs), dtype).at[0].set(obs0) if grid.stride else None
+    traj = jnp.zeros((n_traj, n_obs, lanes), dtype).at[0].set(obs0) if grid.stride else None
+    ilane = lambda v: jnp.full(lanes, v, jnp.int32)
     carry = dict(
-        t=t0, y=y0, f=f0, h=h, k=jnp.asarray(1.0 if sampled else 0.0, dtype), j=jnp.asarray(1),
-        omax=obs0, omin=obs0, traj=traj, status=jnp.asarray(OK), done=jnp.asarray(False),
-        n_acc=jnp.asarray(0), n_rej=jnp.asarray(0), n_rhs=jnp.asarray(2),
+        t=t0, y=y0, f=f0, h=h, k=lane(1.0 if sampled else 0.0), j=ilane(1),
+        omax=obs0, omin=obs0, traj=traj, status=ilane(OK), done=jnp.zeros(lanes, bool),
+        n_acc=ilane(0), n_rej=ilane(0), n_rhs=ilane(2),
     )
-    period = jnp.asarray(period, dtype)
+    lane_ids = jnp.arange(lanes)
 
-    def record(c, t, t_new, y, h, ks, finishing):
+    def record(c, t, t_new, y, h, ks, finishing, active):
         omax, omin, traj, j = c["omax"], c["omin"], c["traj"], c["j"]
         for _ in range(grid.points_per_step):
             tj = jnp.where(j == grid.n, grid.t_end, j * dt)
-            take = (j <= grid.n) & ((tj < t_new) | (finishing & (tj <= t_new)))
-            yj = dense(y, h, ks, (tj - t) / h)
-            oj = observe(tj, yj, args)
+            take = active & (j <= grid.n) & ((tj < t_new) | (finishing & (tj <= t_new)))
+            yj, dyj = dense(y, h, ks, (tj - t) / h, observe_rows)
+            oj = observe(tj, yj, dyj, args)
             omax = jnp.where(take, jnp.maximum(omax, oj), omax)
             omin = jnp.where(take, jnp.minimum(omin, oj), omin)
             if grid.stride:
                 keep = take & (j % grid.stride == 0)
-                row = jnp.where(keep, oj, traj[j // grid.stride])
-                traj = jax.lax.dynamic_update_index_in_dim(traj, row, jnp.minimum(j // grid.stride, n_traj - 1), 0)
+                row = jnp.where(keep, j // grid.stride, n_traj)  # n_traj: dropped
+                traj = traj.at[row, :, lane_ids].set(oj.T, mode="drop")
             j = j + take
         return omax, omin, traj, j
 
     def body(c):
-        t, y, h_prop = c["t"], c["y"], c["h"]
+        t, y, h_prop, active = c["t"], c["y"], c["h"], ~c["done"]
         t_stop, t_sp = _next_stop(t, breakpoints, c["k"], period, grid.t_end)
         land = t + 1.01 * h_prop >= t_stop
         h = jax.lax.stop_gradient(jnp.where(land, t_stop - t, h_prop))
+        h = jnp.where(active, h, 1.0)  # finished lanes still compute; keep them finite
         t_left = jnp.where(land, jnp.nextafter(t_stop, -jnp.inf), jnp.inf)
         y5, err, ks = rk_step(f, t, y, c["f"], h, args, t_left)
         en = error_norm(err, y, y5, rtol, atol, mask)
@@ -197,13 +223,11 @@ def solve(
         t_new = jnp.where(land, t_stop, t + h)
         finishing = t_new >= grid.t_end
 
-        omax, omin, traj, j = record(c, t, t_new, y, h, ks, finishing)
+        omax, omin, traj, j = record(c, t, t_new, y, h, ks, finishing, active & accept)
 
         at_sample = land & (t_stop == t_sp)
-        y_up = update(t_new, y5, args) if sampled else y5
-        y_new = jnp.where(at_sample, y_up, y5)
-        f_fresh = f(t_new, y_new, args)
-        f_new = jnp.where(land, f_fresh, ks[6])
+        y_new = jnp.where(at_sample, update(t_new, y5, args), y5) if sampled else y5
+        f_new = jnp.where(land, f(t_new, y_new, args), ks[6])
 
         factor = jnp.clip(0.9 * jnp.where(en > 0, en, 1e-10) ** -0.2, 0.2, 10.0)
         factor = jnp.where(accept, factor, jnp.minimum(factor, 0.9))
@@ -211,23 +235,28 @@ def solve(
         h_next = jnp.where(accept & land, jnp.maximum(h_next, h_prop), h_next)
         h_next = jax.lax.stop_gradient(jnp.minimum(h_next, h_cap))
 
-        bad = ~jnp.all(jnp.isfinite(y_new)) | (diverged(y_new) if diverged else False)
-        n_acc = c["n_acc"] + accept
-        n_rej = c["n_rej"] + ~accept
+        bad = ~jnp.all(jnp.isfinite(y_new), axis=0)
+        if diverged is not None:
+            bad = bad | diverged(y_new)
+        n_acc = c["n_acc"] + (active & accept)
+        n_rej = c["n_rej"] + (active & ~accept)
         status = jnp.where(accept & bad, DIVERGED, OK)
         status = jnp.where((status == OK) & (n_acc + n_rej >= max_steps) & ~(accept & finishing), MAX_STEPS, status)
+        step = accept & ~bad
         new = dict(
-            t=t_new, y=y_new, f=f_new, h=h_next, k=c["k"] + at_sample, j=j,
-            omax=omax, omin=omin, traj=traj, status=status,
-            done=(accept & finishing) | (status != OK),
+            t=jnp.where(step, t_new, t), y=jnp.where(step, y_new, y), f=jnp.where(step, f_new, c["f"]),
+            h=h_next, k=jnp.where(step, c["k"] + at_sample, c["k"]), j=j, omax=omax, omin=omin, traj=traj,
+            status=status, done=(accept & finishing) | (status != OK),
             n_acc=n_acc, n_rej=n_rej, n_rhs=c["n_rhs"] + 7,
         )
-        keep = dict(c, h=h_next, n_rej=n_rej, n_rhs=new["n_rhs"], status=status, done=new["done"])
-        return jax.tree_util.tree_map(lambda a, b: jnp.where(accept & ~bad, a, b), new, keep) | dict(
-            status=status, done=new["done"], n_acc=n_acc, n_rej=n_rej, n_rhs=new["n_rhs"])
+        # record() already masked traj/omax/omin/j by lane; every other leaf is frozen once done.
+        kept = {k: v for k, v in new.items() if k not in ("traj", "omax", "omin", "j")}
+        out = _freeze(active, kept, {k: c[k] for k in kept})
+        return dict(out, traj=traj, omax=omax, omin=omin, j=j)
 
-    c = jax.lax.while_loop(lambda c: ~c["done"], body, carry)
+    c = jax.lax.while_loop(lambda c: jnp.any(~c["done"]), body, carry)
+    traj = None if c["traj"] is None else jnp.moveaxis(c["traj"], 2, 0)
     return Solution(
-        y=c["y"], t=c["t"], obs_max=c["omax"], obs_min=c["omin"], traj=c["traj"], status=c["status"],
+        y=c["y"], t=c["t"], obs_max=c["omax"], obs_min=c["omin"], traj=traj, status=c["status"],
         n_accepted=c["n_acc"], n_rejected=c["n_rej"], n_rhs=c["n_rhs"],
     )

@@ -20,12 +20,14 @@ from .roads import external_force, road_height
 ZS, VS, ZU, VU, Q, MH, FA, HOLD = range(8)
 I_E2, I_TE, I_A2, I_F2, I_FT, I_FT2, I_ESS = range(8, 15)
 N_STATE = 15
+N_DYNAMIC = 8  # rows 0..7: what observe() needs; the quadratures follow
 ERROR_MASK = tuple([True] * 8 + [False] * 7)
 OBS = ("zs", "zu", "zr", "e", "accel", "fa", "mhat", "e_abs_after_2s", "travel_abs", "fhat")
 
 
 def initial_state(p: Params, dtype) -> jnp.ndarray:
-    y = jnp.zeros(N_STATE, dtype)
+    """Zero state (static equilibrium) with M^ = M^_0; shape (N_STATE,) + shape of the parameters."""
+    y = jnp.zeros((N_STATE,) + jnp.shape(p.afc.mass0), dtype)
     return y.at[MH].set(p.afc.mass0)
 
 
@@ -113,14 +115,21 @@ def sample_update(static: Static):
 
 
 def observe(static: Static):
-    """Per-grid-point outputs, in the order of OBS."""
-    f = vector_field(static)
+    """Per-grid-point outputs, in the order of OBS. zs'' comes from the interpolant's derivative."""
 
-    def obs(t, y, p: Params):
-        fa, _, S = actuator(static, p, t, y)
-        a_s = f(t, y, p)[VS]
+    def obs(t, y, dy, p: Params):
+        a_s = dy[VS]
+        if static.controller == "afc" and static.loop == "ideal":
+            fa = actuator(static, p, t, y)[0]
+        elif static.controller == "passive":
+            fa = jnp.zeros_like(a_s)
+        else:  # the measured force: lag state, or the saturated command (no external-force terms needed)
+            u = y[HOLD] if (static.controller == "afc" and static.loop == "sampled") else pd_force(p, y)
+            u = u + y[Q] if (static.controller == "afc" and static.loop == "filtered") else u
+            fa = _lagged(p, u, y)
         e = p.reference.height - y[ZS]
-        zr = road_height(static.road, p.disturbance.road, t)
+        # The road only matters for stored trajectories; skip its sin() when none is kept.
+        zr = road_height(static.road, p.disturbance.road, t) if static.save_stride else jnp.zeros_like(t)
         # The estimate the controller uses: the filter output, or the raw Eq. (1) value.
         fhat = y[Q] if static.loop == "filtered" else fa - y[MH] * a_s
         return jnp.stack([

@@ -105,20 +105,18 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None):
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), unit="chunk", disable=quiet,
                desc=spec.name, dynamic_ncols=True)
     done_scen, t_run, compile_s = 0, time.perf_counter(), {}
-    pending, n_new = None, 0
+    pending, n_new, exes = None, 0, {}
     for job in todo + [None]:  # one job ahead: chunk k+1 computes while chunk k is written
         launched = None
         if job is not None:
             ci, lo, hi = job
             ctrl = spec.controllers[ci]
-            fn = parallel.sharded(static_for(spec, ctrl, table))
-            t0 = time.perf_counter()
-            res = fn(chunk_params(spec, ctrl, table, lo, hi, size))
-            if ctrl.label not in compile_s:
-                import jax
-
-                jax.block_until_ready(res)
+            p = chunk_params(spec, ctrl, table, lo, hi, size)
+            if ctrl.label not in exes:  # compile once per controller, timed apart from running
+                t0 = time.perf_counter()
+                exes[ctrl.label] = parallel.sharded(static_for(spec, ctrl, table)).lower(p).compile()
                 compile_s[ctrl.label] = time.perf_counter() - t0
+            res = exes[ctrl.label](p)  # async dispatch: overlaps writing the previous chunk
             launched = (job, res)
         if pending is not None:
             (pci, plo, phi), pres = pending

@@ -19,7 +19,7 @@ def linear(t, y, args):
 def run(rtol, atol, h_max=jnp.inf, n=200, breakpoints=(jnp.inf,), **kw):
     grid = dopri.Grid(T, n, 1, 8)
     f = jax.jit(lambda rt, at, hm: dopri.solve(
-        linear, jnp.asarray(Y0), None, grid=grid, observe=lambda t, y, a: y,
+        linear, jnp.asarray(Y0), None, grid=grid, observe=lambda t, y, dy, a: y,
         breakpoints=jnp.asarray(breakpoints), rtol=rt, atol=at, h_max=hm, max_steps=100_000, **kw))
     return f(rtol, atol, h_max)
 
@@ -68,7 +68,7 @@ def test_breakpoint_is_landed_on():
         return jnp.stack([jnp.where(t >= tb, 1.0, 0.0)])
 
     grid = dopri.Grid(T, 10, 0, 8)
-    sol = dopri.solve(kinked, jnp.zeros(1), None, grid=grid, observe=lambda t, y, a: y,
+    sol = dopri.solve(kinked, jnp.zeros(1), None, grid=grid, observe=lambda t, y, dy, a: y,
                       breakpoints=jnp.asarray([tb]), rtol=1e-6, atol=1e-9)
     assert abs(float(sol.y[0]) - (T - tb)) < 1e-12
 
@@ -82,14 +82,14 @@ def test_periodic_update_map():
         return y.at[1].set(jnp.round(t / 0.1))
 
     grid = dopri.Grid(1.0, 10, 0, 4)
-    sol = dopri.solve(f, jnp.zeros(2), None, grid=grid, observe=lambda t, y, a: y,
+    sol = dopri.solve(f, jnp.zeros(2), None, grid=grid, observe=lambda t, y, dy, a: y,
                       breakpoints=jnp.asarray([jnp.inf]), rtol=1e-8, atol=1e-10, period=0.1, update=update)
     assert abs(float(sol.y[0]) - 0.1 * sum(range(10))) < 1e-10
 
 
 def test_status_max_steps_and_diverged():
     grid = dopri.Grid(T, 10, 0, 8)
-    kw = dict(grid=grid, observe=lambda t, y, a: y, breakpoints=jnp.asarray([jnp.inf]), rtol=1e-9, atol=1e-12)
+    kw = dict(grid=grid, observe=lambda t, y, dy, a: y, breakpoints=jnp.asarray([jnp.inf]), rtol=1e-9, atol=1e-12)
     assert int(dopri.solve(linear, jnp.asarray(Y0), None, max_steps=20, **kw).status) == dopri.MAX_STEPS
     blowup = lambda t, y, a: y**2
     sol = dopri.solve(blowup, jnp.ones(2), None, diverged=lambda y: jnp.abs(y[0]) > 1e3, **kw)
@@ -101,7 +101,7 @@ def test_forward_mode_gradient_matches_finite_difference():
     def final(k):
         f = lambda t, y, a: jnp.stack([y[1], -a * y[0]])
         grid = dopri.Grid(T, 10, 0, 8)
-        return dopri.solve(f, jnp.asarray(Y0), k, grid=grid, observe=lambda t, y, a: y,
+        return dopri.solve(f, jnp.asarray(Y0), k, grid=grid, observe=lambda t, y, dy, a: y,
                            breakpoints=jnp.asarray([jnp.inf]), rtol=1e-11, atol=1e-13).y[0]
 
     k = 40.0

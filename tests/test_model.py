@@ -18,7 +18,7 @@ def test_passive_energy_never_increases():
     y0 = model.initial_state(p, jnp.float64).at[model.ZS].set(0.05).at[model.VU].set(-0.3)
     grid = dopri.Grid(3.0, 3000, 1, 8)
     off = afcjax.params.with_overrides(p, QUIET)
-    sol = dopri.solve(model.vector_field(static), y0, off, grid=grid, observe=lambda t, y, a: y,
+    sol = dopri.solve(model.vector_field(static), y0, off, grid=grid, observe=lambda t, y, dy, a: y,
                       breakpoints=jnp.asarray([jnp.inf]), rtol=1e-10, atol=1e-13, error_mask=model.ERROR_MASK)
     y = np.asarray(sol.traj)
     v = p.vehicle

@@ -1,0 +1,14 @@
+# Gain map: Kp x Kd for PD and AFC on the paper's scenario.
+name: gains
+description: PD gains Kp 0.05-2 x Kd 0.005-0.5 (log-spaced), PD vs AFC (filtered loop, ILC).
+controllers: [pd, afc]
+axes:
+  gains.kp: {logspace: [0.05, 2.0, 32]}    # command per metre of error (x Ka = 29500 N/m)
+  gains.kd: {logspace: [0.005, 0.5, 32]}   # s
+metrics: [e_max_after_2s, accel_rms, fa_peak]
+plot:
+  x: gains.kp
+  y: gains.kd
+  reduce: max
+  threshold: {metric: e_max_after_2s, value: 0.005}
+chunk_size: 512
