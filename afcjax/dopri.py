@@ -193,21 +193,26 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
     )
     lane_ids = jnp.arange(lanes)
 
+    offsets = jnp.arange(grid.points_per_step, dtype=jnp.int32)[:, None]  # (K, 1)
+
     def record(c, t, t_new, y, h, ks, finishing, active):
-        omax, omin, traj, j = c["omax"], c["omin"], c["traj"], c["j"]
-        for _ in range(grid.points_per_step):
-            tj = jnp.where(j == grid.n, grid.t_end, j * dt)
-            take = active & (j <= grid.n) & ((tj < t_new) | (finishing & (tj <= t_new)))
-            yj, dyj = dense(y, h, ks, (tj - t) / h, observe_rows)
-            oj = observe(tj, yj, dyj, args)
-            omax = jnp.where(take, jnp.maximum(omax, oj), omax)
-            omin = jnp.where(take, jnp.minimum(omin, oj), omin)
-            if grid.stride:
-                keep = take & (j % grid.stride == 0)
-                row = jnp.where(keep, j // grid.stride, n_traj)  # n_traj: dropped
-                traj = traj.at[row, :, lane_ids].set(oj.T, mode="drop")
-            j = j + take
-        return omax, omin, traj, j
+        """Observe every grid point in [t, t_new) (and t_end when finishing) in one vector op.
+
+        All K candidate points of every lane at once, as (K, lanes) arrays, masked by `take`.
+        """
+        j = c["j"][None] + offsets
+        tj = jnp.where(j == grid.n, grid.t_end, j * dt)
+        take = active & (j <= grid.n) & ((tj < t_new) | (finishing & (tj <= t_new)))
+        yj, dyj = dense(y[:, None], h, [k[:, None] for k in ks], (tj - t) / h, observe_rows)
+        oj = observe(tj, yj, dyj, args)  # (n_obs, K, lanes)
+        omax = jnp.maximum(c["omax"], jnp.max(jnp.where(take, oj, -jnp.inf), axis=1))
+        omin = jnp.minimum(c["omin"], jnp.min(jnp.where(take, oj, jnp.inf), axis=1))
+        traj = c["traj"]
+        if grid.stride:
+            keep = take & (j % grid.stride == 0)
+            row = jnp.where(keep, j // grid.stride, n_traj)  # n_traj: dropped
+            traj = traj.at[row, :, jnp.broadcast_to(lane_ids, row.shape)].set(jnp.moveaxis(oj, 0, -1), mode="drop")
+        return omax, omin, traj, c["j"] + jnp.sum(take, axis=0, dtype=c["j"].dtype)
 
     def body(c):
         t, y, h_prop, active = c["t"], c["y"], c["h"], ~c["done"]

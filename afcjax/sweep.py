@@ -222,7 +222,7 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, help="output folder (default results/<name>)")
     ap.add_argument("--overwrite", action="store_true", help="replace results of a changed sweep file")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
-    ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default from the file, 512)")
+    ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default from the file, else 2048)")
     args = ap.parse_args(argv)
     try:
         spec = sweepfile.load(args.file)

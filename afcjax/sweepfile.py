@@ -236,7 +236,7 @@ def load(path) -> SweepSpec:
     if not isinstance(mets, list) or not mets:
         raise doc.error("metrics", "must be a non-empty list of metric names")
     mets = [_choice(doc, f"metrics[{i}]", m, M.METRICS) for i, m in enumerate(mets)]
-    chunk = number(doc, "chunk_size", d.get("chunk_size", 512), integer=True)
+    chunk = number(doc, "chunk_size", d.get("chunk_size", 2048), integer=True)
     if chunk < 1:
         raise doc.error("chunk_size", f"must be >= 1; got {chunk}")
     spec = SweepSpec(

@@ -11,4 +11,4 @@ plot:
   y: disturbance.harmonic.amplitude
   reduce: max
   threshold: {metric: e_max_after_2s, value: 0.005}
-chunk_size: 450
+chunk_size: 900

@@ -1,0 +1,187 @@
+"""afcjax vs diffrax vs scipy on the same batch: scenarios/s, compile, steps, accuracy, peak RSS.
+
+Workload: the paper's AFC scenario (filtered loop, ILC), payload ~ U(0, 300) kg (seed 0),
+20 s, rtol 1e-6, atol 1e-9, float64. Each solver runs in its own process (so peak RSS is
+its own); accuracy is max |z_s - ref| on a 10 ms grid against scipy DOP853 at rtol 1e-11.
+
+    python benchmarks/throughput.py [--n 2048] [--n-scipy 20] [--n-acc 6]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "tests"))  # the independent numpy model (tests/reference.py)
+RTOL, ATOL, T_END = 1e-6, 1e-9, 20.0
+T_ACC = np.round(np.arange(0, T_END + 1e-9, 0.01), 10)
+
+
+def payloads(n, seed=0):
+    return np.random.default_rng(seed).uniform(0.0, 300.0, n)
+
+
+def rss_mb():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def reference(m):
+    import reference as ref
+
+    return ref.solve("afc", "filtered", "ilc", t_eval=T_ACC, rtol=1e-11, atol=1e-13, payload=m)
+
+
+def run_afcjax(n, n_acc):
+    import jax
+
+    import afcjax
+    from afcjax import core, parallel, params as P
+
+    base = {"vehicle.payload": payloads(n), "solver.rtol": RTOL, "solver.atol": ATOL}
+    p, _ = core.batch_params(base)
+    static = core.finalize_static(P.Static("afc", "filtered", "ilc"), p)
+    fn = parallel.sharded(static)  # exactly what a sweep chunk runs
+    t0 = time.perf_counter()
+    exe = fn.lower(p).compile()
+    compile_s = time.perf_counter() - t0
+    jax.block_until_ready(exe(p))  # warm
+    t0 = time.perf_counter()
+    out = jax.block_until_ready(exe(p))
+    wall = time.perf_counter() - t0
+    steps = np.asarray(out.steps)
+    r = afcjax.simulate("afc", overrides={**base, "vehicle.payload": payloads(n)[:n_acc]}, trajectory_dt=0.01)
+    err = max(np.max(np.abs(r.traj["zs"][i] - reference(m))) for i, m in enumerate(payloads(n)[:n_acc]))
+    return dict(solver="afcjax", scen_per_s=n / wall, compile_s=compile_s, steps_mean=steps.mean(),
+                steps_max=int(steps.max()), max_err=err, devices=parallel.n_devices(), n=n,
+                ok=int((np.asarray(out.status) == 0).sum()))
+
+
+def run_diffrax(n, n_acc):
+    import diffrax
+    import jax
+    import jax.numpy as jnp
+    from jax.sharding import Mesh, PartitionSpec
+
+    import afcjax  # noqa: F401  (x64, one CPU device per core)
+    from afcjax import core, model, params as P
+    from afcjax.roads import breakpoints
+
+    static = P.Static("afc", "filtered", "ilc")
+    f = model.vector_field(static)
+    p1 = P.Params()
+    jumps = np.unique(np.asarray(breakpoints(static.road, p1.disturbance, T_END)))
+    jumps = jnp.asarray(jumps[(jumps > 0) & (jumps < T_END)])
+    mask = jnp.asarray(model.ERROR_MASK)
+
+    def norm(x):  # the same error norm as afcjax: RMS over the dynamic states only
+        return jnp.sqrt(jnp.sum(jnp.where(mask, x**2, 0.0)) / jnp.sum(mask))
+
+    def solve1(m, ts):
+        p = P.with_overrides(p1, {"vehicle.payload": m})
+        sol = diffrax.diffeqsolve(
+            diffrax.ODETerm(lambda t, y, a: f(t, y, a)), diffrax.Dopri5(), 0.0, T_END, None,
+            model.initial_state(p, jnp.float64), args=p,
+            stepsize_controller=diffrax.PIDController(rtol=RTOL, atol=ATOL, jump_ts=jumps, norm=norm),
+            saveat=diffrax.SaveAt(ts=ts), max_steps=100_000, throw=False)
+        return sol.ys[:, model.ZS], sol.stats["num_accepted_steps"], sol.result._value
+
+    ts_end = jnp.asarray([T_END])
+    devs = jax.local_devices()
+    mesh = Mesh(np.array(devs), ("lanes",))
+    batched = jax.jit(jax.shard_map(lambda m: jax.vmap(lambda mi: solve1(mi, ts_end))(m), mesh=mesh,
+                                    in_specs=PartitionSpec("lanes"), out_specs=PartitionSpec("lanes"),
+                                    check_vma=False))
+    m = jnp.asarray(payloads(n))
+    t0 = time.perf_counter()
+    exe = batched.lower(m).compile()
+    compile_s = time.perf_counter() - t0
+    jax.block_until_ready(exe(m))
+    t0 = time.perf_counter()
+    _, steps, res = jax.block_until_ready(exe(m))
+    wall = time.perf_counter() - t0
+    acc = jax.jit(jax.vmap(lambda mi: solve1(mi, jnp.asarray(T_ACC))))(jnp.asarray(payloads(n)[:n_acc]))[0]
+    err = max(np.max(np.abs(np.asarray(acc[i]) - reference(mi))) for i, mi in enumerate(payloads(n)[:n_acc]))
+    steps = np.asarray(steps)
+    return dict(solver="diffrax", scen_per_s=n / wall, compile_s=compile_s, steps_mean=steps.mean(),
+                steps_max=int(steps.max()), max_err=err, devices=len(devs), n=n, ok=int((np.asarray(res) == 0).sum()))
+
+
+def run_scipy(n, n_acc):
+    import reference as ref
+    from scipy.integrate import solve_ivp
+
+    ms = payloads(n)
+    steps, errs = [], []
+    t0 = time.perf_counter()
+    for i, m in enumerate(ms):
+        p = dict(ref.PAPER, payload=m)
+        x = np.array([0, 0, 0, 0, 0, p["M0"]], float)
+        edges = [0.0, p["tb"], p["tb"] + p["Tb"], T_END]
+        zs = []
+        nst = 0
+        for a, b in zip(edges[:-1], edges[1:]):  # piecewise between breakpoints, as a careful user would
+            sol = solve_ivp(ref.rhs, (a, b), x, method="RK45", rtol=RTOL, atol=ATOL, dense_output=True,
+                            args=(p, "afc", "filtered", "ilc"))
+            sel = (T_ACC >= a) & (T_ACC <= b) if i < n_acc else np.zeros_like(T_ACC, bool)
+            if sel.any():
+                zs.append((sel, sol.sol(T_ACC[sel])[0]))
+            nst += len(sol.t) - 1
+            x = sol.y[:, -1]
+        steps.append(nst)
+        if i < n_acc:
+            z = np.empty_like(T_ACC)
+            for sel, v in zs:
+                z[sel] = v
+            errs.append((z, m))
+    wall = time.perf_counter() - t0
+    err = max(np.max(np.abs(z - reference(m))) for z, m in errs)
+    return dict(solver="scipy", scen_per_s=n / wall, compile_s=0.0, steps_mean=float(np.mean(steps)),
+                steps_max=int(np.max(steps)), max_err=err, devices=1, n=n, ok=n)
+
+
+def child(which, n, n_acc):
+    res = {"afcjax": run_afcjax, "diffrax": run_diffrax, "scipy": run_scipy}[which](n, n_acc)
+    res["peak_rss_mb"] = rss_mb()
+    print("RESULT " + json.dumps(res, default=float))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--n", type=int, default=2048, help="batch size for afcjax and diffrax")
+    ap.add_argument("--n-scipy", type=int, default=20, help="scenarios for the scipy loop")
+    ap.add_argument("--n-acc", type=int, default=6, help="scenarios checked against DOP853")
+    ap.add_argument("--child", help=argparse.SUPPRESS)
+    a = ap.parse_args()
+    if a.child:
+        return child(a.child, a.n, a.n_acc)
+    rows = []
+    for which, n in (("afcjax", a.n), ("diffrax", a.n), ("scipy", a.n_scipy)):
+        print(f"running {which} (n={n}) ...", file=sys.stderr, flush=True)
+        r = subprocess.run([sys.executable, __file__, "--child", which, "--n", str(n), "--n-acc", str(a.n_acc)],
+                           capture_output=True, text=True, env=os.environ)
+        line = [ln for ln in r.stdout.splitlines() if ln.startswith("RESULT ")]
+        if r.returncode or not line:
+            sys.exit(f"{which} failed:\n{r.stderr[-3000:]}")
+        rows.append(json.loads(line[0][7:]))
+    print(f"{'solver':<8} {'n':>6} {'dev':>3} {'scen/s':>9} {'compile s':>9} {'steps mean':>10} {'steps max':>9} "
+          f"{'max|dzs| m':>11} {'peak RSS MB':>11}")
+    for r in rows:
+        print(f"{r['solver']:<8} {r['n']:>6} {r['devices']:>3} {r['scen_per_s']:>9.1f} {r['compile_s']:>9.2f} "
+              f"{r['steps_mean']:>10.0f} {r['steps_max']:>9d} {r['max_err']:>11.2e} {r['peak_rss_mb']:>11.0f}")
+    af, dx, sp = rows
+    matched = af["max_err"] <= dx["max_err"]
+    print(f"accuracy: afcjax {af['max_err']:.2e} m vs diffrax {dx['max_err']:.2e} m at the same rtol/atol -> "
+          f"{'afcjax at least as accurate' if matched else 'afcjax LESS accurate: speed-up not at matched accuracy'}")
+    print(f"speedup_vs_diffrax={af['scen_per_s'] / dx['scen_per_s']:.2f} speedup_vs_scipy={af['scen_per_s'] / sp['scen_per_s']:.1f}")
+
+
+if __name__ == "__main__":
+    main()
