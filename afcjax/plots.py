@@ -148,3 +148,48 @@ def save_heatmap(spec, df, metric, out):
 
 
 import numpy as np  # noqa: E402  (used by scatter_figure)
+
+
+# ---------------------------------------------------------------- tuning
+
+def convergence_figure(hist, names):
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6), layout="constrained")
+    a1.plot(hist.iteration, hist.objective, "o-", ms=3)
+    a1.set_yscale("log")
+    a1.set_xlabel("iteration")
+    a1.set_ylabel("objective")
+    a1.set_title("objective")
+    a1.grid(alpha=0.3)
+    for g in names:
+        a2.plot(hist.iteration, hist[g] / hist[g].iloc[0], label=g)
+    a2.set_xlabel("iteration")
+    a2.set_ylabel("gain / initial gain")
+    a2.set_title("gains")
+    a2.legend(fontsize=8)
+    a2.grid(alpha=0.3)
+    return fig
+
+
+def tune_comparison_figure(runs, cost_paper, cost_tuned, how):
+    import numpy as np
+
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6.4), layout="constrained")
+    for (key, label), ax in zip((("zs", "body travel $z_s$ (m)"), ("fa", "actuator force $F_a$ (N)"),
+                                 ("e", "track error $e$ (m)")), axes.flat):
+        for name, r in runs.items():
+            ax.plot(r.t, r.traj[key][0], label=f"{name} gains", lw=1.1)
+        ax.set_xlabel("time t (s)")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    ax = axes.flat[3]
+    ax.plot(np.sort(cost_paper)[::-1], "o-", ms=3, label="paper gains")
+    ax.plot(np.sort(cost_tuned)[::-1], "o-", ms=3, label="tuned gains")
+    ax.set_yscale("log")
+    ax.set_xlabel("scenario in the batch (sorted, worst first)")
+    ax.set_ylabel("scenario cost")
+    ax.set_title(f"robustness over the batch ({how} aggregate)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.suptitle("nominal scenario: paper vs tuned gains")
+    return fig

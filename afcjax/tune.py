@@ -1,0 +1,146 @@
+"""`python -m afcjax.tune FILE`: gradient-based gain tuning over a scenario batch (optax).
+
+Gains are optimised in log space (so they stay positive) and projected onto their
+bounds after every step. Gradients are forward mode through the adaptive integrator.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import core, io, params as P, tunefile
+from .objective import make_objective, value_and_grad
+
+
+def build(spec):
+    """(static, batch params, jitted value-and-grad, jitted value) for a tune spec."""
+    import jax
+
+    over = P.resolve_derived({**spec.base, **spec.scenarios()})
+    batch, n = core.batch_params(over, dtype=spec.model["dtype"])
+    static = P.Static(spec.controller, spec.loop, spec.mass, spec.model["road"], spec.model["t_end"],
+                      spec.model["dt_save"], 0, 8, spec.model["max_steps"], spec.model["dtype"])
+    P.check_params(batch, static)
+    static = core.finalize_static(static, batch)
+    names = tuple(spec.tune)
+    f = make_objective(static, batch, names, spec.weights, spec.limits, spec.penalty, spec.aggregate,
+                       spec.aggregate_param)
+    return static, batch, n, names, jax.jit(value_and_grad(f)), jax.jit(f)
+
+
+def optimise(spec, quiet=False):
+    """Run the optimiser; returns (history DataFrame, best gains dict, info dict)."""
+    import jax.numpy as jnp
+    import optax
+    from tqdm import tqdm
+
+    static, batch, n, names, vg, f = build(spec)
+    lo = np.log([spec.tune[g][1] for g in names])
+    hi = np.log([spec.tune[g][2] for g in names])
+    x = jnp.log(jnp.asarray([spec.tune[g][0] for g in names]))
+    o = spec.optimizer
+    opt = optax.adam(o["learning_rate"]) if o["name"] == "adam" else optax.lbfgs()
+    state = opt.init(x)
+    t0 = time.perf_counter()
+    vg_c = vg.lower(x).compile()
+    compile_s = time.perf_counter() - t0
+    rows, best, prev = [], (np.inf, x), None
+    bar = tqdm(range(o["steps"]), desc=f"tune {spec.name}", disable=quiet, dynamic_ncols=True)
+    t0 = time.perf_counter()
+    for it in bar:
+        val, grad, _ = vg_c(x)
+        val = float(val)
+        rows.append({"iteration": it, "objective": val, **{g: float(np.exp(x[i])) for i, g in enumerate(names)},
+                     "grad_norm": float(jnp.linalg.norm(grad)), "time_s": time.perf_counter() - t0})
+        bar.set_postfix(objective=f"{val:.5g}")
+        if val < best[0]:
+            best = (val, x)
+        if not np.all(np.isfinite(np.asarray(grad))):
+            break
+        if prev is not None and abs(prev - val) <= o["tol"] * abs(prev):
+            break
+        prev = val
+        if o["name"] == "adam":
+            upd, state = opt.update(grad, state, x)
+        else:
+            upd, state = opt.update(grad, state, x, value=val, grad=grad, value_fn=lambda z: f(z)[0])
+        x = jnp.clip(optax.apply_updates(x, upd), lo, hi)  # projection onto the bounds
+    bar.close()
+    hist = pd.DataFrame(rows)
+    gains = {g: float(np.exp(best[1][i])) for i, g in enumerate(names)}
+    info = dict(compile_s=compile_s, scenarios=n, iterations=len(rows), simulations=len(rows) * n,
+                tangents=len(names), static=static, batch=batch, f=f, names=names)
+    return hist, gains, info
+
+
+def write_outputs(spec, hist, gains, info, out: Path):
+    import yaml
+
+    from . import plots
+
+    out.mkdir(parents=True, exist_ok=True)
+    f, names = info["f"], info["names"]
+    x_paper = np.log([spec.tune[g][0] for g in names])
+    x_tuned = np.log([gains[g] for g in names])
+    j_paper, c_paper = (np.asarray(v) for v in f(x_paper))
+    j_tuned, c_tuned = (np.asarray(v) for v in f(x_tuned))
+    header = (f"# Tuned by `afcjax tune {spec.file}` ({spec.controller}, {spec.aggregate} objective "
+              f"{float(j_paper):.6g} -> {float(j_tuned):.6g}).\n# Paste this base: block into a sweep file.\n")
+    io.atomic_text(out / "tuned.yaml", header + yaml.safe_dump({"base": {"gains": gains}}, sort_keys=False))
+    io.atomic_write(out / "history.csv", lambda p: hist.to_csv(p, index=False, float_format="%.8g"))
+    nominal = {k: v for k, v in spec.base.items()}
+    runs = {}
+    for label, g in (("paper", {n: spec.tune[n][0] for n in names}), ("tuned", gains)):
+        over = {**nominal, **{f"gains.{k}": v for k, v in g.items()}}
+        runs[label] = core.simulate(spec.controller, loop=spec.loop, mass=spec.mass, road=spec.model["road"],
+                                    t_end=spec.model["t_end"], overrides=over, trajectory_dt=0.01)
+    rows = []
+    for label, j, c in (("paper", j_paper, c_paper), ("tuned", j_tuned, c_tuned)):
+        m = runs[label].metrics.iloc[0]
+        g = {n: spec.tune[n][0] for n in names} if label == "paper" else gains
+        rows.append({"gains": label, "objective": float(j), "batch_cost_worst": float(np.max(c)),
+                     "batch_cost_median": float(np.median(c)), **g,
+                     **{f"nominal_{k}": m[k] for k in ("e_rms", "e_max_after_2s", "itae", "accel_rms", "fa_peak")}})
+    table = pd.DataFrame(rows)
+    io.atomic_write(out / "comparison.csv", lambda p: table.to_csv(p, index=False, float_format="%.6g"))
+    for name, fig in (("convergence", plots.convergence_figure(hist, names)),
+                      ("comparison", plots.tune_comparison_figure(runs, c_paper, c_tuned, spec.aggregate))):
+        fig.savefig(out / f"{name}.png", dpi=110)
+        plots.plt.close(fig)
+    return table
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="afcjax tune", description="Tune gains by gradient descent through the "
+                                 "simulation, robust over a scenario batch; writes results/tune-<name>/.")
+    ap.add_argument("file", help="tune file (YAML), e.g. sweeps/tune_pd.yaml")
+    ap.add_argument("--out", type=Path, help="output folder (default results/tune-<name>)")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = ap.parse_args(argv)
+    try:
+        spec = tunefile.load(args.file)
+        hist, gains, info = optimise(spec, quiet=args.quiet)
+    except io.FileError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except ValueError as e:
+        print(f"error: {args.file}: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("\ninterrupted; nothing written", file=sys.stderr)
+        return 130
+    out = args.out or Path("results") / f"tune-{spec.name}"
+    table = write_outputs(spec, hist, gains, info, out)
+    print(table.to_string(index=False))
+    print(f"{info['iterations']} iterations x {info['scenarios']} scenarios = {info['simulations']} simulations "
+          f"(forward mode, {info['tangents']} tangents each); compile {info['compile_s']:.1f} s -> {out}/")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,147 @@
+"""Tune file (YAML) -> validated TuneSpec; shares the sweep file's validators and error style."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import params as P
+from .io import Doc, check_keys, flatten, number
+from .objective import AGGREGATES, GAINS, WEIGHTABLE
+from .sweepfile import _axis, _check_values, _choice, _model, _samples, draw_samples
+
+TOP = ("name", "description", "controller", "loop", "mass", "base", "model", "tune", "objective", "batch",
+       "optimizer")
+OPTIMIZERS = ("adam", "lbfgs")
+
+
+@dataclass
+class TuneSpec:
+    name: str
+    file: str
+    hash: str
+    parsed: dict
+    controller: str
+    loop: str
+    mass: str
+    base: dict
+    model: dict
+    tune: dict  # gain -> (init, lo, hi)
+    weights: dict
+    limits: dict
+    penalty: float
+    aggregate: str
+    aggregate_param: float
+    axes: dict
+    samples: dict | None
+    optimizer: dict
+
+    def scenarios(self):
+        if self.samples:
+            return draw_samples(self.samples)
+        names = list(self.axes)
+        mesh = np.meshgrid(*[self.axes[k] for k in names], indexing="ij")
+        return {k: m.reshape(-1) for k, m in zip(names, mesh)}
+
+
+def _tune(doc, t, controller, mass):
+    allowed = GAINS if (controller == "afc" and mass == "ilc") else GAINS[:3]
+    if not isinstance(t, dict) or not t:
+        raise doc.error("tune", f"must map gains to tune ({', '.join(allowed)}) to {{init:, bounds: [lo, hi]}}")
+    out = {}
+    for g, spec in t.items():
+        key = f"tune.{g}"
+        if g not in allowed:
+            hint = P.closest(str(g), allowed)
+            raise doc.error(key, f"cannot tune {g!r} for {controller}"
+                            + (f"/{mass}" if controller == "afc" else "") + f"; allowed: {', '.join(allowed)}"
+                            + (f" (did you mean {hint!r}?)" if hint and hint != g else ""))
+        spec = spec or {}
+        check_keys(doc, spec, ("init", "bounds"), key)
+        init = float(number(doc, f"{key}.init", spec.get("init", getattr(P.Gains, g))))
+        b = spec.get("bounds", [init / 10, init * 10])
+        if not isinstance(b, list) or len(b) != 2:
+            raise doc.error(f"{key}.bounds", "must be [low, high]")
+        lo, hi = (float(number(doc, f"{key}.bounds", x)) for x in b)
+        if not 0 < lo < hi:
+            raise doc.error(f"{key}.bounds", f"must satisfy 0 < low < high (gains are tuned in log space); got [{lo}, {hi}]")
+        if not lo <= init <= hi:
+            raise doc.error(f"{key}.init", f"{init} lies outside bounds [{lo}, {hi}]")
+        out[g] = (init, lo, hi)
+    return out
+
+
+def _objective(doc, o):
+    o = o or {}
+    check_keys(doc, o, ("weights", "limits", "penalty", "aggregate", "temperature", "alpha"), "objective")
+    w = o.get("weights", {"itae": 1.0})
+    if not isinstance(w, dict) or not w:
+        raise doc.error("objective.weights", f"must map metrics ({', '.join(WEIGHTABLE)}) to weights")
+    weights = {}
+    for m, v in w.items():
+        _choice(doc, f"objective.weights.{m}", m, WEIGHTABLE)
+        weights[m] = float(number(doc, f"objective.weights.{m}", v))
+        if weights[m] < 0:
+            raise doc.error(f"objective.weights.{m}", "must be >= 0")
+    limits = {}
+    for m, v in (o.get("limits") or {}).items():
+        key = f"objective.limits.{m}"
+        _choice(doc, key, m, ("fa_peak", "travel_max", "accel_peak", "fa_rms"))
+        limits[m] = float(number(doc, key, v))
+        if limits[m] <= 0:
+            raise doc.error(key, "must be > 0")
+    penalty = float(number(doc, "objective.penalty", o.get("penalty", 10.0)))
+    how = _choice(doc, "objective.aggregate", o.get("aggregate", "mean"), AGGREGATES)
+    param = 0.0
+    if how == "smoothmax":
+        param = float(number(doc, "objective.temperature", o.get("temperature", 0.1)))
+        if param <= 0:
+            raise doc.error("objective.temperature", "must be > 0")
+    if how == "cvar":
+        param = float(number(doc, "objective.alpha", o.get("alpha", 0.2)))
+        if not 0 < param <= 1:
+            raise doc.error("objective.alpha", "must be in (0, 1]")
+    return weights, limits, penalty, how, param
+
+
+def _optimizer(doc, o):
+    o = o or {}
+    check_keys(doc, o, ("name", "learning_rate", "steps", "tol"), "optimizer")
+    out = dict(name=_choice(doc, "optimizer.name", o.get("name", "adam"), OPTIMIZERS),
+               learning_rate=float(number(doc, "optimizer.learning_rate", o.get("learning_rate", 0.05))),
+               steps=number(doc, "optimizer.steps", o.get("steps", 30), integer=True),
+               tol=float(number(doc, "optimizer.tol", o.get("tol", 1e-5))))
+    if out["learning_rate"] <= 0 or out["steps"] < 1 or out["tol"] < 0:
+        raise doc.error("optimizer", "learning_rate must be > 0, steps >= 1 and tol >= 0")
+    return out
+
+
+def load(path) -> TuneSpec:
+    doc = Doc(path)
+    d = doc.data
+    check_keys(doc, d, TOP, "")
+    name = d.get("name")
+    if not isinstance(name, str) or not name.strip() or "/" in name:
+        raise doc.error("name", f"must be a non-empty string without '/'; got {name!r}")
+    controller = _choice(doc, "controller", d.get("controller"), ("pd", "afc"))
+    loop = _choice(doc, "loop", d.get("loop", "filtered"), P.LOOPS)
+    mass = _choice(doc, "mass", d.get("mass", "ilc"), P.MASS_LAWS)
+    base = flatten(doc, d.get("base"), "", "base")
+    for p_, (v, k) in base.items():
+        _check_values(doc, k, p_, v)
+    batch = d.get("batch") or {}
+    check_keys(doc, batch, ("axes", "samples"), "batch")
+    axes = {str(k): _axis(doc, f"batch.axes.{k}", str(k), v) for k, v in (batch.get("axes") or {}).items()}
+    samples = _samples(doc, batch["samples"]) if batch.get("samples") else None
+    if axes and samples:
+        raise doc.error("batch", "give axes: or samples:, not both")
+    weights, limits, penalty, how, param = _objective(doc, d.get("objective"))
+    spec = TuneSpec(name=name, file=str(path), hash=doc.hash, parsed=d, controller=controller, loop=loop, mass=mass,
+                    base={k: v for k, (v, _) in base.items()}, model=_model(doc, d.get("model")),
+                    tune=_tune(doc, d.get("tune"), controller, mass), weights=weights, limits=limits,
+                    penalty=penalty, aggregate=how, aggregate_param=param, axes=axes, samples=samples,
+                    optimizer=_optimizer(doc, d.get("optimizer")))
+    if math.prod(len(v) for v in axes.values()) > 4096 or (samples and samples["n"] > 4096):
+        raise doc.error("batch", "at most 4096 scenarios per tuning batch (each step simulates all of them)")
+    return spec
