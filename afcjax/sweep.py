@@ -72,15 +72,13 @@ def chunk_frame(out, spec, ctrl, table, lo, hi):
 def prepare_out(spec, out: Path, overwrite: bool):
     state = {"hash": spec.hash, "file": spec.file}
     f = out / STATE
-    if f.exists():
+    if overwrite:  # start afresh, whatever is there
+        shutil.rmtree(out / "chunks", ignore_errors=True)
+    elif f.exists():
         old = json.loads(f.read_text())
         if old.get("hash") != spec.hash:
-            if not overwrite:
-                raise Refused(f"{out} holds results of another version of the sweep file ({old.get('file')}); "
-                              f"pass --overwrite to replace them, or --out to write elsewhere")
-            shutil.rmtree(out / "chunks", ignore_errors=True)
-    elif overwrite:
-        shutil.rmtree(out / "chunks", ignore_errors=True)
+            raise Refused(f"{out} holds results of another version of the sweep file ({old.get('file')}); "
+                          f"pass --overwrite to replace them, or --out to write elsewhere")
     (out / "chunks").mkdir(parents=True, exist_ok=True)
     io.atomic_json(f, state)
 

@@ -1,0 +1,46 @@
+"""A large sweep through the sweep machinery: wall time, scenarios/s, peak RSS.
+
+AFC (filtered loop, ILC) over a payload x constant-force x Kp grid with about N scenarios,
+written to a temporary folder (or --out) exactly as `python -m afcjax.sweep` would.
+
+    python benchmarks/scale.py [--n 100000] [--out DIR]
+"""
+from __future__ import annotations
+
+import argparse
+import resource
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--n", type=int, default=100_000)
+    ap.add_argument("--out", type=Path)
+    ap.add_argument("--quiet", action="store_true")
+    a = ap.parse_args()
+    side = max(1, round((a.n / 10) ** 0.5))
+    spec_d = {"name": "scale", "controllers": ["afc"], "chunk_size": 2048, "metrics": ["e_max_after_2s"],
+              "axes": {"vehicle.payload": {"linspace": [0, 500, side]},
+                       "disturbance.constant.force": {"linspace": [0, 5000, side]},
+                       "gains.kp": {"linspace": [0.2, 0.4, 10]}}}
+    from afcjax import sweep, sweepfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = a.out or Path(tmp) / "out"
+        f = Path(tmp) / "scale.yaml"
+        f.write_text(yaml.safe_dump(spec_d))
+        spec = sweepfile.load(f)
+        t0 = time.perf_counter()
+        df = sweep.run(spec, out, overwrite=True, quiet=a.quiet)
+        wall = time.perf_counter() - t0
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"scenarios={len(df)} wall_s={wall:.1f} scenarios_per_s={len(df) / wall:.0f} peak_rss_mb={rss:.0f} "
+          f"ok={(df.status == 'ok').mean():.4f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,55 @@
+"""Derivative-free baseline for the tuner: scipy Nelder-Mead on the same objective, same bounds.
+
+Prints the objective reached against the number of scenario simulations for both
+afcjax's gradient tuner (adam, forward mode) and Nelder-Mead.
+
+    python benchmarks/tune_baseline.py sweeps/tune_pd.yaml [--maxfev 120]
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import jax
+import numpy as np
+from scipy.optimize import minimize
+
+from afcjax import tune, tunefile
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("file")
+    ap.add_argument("--maxfev", type=int, default=120, help="objective evaluations for Nelder-Mead")
+    a = ap.parse_args()
+    spec = tunefile.load(a.file)
+    hist, gains, info = tune.optimise(spec, quiet=True)
+    f, names, n = info["f"], info["names"], info["scenarios"]
+    prim = jax.jit(lambda z: f(z)[0])
+    x0 = np.log([spec.tune[g][0] for g in names])
+    bounds = [(np.log(spec.tune[g][1]), np.log(spec.tune[g][2])) for g in names]
+    trace = []
+    t0 = time.perf_counter()
+
+    def obj(x):
+        v = float(prim(x))
+        trace.append(v)
+        return v
+
+    res = minimize(obj, x0, method="Nelder-Mead", bounds=bounds, options={"maxfev": a.maxfev, "xatol": 1e-6,
+                                                                          "fatol": 1e-9})
+    nm_time = time.perf_counter() - t0
+    best = np.minimum.accumulate(trace)
+    print(f"{spec.name}: batch of {n} scenarios; objective at the paper's gains {hist.objective.iloc[0]:.6g}")
+    print(f"gradient (adam, forward mode, {info['tangents']} tangents): {hist.objective.min():.6g} after "
+          f"{len(hist)} evaluations = {len(hist) * n} simulations, {hist.time_s.iloc[-1]:.1f} s")
+    print(f"Nelder-Mead: {res.fun:.6g} after {len(trace)} evaluations = {len(trace) * n} simulations, {nm_time:.1f} s")
+    for k in (len(hist), 2 * len(hist), len(trace)):
+        if k <= len(trace):
+            print(f"  Nelder-Mead best after {k} evaluations ({k * n} simulations): {best[k - 1]:.6g}")
+    print("NM gains: " + ", ".join(f"{g}={np.exp(v):.5g}" for g, v in zip(names, res.x)))
+    print("adam gains: " + ", ".join(f"{g}={v:.5g}" for g, v in gains.items()))
+
+
+if __name__ == "__main__":
+    main()

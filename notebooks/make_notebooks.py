@@ -1,0 +1,153 @@
+"""Regenerate the three notebooks from the cells below (committed with outputs stripped).
+
+    python notebooks/make_notebooks.py
+"""
+from pathlib import Path
+
+import nbformat as nbf
+
+HERE = Path(__file__).parent
+SETUP = """\
+import os
+from pathlib import Path
+import numpy as np
+import pandas as pd
+import matplotlib.pyplot as plt
+import afcjax
+SMALL = os.environ.get("AFCJAX_SMALL") == "1"   # the tests run every notebook in this small mode
+OUT = Path(os.environ.get("AFCJAX_NB_OUT", "nb_out"))
+"""
+
+NB1 = [
+    ("md", """# 01 - Reproducing the paper: PD against AFC
+
+The paper (*A preliminary study into the application of active force control strategy to an automotive
+suspension system*) drives a quarter car with a 0.04 m step reference while a constant 3500 N force, a 100 N
+harmonic force and a +-8 cm bump-and-hole road push it around. afcjax implements the model exactly as
+`MODEL.md` pins it down (Eq. 10, f_h = 1 Hz, a 4 s one-period sine road from t = 5 s, continuous-time ILC)."""),
+    ("code", SETUP),
+    ("code", """\
+tight = {"solver.rtol": 1e-8, "solver.atol": 1e-10}
+runs = {c: afcjax.simulate(c, overrides=tight, trajectory_dt=0.002) for c in ("passive", "pd", "afc")}
+pd.concat([r.metrics for r in runs.values()])[["controller", "zs_min", "zs_final", "e_max_after_2s", "fa_peak", "mhat_final", "steps"]]"""),
+    ("md", """**The paper's claims**: with PD the body is pushed down about 17 cm (`zs_min`) and never reaches the
+reference; AFC follows the reference to the end of the run and needs more actuator force."""),
+    ("code", """\
+fig, axes = plt.subplots(2, 2, figsize=(11, 6), layout="constrained")
+for ax, (key, label) in zip(axes.flat, [("zs", "body travel (m)"), ("accel", "body acceleration (m/s^2)"),
+                                        ("fa", "actuator force (N)"), ("e", "track error (m)")]):
+    for c in ("pd", "afc"):
+        ax.plot(runs[c].t, runs[c].traj[key][0], label=c)
+    ax.set_xlabel("t (s)"); ax.set_ylabel(label); ax.legend(); ax.grid(alpha=.3)"""),
+    ("md", """## The AFC loop: `ideal`, `filtered` or `sampled`
+
+Read naively, AFC is an algebraic loop. `ideal` solves it exactly (M^ z_s'' = Ka PD: perfect rejection),
+`filtered` runs the estimate through a 5 ms low-pass (the default), `sampled` is a digital controller
+with a zero-order hold."""),
+    ("code", """\
+loops = {}
+for loop in ("ideal", "filtered", "sampled"):
+    loops[loop] = afcjax.simulate("afc", loop=loop, overrides={"afc.Ts": 0.001}, trajectory_dt=0.002)
+for loop, r in loops.items():
+    plt.plot(r.t, r.traj["zs"][0], label=loop)
+plt.xlabel("t (s)"); plt.ylabel("z_s (m)"); plt.legend(); plt.xlim(0, 12)
+pd.concat([r.metrics.assign(loop=k) for k, r in loops.items()])[["loop", "e_rms", "e_max_after_2s", "accel_rms", "steps"]]"""),
+    ("md", """AFC estimates `-S`, every body force except the actuator's, including the suspension's own spring and
+damper. It therefore cancels the damping too and leaves the wheel ringing near 10 Hz (visible in the
+acceleration). That is a property of the scheme, not a bug."""),
+]
+
+NB2 = [
+    ("md", """# 02 - Robustness maps
+
+A sweep crosses parameters on a grid and runs every scenario for every controller, in parallel
+on all CPU cores. Here we build one in code, run it, and read the results back."""),
+    ("code", SETUP),
+    ("code", """\
+n = 4 if SMALL else 20
+text = f'''
+name: nb_payload
+controllers: [pd, afc]
+axes:
+  vehicle.payload: {{linspace: [0, 500, {n}]}}
+  disturbance.constant.force: {{linspace: [0, 5000, {n}]}}
+metrics: [e_max_after_2s, e_rms]
+plot: {{threshold: {{metric: e_max_after_2s, value: 0.005}}}}
+'''
+OUT.mkdir(exist_ok=True)
+(OUT / "nb_payload.yaml").write_text(text)
+from afcjax import sweepfile, sweep
+spec = sweepfile.load(OUT / "nb_payload.yaml")
+df = sweep.run(spec, OUT / "nb_payload", overwrite=True, quiet=True)
+df.head()"""),
+    ("code", """\
+df, meta = sweep.load_results(OUT / "nb_payload")
+print(meta["scenarios_per_s"], "scenarios/s on", meta["device_count"], "devices")
+df.groupby("controller")[["e_max_after_2s", "e_rms"]].describe().T"""),
+    ("code", """\
+from afcjax import plots
+fig = plots.heatmap_figure(spec, df, "e_max_after_2s")"""),
+    ("md", """**What the payload map says**: PD's error grows with both payload and force and never gets inside the
+5 mm band; AFC stays near 1.7 mm across the whole range (its residual is the road's bump, which no payload
+changes).
+
+## The sampled AFC loop's stability band
+With a fixed mass estimate, the digital AFC loop is stable only for a band of M^_0 / m_s."""),
+    ("code", """\
+m = 6 if SMALL else 30
+text = f'''
+name: nb_afc_mass
+model: {{t_end: {3 if SMALL else 20}}}
+controllers: [{{controller: afc, loop: sampled, mass: fixed, label: sampled}}]
+axes:
+  afc.mass0_ratio: {{linspace: [0.1, 3.0, {m}]}}
+  afc.Ts: {{linspace: [0.0005, 0.005, {4 if SMALL else 19}]}}
+metrics: [e_rms]
+'''
+(OUT / "nb_afc_mass.yaml").write_text(text)
+spec2 = sweepfile.load(OUT / "nb_afc_mass.yaml")
+df2 = sweep.run(spec2, OUT / "nb_afc_mass", overwrite=True, quiet=True)
+fig = plots.heatmap_figure(spec2, df2, "e_rms")
+df2.groupby("afc.mass0_ratio").status.agg(lambda s: (s == "ok").mean())"""),
+]
+
+NB3 = [
+    ("md", """# 03 - Gain tuning by gradient descent
+
+The paper picked its gains by trial runs. afcjax differentiates the whole simulation (forward mode through
+its adaptive integrator) and lets optax descend on a robust objective over a batch of scenarios."""),
+    ("code", SETUP),
+    ("code", """\
+text = open("../sweeps/tune_pd.yaml" if Path("../sweeps").exists() else "sweeps/tune_pd.yaml").read()
+if SMALL:
+    text = text.replace("steps: 40", "steps: 3").replace("linspace: [0, 500, 3]", "values: [0, 500]")
+    text = text.replace("linspace: [0, 5000, 3]", "values: [3500]")
+OUT.mkdir(exist_ok=True)
+(OUT / "tune.yaml").write_text(text)
+from afcjax import tune, tunefile
+spec = tunefile.load(OUT / "tune.yaml")
+hist, gains, info = tune.optimise(spec, quiet=True)
+hist"""),
+    ("code", """\
+table = tune.write_outputs(spec, hist, gains, info, OUT / "tune")
+table"""),
+    ("code", """\
+from IPython.display import Image
+Image(filename=str(OUT / "tune" / "comparison.png"))"""),
+    ("md", """The tuned PD gains cut the robust (smooth-max) objective, mostly by raising the loop gain Ka*Kp until the
+soft actuator-force limit binds. Robustness before and after is the bottom-right panel: every scenario's cost,
+worst first."""),
+]
+
+
+def build(cells, name):
+    nb = nbf.v4.new_notebook()
+    nb.cells = [nbf.v4.new_markdown_cell(s) if k == "md" else nbf.v4.new_code_cell(s) for k, s in cells]
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nbf.write(nb, HERE / name)
+
+
+if __name__ == "__main__":
+    build(NB1, "01_paper_reproduction.ipynb")
+    build(NB2, "02_robustness_maps.ipynb")
+    build(NB3, "03_gain_tuning.ipynb")
