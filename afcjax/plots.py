@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -62,13 +63,12 @@ def cell_table(df, x, y, metric, reduce):
     """Reduce `metric` over all other axes per (x, y) cell; failed: any scenario in the cell not ok."""
     g = df.assign(_bad=df.status != "ok", _v=df[metric].where(df.status == "ok")).groupby([y, x])
     val = getattr(g["_v"], reduce)().unstack()
-    bad = g["_bad"].any().unstack()
+    bad = g["_bad"].any().unstack().reindex_like(val).fillna(True).astype(bool)  # missing cells count as failed
     return val.columns.to_numpy(), val.index.to_numpy(), val.to_numpy(), bad.to_numpy()
 
 
 def heatmap_figure(spec, df, metric):
     import matplotlib.colors as mcolors
-    import numpy as np
     from matplotlib.patches import Patch
 
     from .metrics import UNITS
@@ -147,8 +147,6 @@ def save_heatmap(spec, df, metric, out):
     return fig
 
 
-import numpy as np  # noqa: E402  (used by scatter_figure)
-
 
 # ---------------------------------------------------------------- tuning
 
@@ -171,8 +169,6 @@ def convergence_figure(hist, names):
 
 
 def tune_comparison_figure(runs, cost_paper, cost_tuned, how):
-    import numpy as np
-
     fig, axes = plt.subplots(2, 2, figsize=(10, 6.4), layout="constrained")
     for (key, label), ax in zip((("zs", "body travel $z_s$ (m)"), ("fa", "actuator force $F_a$ (N)"),
                                  ("e", "track error $e$ (m)")), axes.flat):

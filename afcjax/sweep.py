@@ -83,8 +83,38 @@ def prepare_out(spec, out: Path, overwrite: bool):
     io.atomic_json(f, state)
 
 
-def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None):
-    """Run (or resume) a sweep into `out`; returns the results DataFrame."""
+def chunk_path(out, ci, lo):
+    return out / "chunks" / f"c{ci:02d}_{lo:09d}.parquet"
+
+
+def run_local(spec, table, size, todo, done):
+    """All local devices; chunk k+1 is dispatched before chunk k is written. Returns compile times."""
+    pending, exes, compile_s = None, {}, {}
+    for job in todo + [None]:
+        launched = None
+        if job is not None:
+            ci, lo, hi = job
+            ctrl = spec.controllers[ci]
+            p = chunk_params(spec, ctrl, table, lo, hi, size)
+            if ctrl.label not in exes:  # compile once per controller, timed apart from running
+                t0 = time.perf_counter()
+                exes[ctrl.label] = parallel.sharded(static_for(spec, ctrl, table)).lower(p).compile()
+                compile_s[ctrl.label] = time.perf_counter() - t0
+            launched = (job, exes[ctrl.label](p))  # async dispatch
+        if pending is not None:
+            (pci, plo, phi), pres = pending
+            done(pending[0], chunk_frame(pres, spec, spec.controllers[pci], table, plo, phi))
+        pending = launched
+    return compile_s, []
+
+
+def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_workers=None, scheduler=None,
+        cache_dir=None):
+    """Run (or resume) a sweep into `out`; returns the results DataFrame.
+
+    dask_workers / scheduler: run the chunks on a Dask LocalCluster of that many worker
+    processes, or on the cluster at that address (see afcjax.cluster); same files either way.
+    """
     from tqdm import tqdm
 
     t_start, wall0 = datetime.now(timezone.utc), time.perf_counter()
@@ -95,49 +125,45 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None):
     size = parallel.round_up(min(chunk_size or spec.chunk_size, parallel.round_up(n, ndev)), ndev)
     prepare_out(spec, out, overwrite)
     jobs = [(ci, lo, min(lo + size, n)) for ci in range(len(spec.controllers)) for lo in range(0, n, size)]
-    path = lambda ci, lo: out / "chunks" / f"c{ci:02d}_{lo:09d}.parquet"
-    todo = [j for j in jobs if not path(j[0], j[1]).exists()]
+    todo = [j for j in jobs if not chunk_path(out, j[0], j[1]).exists()]
     # Test hooks: stop after N chunks (deterministic interruption), or pause after each chunk (to kill by PID).
     stop_after = int(os.environ.get("AFCJAX_STOP_AFTER_CHUNKS", "0"))
     pause = float(os.environ.get("AFCJAX_SLOW_CHUNKS_S", "0"))
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), unit="chunk", disable=quiet,
                desc=spec.name, dynamic_ncols=True)
-    done_scen, t_run, compile_s = 0, time.perf_counter(), {}
-    pending, n_new, exes = None, 0, {}
-    for job in todo + [None]:  # one job ahead: chunk k+1 computes while chunk k is written
-        launched = None
-        if job is not None:
-            ci, lo, hi = job
-            ctrl = spec.controllers[ci]
-            p = chunk_params(spec, ctrl, table, lo, hi, size)
-            if ctrl.label not in exes:  # compile once per controller, timed apart from running
-                t0 = time.perf_counter()
-                exes[ctrl.label] = parallel.sharded(static_for(spec, ctrl, table)).lower(p).compile()
-                compile_s[ctrl.label] = time.perf_counter() - t0
-            res = exes[ctrl.label](p)  # async dispatch: overlaps writing the previous chunk
-            launched = (job, res)
-        if pending is not None:
-            (pci, plo, phi), pres = pending
-            df = chunk_frame(pres, spec, spec.controllers[pci], table, plo, phi)
-            io.atomic_write(path(pci, plo), lambda p: df.to_parquet(p, index=False))
-            done_scen += phi - plo
-            n_new += 1
-            bar.update(1)
-            bar.set_postfix(scen_per_s=f"{done_scen / (time.perf_counter() - t_run):.0f}")
-            time.sleep(pause)
-            if stop_after and n_new >= stop_after:
-                bar.close()
-                raise KeyboardInterrupt(f"stopped after {stop_after} chunks (AFCJAX_STOP_AFTER_CHUNKS)")
-        pending = launched
+    count = {"chunks": 0, "scenarios": 0}
+    t_run = time.perf_counter()
+
+    def done(job, df):
+        ci, lo, hi = job
+        io.atomic_write(chunk_path(out, ci, lo), lambda p: df.to_parquet(p, index=False))
+        count["chunks"] += 1
+        count["scenarios"] += hi - lo
+        bar.update(1)
+        bar.set_postfix(scen_per_s=f"{count['scenarios'] / (time.perf_counter() - t_run):.0f}")
+        time.sleep(pause)
+        if stop_after and count["chunks"] >= stop_after:
+            bar.close()
+            raise KeyboardInterrupt(f"stopped after {stop_after} chunks (AFCJAX_STOP_AFTER_CHUNKS)")
+
+    if dask_workers or scheduler:
+        from . import cluster
+
+        compile_s, failed = cluster.run_chunks(spec, table, size, ndev, todo, done, static_for,
+                                               n_workers=dask_workers, address=scheduler, cache_dir=cache_dir)
+    else:
+        compile_s, failed = run_local(spec, table, size, todo, done)
     bar.close()
+    run_s = time.perf_counter() - t_run
     wall = time.perf_counter() - wall0
-    df = assemble(out, jobs, path)
+    df = assemble(out, jobs, lambda ci, lo: chunk_path(out, ci, lo))
     meta = dict(
         name=spec.name, sweep_file=spec.file, sweep_hash=spec.hash, sweep=spec.parsed,
         versions=versions(), start_time=t_start.isoformat(), wall_time_s=wall,
-        scenarios_per_s=(done_scen / (time.perf_counter() - t_run)) if done_scen else None,
+        scenarios_per_s=(count["scenarios"] / run_s) if count["scenarios"] else None,
         scenarios=n, rows=len(df), chunk_size=size, device_count=ndev, compile_s=compile_s,
-        resumed_chunks=len(jobs) - len(todo), units=units(spec),
+        backend=("dask " + (scheduler or f"LocalCluster({dask_workers})")) if (dask_workers or scheduler) else "local",
+        resumed_chunks=len(jobs) - len(todo), failed_chunks=failed, units=units(spec),
         status_counts=df.groupby("controller")["status"].value_counts().unstack(fill_value=0).to_dict("index"),
     )
     io.atomic_json(out / "meta.json", meta)
@@ -146,13 +172,21 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None):
 
     for metric in spec.metrics:
         plots.save_heatmap(spec, df, metric, out)
+    if failed:
+        raise ChunksFailed(failed)
     return df
+
+
+class ChunksFailed(Exception):
+    """Some chunks raised on every retry; they are listed in meta.json and missing from the results."""
 
 
 def assemble(out, jobs, path):
     """Chunks -> results.parquet and results.csv, each written atomically."""
     import pyarrow as pa
     import pyarrow.parquet as pq
+
+    jobs = [j for j in jobs if path(j[0], j[1]).exists()]  # failed chunks are reported, not invented
 
     def write_parquet(p):
         writer = None
@@ -221,11 +255,23 @@ def main(argv=None):
     ap.add_argument("--overwrite", action="store_true", help="replace results of a changed sweep file")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default from the file, else 2048)")
+    ap.add_argument("--dask", type=int, metavar="N", help="run chunks on a local Dask cluster of N worker processes")
+    ap.add_argument("--scheduler", metavar="ADDR", help="run chunks on an existing Dask cluster, e.g. tcp://host:8786")
+    ap.add_argument("--cache-dir", help="persistent JAX compilation cache for this process and the workers")
     args = ap.parse_args(argv)
     try:
         spec = sweepfile.load(args.file)
         out = args.out or Path("results") / spec.name
-        df = run(spec, out, overwrite=args.overwrite, quiet=args.quiet, chunk_size=args.chunk_size)
+        if args.cache_dir:
+            import jax
+
+            jax.config.update("jax_compilation_cache_dir", args.cache_dir)
+        df = run(spec, out, overwrite=args.overwrite, quiet=args.quiet, chunk_size=args.chunk_size,
+                 dask_workers=args.dask, scheduler=args.scheduler, cache_dir=args.cache_dir)
+    except ChunksFailed as e:
+        print(f"error: {len(e.args[0])} chunk(s) failed after retries and are missing from the results "
+              f"(listed in meta.json): {e.args[0]}", file=sys.stderr)
+        return 1
     except (io.FileError, Refused) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -42,17 +42,20 @@ class SweepSpec:
     trajectories: dict
 
     def scenarios(self):
-        """{column: values} for every scenario (grid product, or random/LHS draws)."""
-        if self.samples:
-            return draw_samples(self.samples)
-        names = list(self.axes)
-        mesh = np.meshgrid(*[self.axes[k] for k in names], indexing="ij")
-        return {k: m.reshape(-1) for k, m in zip(names, mesh)}
+        return scenarios(self.axes, self.samples)
 
     def n_scenarios(self):
         if self.samples:
             return self.samples["n"]
         return int(np.prod([len(v) for v in self.axes.values()])) if self.axes else 1
+
+
+def scenarios(axes, samples):
+    """{column: values} for every scenario (grid product, or random/LHS draws)."""
+    if samples:
+        return draw_samples(samples)
+    mesh = np.meshgrid(*axes.values(), indexing="ij")
+    return {k: m.reshape(-1) for k, m in zip(axes, mesh)}
 
 
 def draw_samples(s):
@@ -213,17 +216,23 @@ def _trajectories(doc, t):
     return out
 
 
-def load(path) -> SweepSpec:
-    """Parse and validate a sweep file; raises io.FileError (file, key path, line)."""
+def header(path, top):
+    """The parts sweep and tune files share: (doc, data, name, base {path: (value, key)})."""
     doc = Doc(path)
     d = doc.data
-    check_keys(doc, d, TOP, "")
+    check_keys(doc, d, top, "")
     name = d.get("name")
     if not isinstance(name, str) or not name.strip() or "/" in name:
         raise doc.error("name", f"must be a non-empty string without '/'; got {name!r}")
     base = flatten(doc, d.get("base"), "", "base")
     for p_, (v, k) in base.items():
         _check_values(doc, k, p_, v)
+    return doc, d, name, base
+
+
+def load(path) -> SweepSpec:
+    """Parse and validate a sweep file; raises io.FileError (file, key path, line)."""
+    doc, d, name, base = header(path, TOP)
     axes_raw = d.get("axes") or {}
     if not isinstance(axes_raw, dict):
         raise doc.error("axes", f"must be a mapping of parameter path -> values; got {type_name(axes_raw)}")

@@ -4,12 +4,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from . import params as P
-from .io import Doc, check_keys, flatten, number
+from .io import check_keys, number
 from .objective import AGGREGATES, GAINS, WEIGHTABLE
-from .sweepfile import _axis, _check_values, _choice, _model, _samples, draw_samples
+from .sweepfile import _axis, _choice, _model, _samples, header, scenarios
 
 TOP = ("name", "description", "controller", "loop", "mass", "base", "model", "tune", "objective", "batch",
        "optimizer")
@@ -38,11 +36,7 @@ class TuneSpec:
     optimizer: dict
 
     def scenarios(self):
-        if self.samples:
-            return draw_samples(self.samples)
-        names = list(self.axes)
-        mesh = np.meshgrid(*[self.axes[k] for k in names], indexing="ij")
-        return {k: m.reshape(-1) for k, m in zip(names, mesh)}
+        return scenarios(self.axes, self.samples)
 
 
 def _tune(doc, t, controller, mass):
@@ -118,18 +112,10 @@ def _optimizer(doc, o):
 
 
 def load(path) -> TuneSpec:
-    doc = Doc(path)
-    d = doc.data
-    check_keys(doc, d, TOP, "")
-    name = d.get("name")
-    if not isinstance(name, str) or not name.strip() or "/" in name:
-        raise doc.error("name", f"must be a non-empty string without '/'; got {name!r}")
+    doc, d, name, base = header(path, TOP)
     controller = _choice(doc, "controller", d.get("controller"), ("pd", "afc"))
     loop = _choice(doc, "loop", d.get("loop", "filtered"), P.LOOPS)
     mass = _choice(doc, "mass", d.get("mass", "ilc"), P.MASS_LAWS)
-    base = flatten(doc, d.get("base"), "", "base")
-    for p_, (v, k) in base.items():
-        _check_values(doc, k, p_, v)
     batch = d.get("batch") or {}
     check_keys(doc, batch, ("axes", "samples"), "batch")
     axes = {str(k): _axis(doc, f"batch.axes.{k}", str(k), v) for k, v in (batch.get("axes") or {}).items()}

@@ -71,7 +71,7 @@ def run_diffrax(n, n_acc):
     from jax.sharding import Mesh, PartitionSpec
 
     import afcjax  # noqa: F401  (x64, one CPU device per core)
-    from afcjax import core, model, params as P
+    from afcjax import model, params as P
     from afcjax.roads import breakpoints
 
     static = P.Static("afc", "filtered", "ilc")

@@ -1,5 +1,4 @@
 """Every notebook runs top to bottom in small mode (AFCJAX_SMALL=1), so none can rot."""
-import os
 from pathlib import Path
 
 import pytest

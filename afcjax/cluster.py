@@ -1,0 +1,106 @@
+"""Sweep chunks as Dask tasks: a LocalCluster (`--dask N`) or an existing cluster (`--scheduler`).
+
+Workers are spawned processes (Dask's default), never forks of a process that has started
+JAX. Each worker compiles once per controller and block shape and keeps the executable. A
+chunk is cut into the same per-device blocks as a local run, so every XLA program sees the
+same shapes and the results match the local run. The client writes each finished chunk
+through the sweep's own writer, so files, resume and progress bar are the same.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import numpy as np
+
+_EXES: dict = {}  # per worker process: (static, lanes) -> compiled executable
+
+
+def compute_chunk(spec, ci, cols, lo, hi, size, blocks, static):
+    """On a worker: the chunk's scenarios [lo, hi) -> its results DataFrame."""
+    import jax
+
+    from . import core
+    from .sweep import chunk_frame, chunk_params
+
+    if os.environ.get("AFCJAX_FAIL_CHUNK") == f"{ci}:{lo}":  # test hook: this chunk always raises
+        raise RuntimeError(f"injected failure in chunk {ci}:{lo}")
+    ctrl = spec.controllers[ci]
+    p = chunk_params(spec, ctrl, cols, 0, hi - lo, size)
+    bs = size // blocks
+    key = (static, bs)
+    outs = []
+    for b in range(blocks):
+        pb = jax.tree_util.tree_map(lambda x: x[b * bs:(b + 1) * bs], p)
+        if key not in _EXES:
+            _EXES[key] = core.compiled(static).lower(pb).compile()
+        outs.append(_EXES[key](pb))
+    out = jax.tree_util.tree_map(lambda *x: np.concatenate([np.asarray(v) for v in x]), *outs)
+    df = chunk_frame(out, spec, ctrl, cols, 0, hi - lo)
+    df["scenario"] = np.arange(lo, hi)
+    return df
+
+
+def _set_cache(cache_dir):
+    import jax
+
+    jax.config.update("jax_compilation_cache_dir", cache_dir)
+
+
+def _kill_one_worker(client):
+    """Test hook: SIGKILL one worker process (its nanny restarts it; its tasks are recomputed)."""
+    pids = client.run(os.getpid)
+    addr, pid = sorted(pids.items())[0]
+    os.kill(pid, signal.SIGKILL)
+    return pid
+
+
+def run_chunks(spec, table, size, ndev, todo, done, static_for, *, n_workers=None, address=None, cache_dir=None,
+               retries=2):
+    """Submit every chunk; write each as it completes. Returns (compile_s {}, failed chunks)."""
+    from distributed import Client, LocalCluster, as_completed
+
+    if address:
+        client, cluster = Client(address), None
+    else:
+        env = {"AFCJAX_CPU_DEVICES": "1", "OMP_NUM_THREADS": "1"}
+        if cache_dir:
+            env["AFCJAX_CACHE_DIR"] = cache_dir
+        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, env=env)
+        client = Client(cluster)
+    kill_after = int(os.environ.get("AFCJAX_KILL_WORKER_AFTER_CHUNKS", "0"))
+    failed = []
+    try:
+        if cache_dir and address:
+            client.run(_set_cache, cache_dir)
+        statics = {ci: static_for(spec, c, table) for ci, c in enumerate(spec.controllers)}
+        spec_f = client.scatter(spec, broadcast=True)
+        futures = {}
+        for ci, lo, hi in todo:
+            cols = {k: np.asarray(v)[lo:hi] for k, v in table.items()}
+            fut = client.submit(compute_chunk, spec_f, ci, cols, lo, hi, size, ndev, statics[ci],
+                                retries=retries, pure=False, key=f"chunk-{spec.hash[:8]}-{ci}-{lo}")
+            futures[fut] = (ci, lo, hi)
+        n_done, killed = 0, False
+        for fut in as_completed(futures):
+            job = futures[fut]
+            if fut.status == "error":
+                failed.append({"controller": spec.controllers[job[0]].label, "first_scenario": job[1],
+                               "last_scenario": job[2] - 1, "error": repr(fut.exception())})
+                print(f"chunk {job} failed after {retries} retries: {fut.exception()!r}")
+                continue
+            done(job, fut.result())
+            n_done += 1
+            if kill_after and n_done >= kill_after and not killed:
+                _kill_one_worker(client)
+                killed = True
+        return {}, failed
+    except KeyboardInterrupt:
+        raise
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+        time.sleep(0.1)
