@@ -184,7 +184,8 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
     obs0 = observe(t0, y0[:observe_rows], f0[:observe_rows], args)
     n_obs = obs0.shape[0]
     n_traj = grid.n // grid.stride + 1 if grid.stride else 0
-    traj = jnp.zeros((n_traj, n_obs, lanes), dtype).at[0].set(obs0) if grid.stride else None
+    # Points never reached (a lane that diverged or hit max_steps) stay NaN, never a silent 0.
+    traj = jnp.full((n_traj, n_obs, lanes), jnp.nan, dtype).at[0].set(obs0) if grid.stride else None
     ilane = lambda v: jnp.full(lanes, v, jnp.int32)
     carry = dict(
         t=t0, y=y0, f=f0, h=h, k=lane(1.0 if sampled else 0.0), j=ilane(1),

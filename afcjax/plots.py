@@ -138,6 +138,21 @@ def scatter_figure(spec, df, metric):
     return fig
 
 
+def trajectories_figure(tr):
+    """Body travel and track error of the scenarios a sweep kept trajectories for."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
+    for (label, i), g in tr.groupby(["controller", "scenario"], sort=False):
+        a1.plot(g.t, g.zs, lw=1, label=f"{label} #{i}")
+        a2.plot(g.t, g.e, lw=1)
+    a1.set_ylabel("body travel $z_s$ (m)")
+    a2.set_ylabel("track error $e$ (m)")
+    for a in (a1, a2):
+        a.set_xlabel("time t (s)")
+        a.grid(alpha=0.3)
+    a1.legend(fontsize=7, ncols=2)
+    return fig
+
+
 def save_heatmap(spec, df, metric, out):
     grid = not spec.samples and spec.plot["y"] is not None
     fig = heatmap_figure(spec, df, metric) if grid else scatter_figure(spec, df, metric)

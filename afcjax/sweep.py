@@ -172,6 +172,8 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
 
     for metric in spec.metrics:
         plots.save_heatmap(spec, df, metric, out)
+    if spec.trajectories["scenarios"] or spec.trajectories["worst"]:
+        save_trajectories(spec, df, table, out)
     if failed:
         raise ChunksFailed(failed)
     return df
@@ -179,6 +181,44 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
 
 class ChunksFailed(Exception):
     """Some chunks raised on every retry; they are listed in meta.json and missing from the results."""
+
+
+def pick_scenarios(spec, df, label):
+    """Listed scenarios plus the worst N by a metric (failed ones first: they are the worst)."""
+    picked = list(spec.trajectories["scenarios"])
+    if spec.trajectories["worst"]:
+        metric, k = spec.trajectories["worst"]
+        g = df[df.controller == label].assign(_bad=lambda d: d.status != "ok")
+        g = g.sort_values(["_bad", metric], ascending=False, na_position="first")
+        picked += [int(i) for i in g.scenario.head(k)]
+    return sorted({i for i in picked if 0 <= i < spec.n_scenarios()})
+
+
+def save_trajectories(spec, df, table, out):
+    """Rerun the picked scenarios with trajectories kept (10 ms grid) -> trajectories.parquet + .png."""
+    frames = []
+    for ctrl in spec.controllers:
+        idx = pick_scenarios(spec, df, ctrl.label)
+        if not idx:
+            continue
+        over = P.resolve_derived({**spec.base, **ctrl.base, **{k: np.asarray(v)[idx] for k, v in table.items()}})
+        r = core.simulate(ctrl.controller, loop=ctrl.loop, mass=ctrl.mass, road=spec.model["road"],
+                          t_end=spec.model["t_end"], dt_save=spec.model["dt_save"], overrides=over,
+                          trajectory_dt=round(0.01 / spec.model["dt_save"]) * spec.model["dt_save"],
+                          dtype=spec.model["dtype"])
+        for row, i in enumerate(idx):
+            frames.append(pd.DataFrame({"scenario": i, "controller": ctrl.label, "t": r.t,
+                                        **{k: v[row] for k, v in r.traj.items()}}))
+    if not frames:
+        return None
+    tr = pd.concat(frames, ignore_index=True)
+    io.atomic_write(out / "trajectories.parquet", lambda p: tr.to_parquet(p, index=False))
+    from . import plots
+
+    fig = plots.trajectories_figure(tr)
+    fig.savefig(out / "trajectories.png", dpi=110)
+    plots.plt.close(fig)
+    return tr
 
 
 def assemble(out, jobs, path):

@@ -15,3 +15,4 @@ plot:
   reduce: max
   threshold: {metric: e_max_after_2s, value: 0.005}
 chunk_size: 570
+trajectories: {worst: {metric: e_max_after_2s, n: 3}, scenarios: [285]}   # 285: M^_0/m_s = 1.6, T_s = 0.5 ms

@@ -186,10 +186,16 @@ def test_failed_cells_are_marked(tmp_path):
       afc.mass0_ratio: {values: [1.0, 2.5]}
       afc.Ts: {values: [0.002, 0.004]}
     chunk_size: 4
+    trajectories: {scenarios: [0, 2]}
     """
     spec = sweepfile.load(write(tmp_path, text))
     df = sweep.run(spec, tmp_path / "o", quiet=True)
     assert set(df.status[df["afc.mass0_ratio"] == 2.5]) == {"diverged"}
+    tr = pd.read_parquet(tmp_path / "o" / "trajectories.parquet")
+    assert sorted(set(tr.scenario)) == [0, 2]
+    assert tr[tr.scenario == 0].zs.notna().all()
+    assert np.isnan(tr[tr.scenario == 2].zs.iloc[-1])  # after divergence: NaN, not a number
+    assert (tmp_path / "o" / "trajectories.png").exists()
     assert df.e_rms[df.status != "ok"].isna().all()
     fig = plots.heatmap_figure(spec, df, "e_rms")
     hatched = [c for a in fig.axes for c in a.collections if c.get_hatch()]
