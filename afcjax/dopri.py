@@ -82,21 +82,20 @@ def rk_step(f, t, y, f0, h, args, t_left):
     return y5, err, ks  # a list: stacking would materialise a (7, n, lanes) copy
 
 
-def dense(y0, h, ks, theta, rows=None):
-    """Quartic interpolant y(t0 + theta h) and its time derivative, from the step's stages.
+def dense_coeffs(ks, rows=None):
+    """Per-step coefficients Q_j = sum_s P[s, j] k_s (j = 0..3) of the quartic interpolant.
 
-    Written as elementwise sums over the 7 stages: an einsum here lowers to one tiny
-    matrix product per lane, which was the slowest part of the loop on CPU.
+    Computed once per step, so each grid point costs a Horner evaluation, not a sum over
+    the 7 stages (written elementwise: an einsum lowered to one tiny matmul per lane).
     """
     rows = slice(rows)
-    y, dy = y0[rows], 0.0
-    for s in range(7):
-        if not P[s].any():
-            continue
-        w = theta * (P[s, 0] + theta * (P[s, 1] + theta * (P[s, 2] + theta * P[s, 3])))
-        dw = P[s, 0] + theta * (2 * P[s, 1] + theta * (3 * P[s, 2] + theta * 4 * P[s, 3]))
-        y = y + (h * w) * ks[s][rows]
-        dy = dy + dw * ks[s][rows]
+    return [sum(P[s, j] * ks[s][rows] for s in range(7) if P[s, j] != 0) for j in range(4)]
+
+
+def dense(y0, h, Q, theta, rows=None):
+    """y(t0 + theta h) and its time derivative from the step's coefficients Q."""
+    y = y0[slice(rows)] + (h * theta) * (Q[0] + theta * (Q[1] + theta * (Q[2] + theta * Q[3])))
+    dy = Q[0] + theta * (2 * Q[1] + theta * (3 * Q[2] + theta * (4 * Q[3])))
     return y, dy
 
 
@@ -204,7 +203,8 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
         j = c["j"][None] + offsets
         tj = jnp.where(j == grid.n, grid.t_end, j * dt)
         take = active & (j <= grid.n) & ((tj < t_new) | (finishing & (tj <= t_new)))
-        yj, dyj = dense(y[:, None], h, [k[:, None] for k in ks], (tj - t) / h, observe_rows)
+        Q = [q[:, None] for q in dense_coeffs(ks, observe_rows)]
+        yj, dyj = dense(y[:, None], h, Q, (tj - t) / h, observe_rows)
         oj = observe(tj, yj, dyj, args)  # (n_obs, K, lanes)
         omax = jnp.maximum(c["omax"], jnp.max(jnp.where(take, oj, -jnp.inf), axis=1))
         omin = jnp.minimum(c["omin"], jnp.min(jnp.where(take, oj, jnp.inf), axis=1))
