@@ -138,6 +138,7 @@ def to_frame(out: BatchOut, static: P.Static) -> pd.DataFrame:
     df["status"] = metrics.status_names(out.status)
     df["steps"] = np.asarray(out.steps)
     df["rejected"] = np.asarray(out.rejected)
+    df["rhs_evals"] = np.asarray(out.n_rhs)
     return df
 
 

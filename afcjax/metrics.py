@@ -11,9 +11,9 @@ UNITS = {
     "zs_min": "m", "zs_max": "m", "zs_final": "m", "e_rms": "m", "e_max_after_2s": "m", "e_ss": "m",
     "itae": "m s^2", "accel_rms": "m/s^2", "accel_peak": "m/s^2", "travel_max": "m",
     "tyre_load_rms": "1", "fa_peak": "N", "fa_rms": "N", "mhat_min": "kg", "mhat_max": "kg",
-    "mhat_final": "kg", "status": "", "steps": "", "rejected": "",
+    "mhat_final": "kg", "status": "", "steps": "", "rejected": "", "rhs_evals": "",
 }
-METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected"))
+METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected", "rhs_evals"))
 _O = {name: i for i, name in enumerate(OBS)}
 
 

@@ -66,6 +66,7 @@ def chunk_frame(out, spec, ctrl, table, lo, hi):
     df["status"] = M.status_names(np.asarray(out.status)[:n])
     df["steps"] = np.asarray(out.steps)[:n]
     df["rejected"] = np.asarray(out.rejected)[:n]
+    df["rhs_evals"] = np.asarray(out.n_rhs)[:n]
     return df
 
 

@@ -44,7 +44,14 @@ def optimise(spec, quiet=False):
     hi = np.log([spec.tune[g][2] for g in names])
     x = jnp.log(jnp.asarray([spec.tune[g][0] for g in names]))
     o = spec.optimizer
-    opt = optax.adam(o["learning_rate"]) if o["name"] == "adam" else optax.lbfgs()
+    if o["name"] == "adam":
+        opt = optax.adam(o["learning_rate"])
+    else:  # backtracking needs only values: the default zoom line search would need reverse mode
+        opt = optax.lbfgs(linesearch=optax.scale_by_backtracking_linesearch(max_backtracking_steps=20))
+    import jax
+
+    # One compiled update (the line search evaluates the objective inside it, so it is traced once).
+    lbfgs_update = jax.jit(lambda g, s, z, v: opt.update(g, s, z, value=v, grad=g, value_fn=lambda w: f(w)[0]))
     state = opt.init(x)
     t0 = time.perf_counter()
     vg_c = vg.lower(x).compile()
@@ -68,7 +75,7 @@ def optimise(spec, quiet=False):
         if o["name"] == "adam":
             upd, state = opt.update(grad, state, x)
         else:
-            upd, state = opt.update(grad, state, x, value=val, grad=grad, value_fn=lambda z: f(z)[0])
+            upd, state = lbfgs_update(grad, state, x, val)
         x = jnp.clip(optax.apply_updates(x, upd), lo, hi)  # projection onto the bounds
     bar.close()
     hist = pd.DataFrame(rows)

@@ -50,10 +50,14 @@ optimizer: {name: adam, learning_rate: 0.2, steps: 4, tol: 0}
 
 
 def test_short_run_lowers_objective_and_respects_bounds(tmp_path):
+    from afcjax import core as C
+
     f = tmp_path / "t.yaml"
     f.write_text(TUNE)
     spec = tunefile.load(f)
+    before = C.TRACES["solve_batch"]
     hist, gains, info = tune.optimise(spec, quiet=True)
+    assert C.TRACES["solve_batch"] == before + 1  # the tuner compiles once, whatever the step count
     assert hist.objective.iloc[-1] < hist.objective.iloc[0]
     assert (hist.kp <= 0.36 + 1e-12).all() and (hist.kp >= 0.1).all()
     assert gains["kp"] == pytest.approx(0.36)  # more Kp lowers ITAE: the bound binds
@@ -93,3 +97,10 @@ def test_afc_gains_only_for_ilc(tmp_path):
         "kd: {init", "A: {init"))
     with pytest.raises(io.FileError, match="cannot tune 'A'"):
         tunefile.load(f)
+
+
+def test_lbfgs_lowers_objective(tmp_path):
+    f = tmp_path / "t.yaml"
+    f.write_text(TUNE.replace("{name: adam, learning_rate: 0.2, steps: 4, tol: 0}", "{name: lbfgs, steps: 3, tol: 0}"))
+    hist, gains, _ = tune.optimise(tunefile.load(f), quiet=True)
+    assert hist.objective.min() < hist.objective.iloc[0] and gains["kp"] <= 0.36 + 1e-12
