@@ -123,7 +123,7 @@ def simulate(
     stride = 0 if trajectory_dt is None else int(round(trajectory_dt / dt_save))
     if trajectory_dt is not None and (stride < 1 or abs(stride * dt_save - trajectory_dt) > 1e-9):
         raise ValueError(f"trajectory_dt must be a positive multiple of dt_save={dt_save}; got {trajectory_dt}")
-    static = P.Static(controller, loop, mass, road, float(t_end), float(dt_save), stride, 8, max_steps, dtype)
+    static = P.Static(controller, loop, mass, road, float(t_end), float(dt_save), stride, max_steps=max_steps, dtype=dtype)
     P.check_static(static)
     p, n = batch_params(overrides, dtype=dtype)
     P.check_params(p, static)

@@ -30,7 +30,7 @@ class Refused(Exception):
 
 def static_for(spec, ctrl, table) -> P.Static:
     st = P.Static(ctrl.controller, ctrl.loop, ctrl.mass, spec.model["road"], spec.model["t_end"],
-                  spec.model["dt_save"], 0, 8, spec.model["max_steps"], spec.model["dtype"])
+                  spec.model["dt_save"], max_steps=spec.model["max_steps"], dtype=spec.model["dtype"])
     if st.max_steps == 0:
         ts = table.get("afc.Ts", ctrl.base.get("afc.Ts", spec.base.get("afc.Ts", P.AFC.Ts)))
         st = dataclasses.replace(st, max_steps=core.default_max_steps(st, float(np.min(ts))))

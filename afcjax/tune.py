@@ -24,7 +24,7 @@ def build(spec):
     over = P.resolve_derived({**spec.base, **spec.scenarios()})
     batch, n = core.batch_params(over, dtype=spec.model["dtype"])
     static = P.Static(spec.controller, spec.loop, spec.mass, spec.model["road"], spec.model["t_end"],
-                      spec.model["dt_save"], 0, 8, spec.model["max_steps"], spec.model["dtype"])
+                      spec.model["dt_save"], max_steps=spec.model["max_steps"], dtype=spec.model["dtype"])
     P.check_params(batch, static)
     static = core.finalize_static(static, batch)
     names = tuple(spec.tune)
