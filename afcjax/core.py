@@ -68,12 +68,23 @@ def compiled(static: P.Static):
     return jax.jit(functools.partial(solve_batch, static))
 
 
-def finalize_static(static: P.Static, p: P.Params) -> P.Static:
-    P.check_static(static)
+def resolve_auto(static: P.Static, ts_min: float) -> P.Static:
+    """Fill the automatic settings: max_steps, and grid points per step (which caps h).
+
+    Measured optimum (benchmarks/NOTES.md): PD's smooth response is step-cap bound and runs
+    fastest with 12 points (h <= 11 ms); AFC's 10 Hz wheel ring bounds its steps by accuracy,
+    and it runs fastest with 6 (h <= 5 ms), where the recording costs less.
+    """
+    if static.points_per_step == 0:
+        static = dataclasses.replace(static, points_per_step=6 if static.controller == "afc" else 12)
     if static.max_steps == 0:
-        ts_min = float(np.min(np.asarray(p.afc.Ts)))
         static = dataclasses.replace(static, max_steps=default_max_steps(static, ts_min))
     return static
+
+
+def finalize_static(static: P.Static, p: P.Params) -> P.Static:
+    P.check_static(static)
+    return resolve_auto(static, float(np.min(np.asarray(p.afc.Ts))))
 
 
 def batch_params(overrides: dict | None = None, base: P.Params | None = None, dtype="float64"):

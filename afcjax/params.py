@@ -125,7 +125,7 @@ class Static:
     t_end: float = 20.0  # s
     dt_save: float = 1e-3  # metric grid spacing, s
     save_stride: int = 0  # keep a trajectory every `save_stride` grid points; 0: none
-    points_per_step: int = 6  # grid points one step may cover; caps h_max (6: fastest measured, NOTES.md)
+    points_per_step: int = 0  # grid points one step may cover, caps h; 0: auto (12 passive/pd, 6 afc; NOTES.md)
     max_steps: int = 0  # 0: chosen from t_end (and Ts in sampled mode)
     dtype: str = "float64"
 
@@ -243,8 +243,8 @@ def check_static(static: Static) -> None:
         raise ValueError(f"dt_save must be in (0, t_end]; got {static.dt_save}")
     if static.dtype not in ("float64", "float32"):
         raise ValueError(f"dtype must be 'float64' or 'float32'; got {static.dtype!r}")
-    if static.points_per_step < 2:
-        raise ValueError("points_per_step must be >= 2")
+    if static.points_per_step == 1 or static.points_per_step < 0:
+        raise ValueError("points_per_step must be >= 2 (or 0 for automatic)")
     if static.max_steps < 0 or static.save_stride < 0:
         raise ValueError("max_steps and save_stride must be >= 0")
 

@@ -31,10 +31,8 @@ class Refused(Exception):
 def static_for(spec, ctrl, table) -> P.Static:
     st = P.Static(ctrl.controller, ctrl.loop, ctrl.mass, spec.model["road"], spec.model["t_end"],
                   spec.model["dt_save"], max_steps=spec.model["max_steps"], dtype=spec.model["dtype"])
-    if st.max_steps == 0:
-        ts = table.get("afc.Ts", ctrl.base.get("afc.Ts", spec.base.get("afc.Ts", P.AFC.Ts)))
-        st = dataclasses.replace(st, max_steps=core.default_max_steps(st, float(np.min(ts))))
-    return st
+    ts = table.get("afc.Ts", ctrl.base.get("afc.Ts", spec.base.get("afc.Ts", P.AFC.Ts)))
+    return core.resolve_auto(st, float(np.min(ts)))
 
 
 def chunk_params(spec, ctrl, table, lo, hi, size):

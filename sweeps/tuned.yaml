@@ -7,7 +7,7 @@ controllers:
   - pd
   - {controller: pd, label: pd_tuned, base: {gains: {kp: 4.134908, kd: 0.065193, ka: 91389.68}}}
   - afc
-  - {controller: afc, label: afc_tuned, base: {gains: {kp: 0.214119, kd: 0.057667, ka: 23652.91, A: 212.4478, B: 115.7801}}}
+  - {controller: afc, label: afc_tuned, base: {gains: {kp: 0.214108, kd: 0.057674, ka: 23649.51, A: 212.9044, B: 116.954}}}
 axes:
   vehicle.payload: {linspace: [0, 500, 25]}
   disturbance.constant.force: {linspace: [0, 5000, 25]}

@@ -1,9 +1,9 @@
-# Tuned by `afcjax tune sweeps/tune_afc.yaml` (afc, smoothmax objective 1.37739 -> 1.07341).
+# Tuned by `afcjax tune sweeps/tune_afc.yaml` (afc, smoothmax objective 1.37739 -> 1.07342).
 # Paste this base: block into a sweep file.
 base:
   gains:
-    kp: 0.2141190641248371
-    kd: 0.05766710027261849
-    ka: 23652.907002643802
-    A: 212.44777229972013
-    B: 115.78008329080133
+    kp: 0.2141080607144933
+    kd: 0.057674238962234045
+    ka: 23649.50995638615
+    A: 212.90443300837822
+    B: 116.95396152714372
