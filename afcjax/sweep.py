@@ -7,7 +7,6 @@ padded) -> one batched call per chunk on all local devices -> chunk Parquet file
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import os
 import shutil
