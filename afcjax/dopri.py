@@ -66,6 +66,10 @@ class Solution(NamedTuple):
     n_rhs: jax.Array
 
 
+# Python floats, not numpy scalars: they take the state's dtype, so float32 stays float32.
+C, B, E, PL = C.tolist(), B.tolist(), E.tolist(), P.tolist()
+
+
 def rk_step(f, t, y, f0, h, args, t_left):
     """One Dormand-Prince step: 5th-order solution, error estimate, the 7 stages.
 
@@ -89,7 +93,7 @@ def dense_coeffs(ks, rows=None):
     the 7 stages (written elementwise: an einsum lowered to one tiny matmul per lane).
     """
     rows = slice(rows)
-    return [sum(P[s, j] * ks[s][rows] for s in range(7) if P[s, j] != 0) for j in range(4)]
+    return [sum(PL[s][j] * ks[s][rows] for s in range(7) if PL[s][j] != 0) for j in range(4)]
 
 
 def dense(y0, h, Q, theta, rows=None):

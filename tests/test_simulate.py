@@ -56,3 +56,13 @@ def test_bad_values_raise_clear_errors(kw, needle):
 def test_unknown_controller():
     with pytest.raises(ValueError, match="controller"):
         afcjax.simulate("lqr")
+
+
+def test_float32_stays_float32_and_is_accurate_to_its_precision():
+    import reference
+
+    r = afcjax.simulate("afc", dtype="float32", overrides={"solver.rtol": 1e-5, "solver.atol": 1e-7},
+                        trajectory_dt=0.01)
+    assert r.traj["zs"].dtype == np.float32 and r.metrics.status[0] == "ok"
+    ref = reference.solve("afc", t_eval=r.t)
+    assert np.max(np.abs(r.traj["zs"][0] - ref)) < 1e-6  # measured 1.3e-7 m; float64 gives 4e-9 m
