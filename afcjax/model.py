@@ -56,20 +56,23 @@ def _lagged(p: Params, u, y):
     return jnp.where(p.actuator.tau > 0, y[FA], _saturate(p, u))
 
 
+def command(static: Static, p: Params, y):
+    """The force command of every controller but the `ideal` AFC loop (which needs S)."""
+    if static.controller == "passive":
+        return jnp.zeros_like(y[ZS])
+    if static.controller == "pd":
+        return pd_force(p, y)
+    if static.loop == "filtered":
+        return pd_force(p, y) + y[Q]
+    return y[HOLD]  # sampled: the held command
+
+
 def actuator(static: Static, p: Params, t, y):
     """(F_a measured, command into the lag, body force sum S)."""
     S = body_forces(static, p, t, y)
-    m_s = sprung_mass(p)
-    if static.controller == "passive":
-        u = jnp.zeros_like(y[ZS])
-    elif static.controller == "pd":
-        u = pd_force(p, y)
-    elif static.loop == "filtered":
-        u = pd_force(p, y) + y[Q]
-    elif static.loop == "sampled":
-        u = y[HOLD]
-    else:  # ideal: solve the algebraic loop exactly, so that M^ zs'' = Ka PD
-        return (m_s / y[MH]) * pd_force(p, y) - S, jnp.zeros_like(S), S
+    if static.controller == "afc" and static.loop == "ideal":  # solve the algebraic loop: M^ zs'' = Ka PD
+        return (sprung_mass(p) / y[MH]) * pd_force(p, y) - S, jnp.zeros_like(S), S
+    u = command(static, p, y)
     return _lagged(p, u, y), _saturate(p, u), S
 
 
@@ -121,12 +124,8 @@ def observe(static: Static):
         a_s = dy[VS]
         if static.controller == "afc" and static.loop == "ideal":
             fa = actuator(static, p, t, y)[0]
-        elif static.controller == "passive":
-            fa = jnp.zeros_like(a_s)
-        else:  # the measured force: lag state, or the saturated command (no external-force terms needed)
-            u = y[HOLD] if (static.controller == "afc" and static.loop == "sampled") else pd_force(p, y)
-            u = u + y[Q] if (static.controller == "afc" and static.loop == "filtered") else u
-            fa = _lagged(p, u, y)
+        else:  # the measured force, without the external-force terms that only `ideal` needs
+            fa = _lagged(p, command(static, p, y), y)
         e = p.reference.height - y[ZS]
         # The road only matters for stored trajectories; skip its sin() when none is kept.
         zr = road_height(static.road, p.disturbance.road, t) if static.save_stride else jnp.zeros_like(t)
