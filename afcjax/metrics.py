@@ -5,7 +5,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import dopri
-from .model import I_A2, I_E2, I_ESS, I_F2, I_FT, I_FT2, I_TE, MH, OBS, ZS, sprung_mass
+from .model import I_A2, I_E2, I_ESS, I_F2, I_FT, I_FT2, I_TE, MH, ZS, extremes, sprung_mass
 
 UNITS = {
     "zs_min": "m", "zs_max": "m", "zs_final": "m", "e_rms": "m", "e_max_after_2s": "m", "e_ss": "m",
@@ -14,38 +14,42 @@ UNITS = {
     "mhat_final": "kg", "status": "", "steps": "", "rejected": "", "rhs_evals": "",
 }
 METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected", "rhs_evals"))
-_O = {name: i for i, name in enumerate(OBS)}
 
 
 def compute(sol: dopri.Solution, params, static) -> dict:
     """Metric arrays (batch,) from a vmapped Solution; non-ok rows are NaN."""
     T = static.t_end
-    y, hi, lo = sol.y, sol.obs_max, sol.obs_min
-    peak = lambda name: jnp.maximum(hi[..., _O[name]], -lo[..., _O[name]])
+    y = sol.y
+    names_max, names_min = extremes(static)
+    hi = {name: sol.obs_max[..., i] for i, name in enumerate(names_max)}
+    lo = {name: sol.obs_min[..., i] for i, name in enumerate(names_min)}
+    peak = lambda name: jnp.maximum(hi[name], -lo[name])
+    no_mhat = static.controller != "afc"
+    if no_mhat:  # not recorded; NaN below
+        hi["mhat"] = lo["mhat"] = jnp.zeros_like(y[..., MH])
     mean_ft = y[..., I_FT] / T
     var_ft = jnp.maximum(y[..., I_FT2] / T - mean_ft**2, 0.0)
     v = params.vehicle
     wheel_load = (sprung_mass(params) + v.mu) * v.g
     out = {
-        "zs_min": lo[..., _O["zs"]],
-        "zs_max": hi[..., _O["zs"]],
+        "zs_min": lo["zs"],
+        "zs_max": hi["zs"],
         "zs_final": y[..., ZS],
         "e_rms": jnp.sqrt(y[..., I_E2] / T),
-        "e_max_after_2s": hi[..., _O["e_abs_after_2s"]],
+        "e_max_after_2s": hi["e_abs_after_2s"],
         "e_ss": y[..., I_ESS] / min(2.0, T),
         "itae": y[..., I_TE],
         "accel_rms": jnp.sqrt(y[..., I_A2] / T),
         "accel_peak": peak("accel"),
-        "travel_max": hi[..., _O["travel_abs"]],
+        "travel_max": hi["travel_abs"],
         "tyre_load_rms": jnp.sqrt(var_ft) / wheel_load,
         "fa_peak": peak("fa"),
         "fa_rms": jnp.sqrt(y[..., I_F2] / T),
-        "mhat_min": lo[..., _O["mhat"]],
-        "mhat_max": hi[..., _O["mhat"]],
+        "mhat_min": lo["mhat"],
+        "mhat_max": hi["mhat"],
         "mhat_final": y[..., MH],
     }
     ok = sol.status == dopri.OK
-    no_mhat = static.controller != "afc"
     for k, val in out.items():
         val = jnp.broadcast_to(val, ok.shape)
         nan = ~ok | no_mhat if k.startswith("mhat") else ~ok

@@ -117,26 +117,58 @@ def sample_update(static: Static):
     return update
 
 
+def _outputs(static: Static, t, y, dy, p: Params) -> dict:
+    """Every per-grid-point output by name (OBS). zs'' comes from the interpolant's derivative."""
+    a_s = dy[VS]
+    if static.controller == "afc" and static.loop == "ideal":
+        fa = actuator(static, p, t, y)[0]
+    else:  # the measured force, without the external-force terms that only `ideal` needs
+        fa = _lagged(p, command(static, p, y), y)
+    e = p.reference.height - y[ZS]
+    out = dict(zs=y[ZS], zu=y[ZU], e=e, accel=a_s, fa=fa, mhat=y[MH],
+               e_abs_after_2s=jnp.where(t >= 2.0, jnp.abs(e), 0.0), travel_abs=jnp.abs(y[ZS] - y[ZU]))
+    out["zr"] = lambda: road_height(static.road, p.disturbance.road, t)  # only trajectories need it
+    # The estimate the controller uses: the filter output, or the raw Eq. (1) value.
+    out["fhat"] = y[Q] if static.loop == "filtered" else fa - y[MH] * a_s
+    return out
+
+
 def observe(static: Static):
-    """Per-grid-point outputs, in the order of OBS. zs'' comes from the interpolant's derivative."""
+    """Trajectory outputs on the save grid, in the order of OBS."""
 
     def obs(t, y, dy, p: Params):
-        a_s = dy[VS]
-        if static.controller == "afc" and static.loop == "ideal":
-            fa = actuator(static, p, t, y)[0]
-        else:  # the measured force, without the external-force terms that only `ideal` needs
-            fa = _lagged(p, command(static, p, y), y)
-        e = p.reference.height - y[ZS]
-        # The road only matters for stored trajectories; skip its sin() when none is kept.
-        zr = road_height(static.road, p.disturbance.road, t) if static.save_stride else jnp.zeros_like(t)
-        # The estimate the controller uses: the filter output, or the raw Eq. (1) value.
-        fhat = y[Q] if static.loop == "filtered" else fa - y[MH] * a_s
-        return jnp.stack([
-            y[ZS], y[ZU], zr, e, a_s, fa, y[MH],
-            jnp.where(t >= 2.0, jnp.abs(e), 0.0), jnp.abs(y[ZS] - y[ZU]), fhat,
-        ])
+        out = _outputs(static, t, y, dy, p)
+        return jnp.stack([out[k]() if k == "zr" else out[k] for k in OBS])
 
     return obs
+
+
+def extremes(static: Static) -> tuple[tuple, tuple]:
+    """(outputs whose running max, outputs whose running min) over the save grid the metrics
+    need. Only these are evaluated per grid point in a sweep: recording every output's max
+    and min cost more than the rest of the step's observation (benchmarks/NOTES.md)."""
+    mhat = ("mhat",) if static.controller == "afc" else ()
+    return (("zs", "accel", "fa", "e_abs_after_2s", "travel_abs") + mhat, ("zs", "accel", "fa") + mhat)
+
+
+def maxima(static: Static):
+    """Per-grid-point outputs whose running max is kept, in the order of extremes()[0]."""
+
+    def mx(t, y, dy, p: Params):
+        out = _outputs(static, t, y, dy, p)
+        return jnp.stack([out[k] for k in extremes(static)[0]])
+
+    return mx
+
+
+def minima(static: Static):
+    """Per-grid-point outputs whose running min is kept, in the order of extremes()[1]."""
+
+    def mn(t, y, dy, p: Params):
+        out = _outputs(static, t, y, dy, p)
+        return jnp.stack([out[k] for k in extremes(static)[1]])
+
+    return mn
 
 
 def diverged(y):

@@ -7,6 +7,7 @@ from __future__ import annotations
 import jax.numpy as jnp
 
 from .params import Disturbance
+from .trig import cos2pi, sin2pi
 
 
 def road_height(kind: str, road, t):
@@ -14,9 +15,9 @@ def road_height(kind: str, road, t):
     s = (t - road.onset) / road.duration
     inside = (s >= 0) & (s <= 1)
     if kind == "bump_hole":
-        return jnp.where(inside, road.height * jnp.sin(2 * jnp.pi * s), 0.0)
+        return jnp.where(inside, road.height * sin2pi(s), 0.0)
     if kind == "half_cosine":
-        return jnp.where(inside, 0.5 * road.height * (1 - jnp.cos(2 * jnp.pi * s)), 0.0)
+        return jnp.where(inside, 0.5 * road.height * (1 - cos2pi(s)), 0.0)
     if kind == "step":
         return jnp.where(t >= road.onset, road.height, 0.0)
     if kind == "flat":
@@ -37,7 +38,7 @@ def external_force(dist: Disturbance, t):
     """F_d(t), N, positive downward on the body (payload weight excluded)."""
     c, h = dist.constant, dist.harmonic
     fc = c.on * c.force * (t >= c.onset)
-    fh = h.on * h.amplitude * jnp.sin(2 * jnp.pi * h.freq * (t - h.onset)) * (t >= h.onset)
+    fh = h.on * h.amplitude * sin2pi(h.freq * (t - h.onset)) * (t >= h.onset)
     return fc + fh
 
 

@@ -74,3 +74,18 @@ def test_payload_adds_weight_and_inertia():
     assert abs(zf[0]) < 1e-12
     assert abs(zf[1] - (-100.0 * 9.81 / k)) < 1e-6
     assert abs(zf[2]) < 1e-12
+
+
+def test_fast_sine_matches_numpy():
+    """afcjax.trig.sin2pi (fused polynomial) against numpy's sin, in cycles, over a sweep's range."""
+    from afcjax.trig import cos2pi, sin2pi
+
+    s = np.concatenate([np.linspace(-3, 3, 20001), np.random.default_rng(1).uniform(0, 400, 20000),
+                        [0.25, 0.5, 0.75, -0.25, 1e-9]])
+    ref = np.sin(2 * np.pi * (s - np.round(s)))  # numpy reduced the same exact way
+    assert np.max(np.abs(np.asarray(sin2pi(jnp.asarray(s))) - ref)) < 1e-15
+    assert np.max(np.abs(np.asarray(cos2pi(jnp.asarray(s))) - np.cos(2 * np.pi * (s - np.round(s))))) < 1e-15
+    s32 = s.astype(np.float32)
+    f32 = sin2pi(jnp.asarray(s32))
+    ref32 = np.sin(2 * np.pi * (s32.astype(float) - np.round(s32.astype(float))))  # same float32 inputs
+    assert f32.dtype == jnp.float32 and np.max(np.abs(np.asarray(f32) - ref32)) < 1e-6
