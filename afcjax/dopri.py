@@ -248,7 +248,11 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
 
         at_sample = land & (t_stop == t_sp)
         y_new = jnp.where(at_sample, update(t_new, y5, args), y5) if sampled else y5
-        f_new = jnp.where(land, f(t_new, y_new, args), ks[6])
+        fresh = lambda: jnp.where(land, f(t_new, y_new, args), ks[6])
+        if sampled:  # a sampled loop lands on every sample instant
+            f_new = fresh()
+        else:  # few steps land: skip the extra evaluation of f for the whole batch when none does
+            f_new = jax.lax.cond(jnp.any(land & accept), fresh, lambda: ks[6])
 
         factor = jnp.clip(0.9 * jnp.where(en > 0, en, 1e-10) ** -0.2, 0.2, 10.0)
         factor = jnp.where(accept, factor, jnp.minimum(factor, 0.9))
