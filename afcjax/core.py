@@ -31,8 +31,7 @@ def solve_one(static: P.Static, p: P.Params) -> dopri.Solution:
     grid = dopri.Grid(static.t_end, static.n_grid, static.save_stride, static.points_per_step)
     return dopri.solve(
         model.vector_field(static), model.initial_state(p, dtype), p,
-        grid=grid, observe=model.observe(static), maxima=model.maxima(static),
-        minima=model.minima(static),
+        grid=grid, observe=model.observe(static), extremes=model.extremes(static),
         breakpoints=breakpoints(static.road, p.disturbance, static.t_end),
         rtol=p.solver.rtol, atol=p.solver.atol, h_min=p.solver.h_min, h_max=p.solver.h_max,
         period=p.afc.Ts if sampled else jnp.inf,

@@ -57,8 +57,8 @@ class Grid(NamedTuple):
 class Solution(NamedTuple):
     y: jax.Array  # final state (n_state, lanes)
     t: jax.Array  # time reached (lanes,)
-    obs_max: jax.Array  # running max of maxima() over the grid (n_max, lanes)
-    obs_min: jax.Array  # running min of minima() over the grid (n_min, lanes)
+    obs_max: jax.Array  # running max of extremes() over the grid (n_ext, lanes)
+    obs_min: jax.Array  # running min of extremes() over the grid (n_ext, lanes)
     traj: jax.Array | None  # (lanes, n // stride + 1, n_obs) or None
     status: jax.Array  # OK, MAX_STEPS or DIVERGED (lanes,)
     n_accepted: jax.Array
@@ -145,9 +145,10 @@ def solve(f: Callable, y0: jax.Array, args, **kw) -> Solution:
         trajectory (every grid.stride points); dy is the derivative of the dense
         interpolant (f itself at step ends), so observing a rate costs no extra
         evaluation of f. At a sample instant it sees the state after the update.
-    maxima, minima(t, y, dy, args): vectors whose running max / min over every save-grid
-        point is kept (obs_max, obs_min). Default: observe. Only what they list is
-        computed per grid point, which is most of the recording cost.
+    extremes(t, y, dy, args): vector whose running max and min over every save-grid point
+        are kept (obs_max, obs_min). Default: observe. Only what it lists is computed per
+        grid point (observe too when a trajectory is kept): that is most of the recording
+        cost, so list only what is needed.
     breakpoints: (n_bp, lanes) or (n_bp,) times no step may cross (pad with inf). After
         landing on one the derivative is evaluated afresh (no FSAL across a jump in f).
     rtol, atol, h_min, h_max: per lane or scalar. A step <= h_min is accepted whatever its error.
@@ -169,7 +170,7 @@ def solve(f: Callable, y0: jax.Array, args, **kw) -> Solution:
 
 def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0.0, h_max=jnp.inf,
            period=jnp.inf, update=None, diverged=None, error_mask=None, max_steps=100_000, h0=None,
-           observe_rows=None, maxima=None, minima=None):
+           observe_rows=None, extremes=None):
     dtype = y0.dtype
     n_state, lanes = y0.shape
     lane = lambda x: jnp.broadcast_to(jnp.asarray(x, dtype), (lanes,))
@@ -187,8 +188,7 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
         h0 = initial_step(f, t0, y0, f0, args, rtol, atol, mask)
     h = jax.lax.stop_gradient(jnp.minimum(lane(h0), h_cap))
 
-    maxima = observe if maxima is None else maxima
-    minima = observe if minima is None else minima
+    extremes = observe if extremes is None else extremes
     at0 = (t0, y0[:observe_rows], f0[:observe_rows], args)
     obs0 = observe(t0, y0[:observe_rows], f0[:observe_rows], args)
     n_obs = obs0.shape[0]
@@ -198,7 +198,7 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
     ilane = lambda v: jnp.full(lanes, v, jnp.int32)
     carry = dict(
         t=t0, y=y0, f=f0, h=h, k=lane(1.0 if sampled else 0.0), j=ilane(1),
-        omax=maxima(*at0), omin=minima(*at0), traj=traj, status=ilane(OK), done=jnp.zeros(lanes, bool),
+        omax=extremes(*at0), omin=extremes(*at0), traj=traj, status=ilane(OK), done=jnp.zeros(lanes, bool),
         n_acc=ilane(0), n_rej=ilane(0), n_rhs=ilane(2),
     )
     lane_ids = jnp.arange(lanes)
@@ -215,13 +215,13 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
         take = active & (j <= grid.n) & ((tj < t_new) | (finishing & (tj <= t_new)))
         Q = [q[:, None] for q in dense_coeffs(ks, observe_rows)]
         yj, dyj = dense(y[:, None], h, Q, (tj - t) / h, observe_rows)
-        hi, lo = maxima(tj, yj, dyj, args), minima(tj, yj, dyj, args)  # (n, K, lanes)
+        ex = extremes(tj, yj, dyj, args)  # (n_ext, K, lanes), one stacked array
         # Elementwise over the K points: XLA CPU runs a reduce over the middle axis as a
         # separate library call (~65 us a step at 1024 lanes); this fuses (+9%, NOTES.md).
         omax, omin = c["omax"], c["omin"]
         for i in range(grid.points_per_step):
-            omax = jnp.where(take[i], jnp.maximum(omax, hi[:, i]), omax)
-            omin = jnp.where(take[i], jnp.minimum(omin, lo[:, i]), omin)
+            omax = jnp.where(take[i], jnp.maximum(omax, ex[:, i]), omax)
+            omin = jnp.where(take[i], jnp.minimum(omin, ex[:, i]), omin)
         traj = c["traj"]
         if grid.stride:
             oj = observe(tj, yj, dyj, args)  # (n_obs, K, lanes)

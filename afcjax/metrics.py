@@ -5,7 +5,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import dopri
-from .model import I_A2, I_E2, I_ESS, I_F2, I_FT, I_FT2, I_TE, MH, ZS, extremes, sprung_mass
+from .model import I_A2, I_E2, I_ESS, I_F2, I_FT, I_FT2, I_TE, MH, ZS, extreme_names, sprung_mass
 
 UNITS = {
     "zs_min": "m", "zs_max": "m", "zs_final": "m", "e_rms": "m", "e_max_after_2s": "m", "e_ss": "m",
@@ -20,9 +20,9 @@ def compute(sol: dopri.Solution, params, static) -> dict:
     """Metric arrays (batch,) from a vmapped Solution; non-ok rows are NaN."""
     T = static.t_end
     y = sol.y
-    names_max, names_min = extremes(static)
-    hi = {name: sol.obs_max[..., i] for i, name in enumerate(names_max)}
-    lo = {name: sol.obs_min[..., i] for i, name in enumerate(names_min)}
+    names = extreme_names(static)
+    hi = {name: sol.obs_max[..., i] for i, name in enumerate(names)}
+    lo = {name: sol.obs_min[..., i] for i, name in enumerate(names)}
     peak = lambda name: jnp.maximum(hi[name], -lo[name])
     no_mhat = static.controller != "afc"
     if no_mhat:  # not recorded; NaN below

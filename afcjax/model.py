@@ -143,32 +143,21 @@ def observe(static: Static):
     return obs
 
 
-def extremes(static: Static) -> tuple[tuple, tuple]:
-    """(outputs whose running max, outputs whose running min) over the save grid the metrics
-    need. Only these are evaluated per grid point in a sweep: recording every output's max
-    and min cost more than the rest of the step's observation (benchmarks/NOTES.md)."""
-    mhat = ("mhat",) if static.controller == "afc" else ()
-    return (("zs", "accel", "fa", "e_abs_after_2s", "travel_abs") + mhat, ("zs", "accel", "fa") + mhat)
+def extreme_names(static: Static) -> tuple:
+    """The outputs whose running max and min over the save grid the metrics need. Only these
+    are evaluated per grid point in a sweep (the rest of OBS only for trajectories): the
+    grid points are most of the recording cost (benchmarks/NOTES.md)."""
+    return ("zs", "accel", "fa", "e_abs_after_2s", "travel_abs") + (("mhat",) if static.controller == "afc" else ())
 
 
-def maxima(static: Static):
-    """Per-grid-point outputs whose running max is kept, in the order of extremes()[0]."""
+def extremes(static: Static):
+    """Per-grid-point outputs whose running max and min are kept, in extreme_names() order."""
 
-    def mx(t, y, dy, p: Params):
+    def ex(t, y, dy, p: Params):
         out = _outputs(static, t, y, dy, p)
-        return jnp.stack([out[k] for k in extremes(static)[0]])
+        return jnp.stack([out[k] for k in extreme_names(static)])
 
-    return mx
-
-
-def minima(static: Static):
-    """Per-grid-point outputs whose running min is kept, in the order of extremes()[1]."""
-
-    def mn(t, y, dy, p: Params):
-        out = _outputs(static, t, y, dy, p)
-        return jnp.stack([out[k] for k in extremes(static)[1]])
-
-    return mn
+    return ex
 
 
 def diverged(y):
