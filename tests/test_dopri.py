@@ -35,6 +35,8 @@ def test_fixed_step_fifth_order():
     for h in hs:
         sol = run(1e10, 1e10, h_max=h, h0=h)
         assert int(sol.n_accepted) == int(round(T / h))
+        # f calls: f(0), 6 new stages per step (FSAL), and f afresh after landing on t_end
+        assert int(sol.n_rhs) == 6 * int(round(T / h)) + 2
         errs.append(np.max(np.abs(np.asarray(sol.y) - exact([T])[0])))
     slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
     assert 4.6 < slope < 5.4, (slope, errs)
