@@ -3,7 +3,10 @@
 AFC (filtered loop, ILC) over a payload x constant-force x Kp grid with about N scenarios,
 written to a temporary folder (or --out) exactly as `python -m afcjax.sweep` would.
 
-    python benchmarks/scale.py [--n 100000] [--out DIR]
+    python benchmarks/scale.py [--n 100000] [--out DIR] [--dtype float32]
+
+float32 runs at rtol 1e-5 / atol 1e-7 (the loosest the test suite checks it at, ~1e-7 m in z_s);
+float64, the default, at the sweep defaults rtol 1e-6 / atol 1e-9.
 """
 from __future__ import annotations
 
@@ -21,12 +24,15 @@ def main():
     ap.add_argument("--n", type=int, default=100_000)
     ap.add_argument("--out", type=Path)
     ap.add_argument("--quiet", action="store_true")
+    ap.add_argument("--dtype", choices=("float64", "float32"), default="float64")
     a = ap.parse_args()
     side = max(1, round((a.n / 10) ** 0.5))
     spec_d = {"name": "scale", "controllers": ["afc"], "chunk_size": 2048, "metrics": ["e_max_after_2s"],
               "axes": {"vehicle.payload": {"linspace": [0, 500, side]},
                        "disturbance.constant.force": {"linspace": [0, 5000, side]},
                        "gains.kp": {"linspace": [0.2, 0.4, 10]}}}
+    if a.dtype == "float32":
+        spec_d.update(model={"dtype": "float32"}, base={"solver": {"rtol": 1e-5, "atol": 1e-7}})
     from afcjax import sweep, sweepfile
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -39,7 +45,7 @@ def main():
         wall = time.perf_counter() - t0
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"scenarios={len(df)} wall_s={wall:.1f} scenarios_per_s={len(df) / wall:.0f} peak_rss_mb={rss:.0f} "
-          f"ok={(df.status == 'ok').mean():.4f}")
+          f"ok={(df.status == 'ok').mean():.4f} dtype={a.dtype}")
 
 
 if __name__ == "__main__":
