@@ -104,8 +104,9 @@ def dense(y0, h, Q, theta, rows=None):
 
 
 def _rowsum(rows):
-    """Sum of a few (lanes,) rows, elementwise: XLA CPU runs a reduce over a short leading axis
-    as a separate library call, slower than one more fused add (benchmarks/NOTES.md)."""
+    """Sum of a few (lanes,) rows as fused adds. XLA CPU runs a reduce as a separate library
+    call; for the K grid points that cost 9%, for these short sums it measured neutral
+    (benchmarks/NOTES.md), so both are written the same way."""
     out = rows[0]
     for r in rows[1:]:
         out = out + r

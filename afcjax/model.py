@@ -127,7 +127,7 @@ def _outputs(static: Static, t, y, dy, p: Params) -> dict:
     e = p.reference.height - y[ZS]
     out = dict(zs=y[ZS], zu=y[ZU], e=e, accel=a_s, fa=fa, mhat=y[MH],
                e_abs_after_2s=jnp.where(t >= 2.0, jnp.abs(e), 0.0), travel_abs=jnp.abs(y[ZS] - y[ZU]))
-    out["zr"] = lambda: road_height(static.road, p.disturbance.road, t)  # only trajectories need it
+    out["zr"] = road_height(static.road, p.disturbance.road, t)  # traced, and dropped by XLA where unused
     # The estimate the controller uses: the filter output, or the raw Eq. (1) value.
     out["fhat"] = y[Q] if static.loop == "filtered" else fa - y[MH] * a_s
     return out
@@ -138,7 +138,7 @@ def observe(static: Static):
 
     def obs(t, y, dy, p: Params):
         out = _outputs(static, t, y, dy, p)
-        return jnp.stack([out[k]() if k == "zr" else out[k] for k in OBS])
+        return jnp.stack([out[k] for k in OBS])
 
     return obs
 
