@@ -1,6 +1,6 @@
 """sin(2 pi s) with s in cycles, as fused vector arithmetic.
 
-XLA's CPU sine runs ~13 ns per float64 element (it does not vectorise), and the model
+XLA's CPU sine runs ~13 ns per float64 element (it appears not to vectorise), and the model
 evaluates two sines per stage: in a lean batched loop that was ~60% of the step's cost
 (benchmarks/NOTES.md). This version reduces in cycles (exact: s - round(s) loses no bits)
 and evaluates a degree-21 odd Taylor polynomial on [-pi/2, pi/2]; it runs ~2 ns per element
