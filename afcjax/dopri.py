@@ -203,7 +203,7 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
 
     extremes = observe if extremes is None else extremes
     at0 = (t0, y0[:observe_rows], f0[:observe_rows], args)
-    obs0 = observe(t0, y0[:observe_rows], f0[:observe_rows], args)
+    obs0, ex0 = observe(*at0), extremes(*at0)
     n_obs = obs0.shape[0]
     n_traj = grid.n // grid.stride + 1 if grid.stride else 0
     # Points never reached (a lane that diverged or hit max_steps) stay NaN, never a silent 0.
@@ -211,7 +211,7 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
     ilane = lambda v: jnp.full(lanes, v, jnp.int32)
     carry = dict(
         t=t0, y=y0, f=f0, h=h, k=lane(1.0 if sampled else 0.0), j=ilane(1),
-        omax=extremes(*at0), omin=extremes(*at0), traj=traj, status=ilane(OK), done=jnp.zeros(lanes, bool),
+        omax=ex0, omin=ex0, traj=traj, status=ilane(OK), done=jnp.zeros(lanes, bool),
         n_acc=ilane(0), n_rej=ilane(0), n_rhs=ilane(2 if h0_auto else 1),
     )
     lane_ids = jnp.arange(lanes)
