@@ -103,27 +103,16 @@ def dense(y0, h, Q, theta, rows=None):
     return y, dy
 
 
-def _rowsum(rows):
-    """Sum of a few (lanes,) rows as fused adds. XLA CPU runs a reduce as a separate library
-    call; for the K grid points that cost 9%, for these short sums it measured neutral
-    (benchmarks/NOTES.md), so both are written the same way."""
-    out = rows[0]
-    for r in rows[1:]:
-        out = out + r
-    return out
-
-
 def error_norm(err, y0, y1, rtol, atol, mask):
-    """RMS over the rows where the static tuple `mask` is True."""
     scale = atol + rtol * jnp.maximum(jnp.abs(y0), jnp.abs(y1))
-    return jnp.sqrt(_rowsum([(err[i] / scale[i]) ** 2 for i, m in enumerate(mask) if m]) / sum(mask))
+    r = jnp.where(mask[:, None], (err / scale) ** 2, 0.0)
+    return jnp.sqrt(jnp.sum(r, axis=0) / jnp.sum(mask))
 
 
 def initial_step(f, t0, y0, f0, args, rtol, atol, mask):
     """Hairer's starting step (as scipy's select_initial_step), order 5."""
     scale = atol + jnp.abs(y0) * rtol
-    m = jnp.asarray(mask)[:, None]
-    norm = lambda v: jnp.sqrt(jnp.sum(jnp.where(m, (v / scale) ** 2, 0.0), axis=0) / sum(mask))
+    norm = lambda v: jnp.sqrt(jnp.sum(jnp.where(mask[:, None], (v / scale) ** 2, 0.0), axis=0) / jnp.sum(mask))
     d0, d1 = norm(y0), norm(f0)
     h0 = jnp.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / jnp.maximum(d1, 1e-300))
     f1 = f(t0 + h0, y0 + h0 * f0, args)
@@ -134,9 +123,8 @@ def initial_step(f, t0, y0, f0, args, rtol, atol, mask):
 
 
 def _next_stop(t, breakpoints, k_sample, period, t_end):
-    t_bp = jnp.full_like(t, jnp.inf)
-    for b in breakpoints:  # rows, elementwise (see _rowsum)
-        t_bp = jnp.minimum(t_bp, jnp.where(b > t, b, jnp.inf))
+    later = jnp.where(breakpoints > t, breakpoints, jnp.inf)
+    t_bp = jnp.min(later, axis=0, initial=jnp.inf)
     t_sp = jnp.where(jnp.isfinite(period), k_sample * period, jnp.inf)  # 0 * inf would be NaN
     return jnp.minimum(jnp.minimum(t_bp, t_sp), t_end), t_sp
 
@@ -188,7 +176,7 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
     lane = lambda x: jnp.broadcast_to(jnp.asarray(x, dtype), (lanes,))
     rtol, atol, h_min, h_max, period = map(lane, (rtol, atol, h_min, h_max, period))
     breakpoints = jnp.broadcast_to(jnp.asarray(breakpoints, dtype), (breakpoints.shape[0], lanes))
-    mask = (True,) * n_state if error_mask is None else tuple(bool(m) for m in np.asarray(error_mask))
+    mask = jnp.ones(n_state, bool) if error_mask is None else jnp.asarray(error_mask, bool)
     dt = grid.t_end / grid.n
     h_cap = jnp.minimum(h_max, (grid.points_per_step - 1) * dt)
     t0 = jnp.zeros(lanes, dtype)
@@ -241,7 +229,7 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
             keep = take & (j % grid.stride == 0)
             row = jnp.where(keep, j // grid.stride, n_traj)  # n_traj: dropped
             traj = traj.at[row, :, jnp.broadcast_to(lane_ids, row.shape)].set(jnp.moveaxis(oj, 0, -1), mode="drop")
-        return omax, omin, traj, c["j"] + sum(take[i].astype(c["j"].dtype) for i in range(grid.points_per_step))
+        return omax, omin, traj, c["j"] + jnp.sum(take, axis=0, dtype=c["j"].dtype)
 
     def body(c):
         t, y, h_prop, active = c["t"], c["y"], c["h"], ~c["done"]
@@ -273,9 +261,7 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
         h_next = jnp.where(accept & land, jnp.maximum(h_next, h_prop), h_next)
         h_next = jax.lax.stop_gradient(jnp.minimum(h_next, h_cap))
 
-        bad = ~jnp.isfinite(y_new[0])
-        for r in y_new[1:]:  # rows, elementwise (see _rowsum)
-            bad = bad | ~jnp.isfinite(r)
+        bad = ~jnp.all(jnp.isfinite(y_new), axis=0)
         if diverged is not None:
             bad = bad | diverged(y_new)
         n_acc = c["n_acc"] + (active & accept)
