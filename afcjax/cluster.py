@@ -12,22 +12,22 @@ import os
 import signal
 import time
 
+import jax
 import numpy as np
+
+from . import core
+from .chunks import chunk_frame, chunk_params, static_for
 
 _EXES: dict = {}  # per worker process: (static, lanes) -> compiled executable
 
 
-def compute_chunk(spec, ci, cols, lo, hi, size, blocks, static):
-    """On a worker: the chunk's scenarios [lo, hi) -> its results DataFrame."""
-    import jax
-
-    from . import core
-    from .sweep import chunk_frame, chunk_params
-
+def compute_chunk(spec, ci, lo, hi, size, blocks, static):
+    """On a worker: the chunk's scenarios [lo, hi) -> its results DataFrame (built there from their indices)."""
     if os.environ.get("AFCJAX_FAIL_CHUNK") == f"{ci}:{lo}":  # test hook: this chunk always raises
         raise RuntimeError(f"injected failure in chunk {ci}:{lo}")
     ctrl = spec.controllers[ci]
-    p = chunk_params(spec, ctrl, cols, 0, hi - lo, size)
+    cols = spec.columns(lo, hi)
+    p = chunk_params(spec, ctrl, cols, size)
     bs = size // blocks
     key = (static, bs)
     outs = []
@@ -37,9 +37,7 @@ def compute_chunk(spec, ci, cols, lo, hi, size, blocks, static):
             _EXES[key] = core.compiled(static).lower(pb).compile()
         outs.append(_EXES[key](pb))
     out = jax.tree_util.tree_map(lambda *x: np.concatenate([np.asarray(v) for v in x]), *outs)
-    df = chunk_frame(out, spec, ctrl, cols, 0, hi - lo)
-    df["scenario"] = np.arange(lo, hi)
-    return df
+    return chunk_frame(out, ctrl, cols, lo, hi)
 
 
 def _set_cache(cache_dir):
@@ -56,9 +54,9 @@ def _kill_one_worker(client):
     return pid
 
 
-def run_chunks(spec, table, size, ndev, todo, done, static_for, *, n_workers=None, address=None, cache_dir=None,
-               retries=2):
-    """Submit every chunk; write each as it completes. Returns (compile_s {}, failed chunks)."""
+def run_chunks(spec, size, ndev, todo, done, *, n_workers=None, address=None, cache_dir=None, retries=2):
+    """Submit the chunks, a bounded window at a time; write each as it completes.
+    Returns (compile_s {}, failed chunks)."""
     from distributed import Client, LocalCluster, as_completed
 
     if address:
@@ -75,17 +73,28 @@ def run_chunks(spec, table, size, ndev, todo, done, static_for, *, n_workers=Non
     try:
         if cache_dir and address:
             client.run(_set_cache, cache_dir)
-        statics = {ci: static_for(spec, c, table) for ci, c in enumerate(spec.controllers)}
+        statics = {ci: static_for(spec, c) for ci, c in enumerate(spec.controllers)}
         spec_f = client.scatter(spec, broadcast=True)
-        futures = {}
-        for ci, lo, hi in todo:
-            cols = {k: np.asarray(v)[lo:hi] for k, v in table.items()}
-            fut = client.submit(compute_chunk, spec_f, ci, cols, lo, hi, size, ndev, statics[ci],
+        futures, todo = {}, iter(todo)
+        window = 4 * max(len(client.scheduler_info()["workers"]), 1)  # chunks in flight: bounded memory
+
+        def submit():
+            job = next(todo, None)
+            if job is None:
+                return None
+            ci, lo, hi = job
+            fut = client.submit(compute_chunk, spec_f, ci, lo, hi, size, ndev, statics[ci],
                                 retries=retries, pure=False, key=f"chunk-{spec.hash[:8]}-{ci}-{lo}")
-            futures[fut] = (ci, lo, hi)
+            futures[fut] = job
+            return fut
+
+        queue = as_completed([f for f in (submit() for _ in range(window)) if f is not None])
         n_done, killed = 0, False
-        for fut in as_completed(futures):
-            job = futures[fut]
+        for fut in queue:
+            job = futures.pop(fut)
+            nxt = submit()
+            if nxt is not None:
+                queue.add(nxt)
             if fut.status == "error":
                 failed.append({"controller": spec.controllers[job[0]].label, "first_scenario": job[1],
                                "last_scenario": job[2] - 1, "error": repr(fut.exception())})

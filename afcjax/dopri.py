@@ -185,7 +185,8 @@ def solve(f: Callable, y0: jax.Array, args, **kw) -> Solution:
     rtol, atol, h_min, h_max: per lane or scalar. A step <= h_min is accepted whatever its error.
     period: sample period per lane; at t = k*period (k = 0, 1, ...) `update(t, y, args)`
         replaces the state, e.g. a zero-order-hold controller. inf: none.
-    diverged(y): True stops the lane with status DIVERGED (non-finite always does).
+    diverged(t, y, args): True stops the lane with status DIVERGED (non-finite always does);
+        checked on every accepted step's end state.
     error_mask: static bools, which components enter the error norm (quadratures may be left out).
     max_steps: static bound on accepted + rejected steps per lane.
     h0: first step; None picks it (Hairer). Fixed-step mode: h0 = h_max = h with huge tolerances.
@@ -300,7 +301,7 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
 
         bad = ~jnp.all(jnp.isfinite(y_new), axis=0)
         if diverged is not None:
-            bad = bad | diverged(y_new)
+            bad = bad | diverged(t_new, y_new, args)
         n_acc = c["n_acc"] + (active & accept)
         n_rej = c["n_rej"] + (active & ~accept)
         status = jnp.where(accept & bad, DIVERGED, OK)

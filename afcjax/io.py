@@ -4,6 +4,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -37,25 +38,93 @@ def _lines(node, prefix="", out=None):
     return out
 
 
+class Loader(yaml.SafeLoader):
+    """SafeLoader with YAML 1.2 booleans and floats. YAML 1.1 reads on/off/yes/no as booleans,
+    which turns the key `on:` (disturbance.constant.on) into True, and 1e-6 as a string."""
+
+
+Loader.yaml_implicit_resolvers = {
+    ch: [(tag, rx) for tag, rx in rs if tag != "tag:yaml.org,2002:bool"]
+    for ch, rs in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+Loader.add_implicit_resolver("tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
+                             list("tTfF"))
+# YAML 1.1 reads 1e-6 (no dot) as a string; engineers write tolerances that way.
+Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+                             list("-+0123456789"))
+
+MAX_FILE_BYTES = 1 << 20  # a sweep or tune file is a page of YAML; anything bigger is not one
+
+
+def _refuse_anchors(path, text):
+    """Anchors and aliases are refused before anything is built: expanding nested aliases
+    (a "billion laughs") grows without bound, and no afcjax file needs them."""
+    for ev in yaml.parse(text, Loader=Loader):
+        name = getattr(ev, "anchor", None)
+        if isinstance(ev, yaml.AliasEvent) or name is not None:
+            what = f"alias *{name}" if isinstance(ev, yaml.AliasEvent) else f"anchor &{name}"
+            raise FileError(path, "", ev.start_mark.line + 1,
+                            f"YAML {what}: anchors (&) and aliases (*) are not supported; write the values out")
+
+
+def _refuse_duplicates(path, node, prefix=""):
+    """PyYAML keeps the last of two equal keys without a word; name both lines instead."""
+    if isinstance(node, yaml.MappingNode):
+        seen = {}
+        for k, v in node.value:
+            key = f"{prefix}.{k.value}" if prefix else str(k.value)
+            if key in seen:
+                raise FileError(path, key, k.start_mark.line + 1,
+                                f"duplicate key (first given on line {seen[key]}); keep one")
+            seen[key] = k.start_mark.line + 1
+            _refuse_duplicates(path, v, key)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, v in enumerate(node.value):
+            _refuse_duplicates(path, v, f"{prefix}[{i}]")
+
+
+def read_text(path) -> str:
+    """The file as UTF-8 text, or a FileError that says why it is not one."""
+    path = Path(path)
+    try:
+        if path.is_dir():
+            raise FileError(path, "", None, "is a directory; give a YAML file")
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise FileError(path, "", None, f"is {size} bytes; a sweep or tune file is at most {MAX_FILE_BYTES} bytes")
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise FileError(path, "", None, "no such file") from None
+    except OSError as e:
+        raise FileError(path, "", None, f"cannot read it ({e.strerror or e.__class__.__name__})") from None
+    if b"\0" in raw:
+        raise FileError(path, "", None, "is a binary file (it contains NUL bytes); give a YAML text file")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = raw[:e.start].count(b"\n") + 1
+        raise FileError(path, "", line, f"is not UTF-8 text (byte 0x{raw[e.start]:02x} at offset {e.start}); "
+                        "save it as UTF-8") from None
+
+
 class Doc:
     """A parsed YAML file plus the line of every key, for error messages."""
 
     def __init__(self, path):
         self.path = Path(path)
+        self.text = read_text(path)
         try:
-            self.text = self.path.read_text()
-        except FileNotFoundError:
-            raise FileError(path, "", None, "no such file") from None
-        except (IsADirectoryError, PermissionError, UnicodeDecodeError) as e:
-            raise FileError(path, "", None, f"cannot read it ({e.__class__.__name__})") from None
-        try:
-            node = yaml.compose(self.text, Loader=yaml.SafeLoader)
-            self.data = yaml.safe_load(self.text)
+            _refuse_anchors(path, self.text)
+            node = yaml.compose(self.text, Loader=Loader)
+            _refuse_duplicates(path, node)
+            self.data = yaml.load(self.text, Loader=Loader)
         except yaml.YAMLError as e:
             mark = getattr(e, "problem_mark", None)
             line = mark.line + 1 if mark else None
-            raise FileError(path, "", line, f"YAML syntax error: {getattr(e, 'problem', e)}") from None
+            raise FileError(path, "", line, f"YAML syntax error: {getattr(e, 'problem', None) or e}") from None
         self.lines = _lines(node) if node is not None else {}
+        if self.data is None:
+            raise FileError(path, "", None, "the file is empty; a sweep or tune file is a mapping (name:, axes:, ...)")
         if not isinstance(self.data, dict):
             raise FileError(path, "", 1, "the file must be a mapping of keys (name:, base:, ...)")
         self.hash = hashlib.sha256(self.text.encode()).hexdigest()
@@ -109,6 +178,16 @@ def flatten(doc: Doc, mapping, prefix, key_prefix) -> dict:
             hint = P.closest(path, P.PATHS)
             raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))
     return out
+
+
+def check_out(out: Path):
+    """An output folder must be a folder, or a path whose existing part is one; checked before any work."""
+    out = Path(out)
+    for p in [out, *out.parents]:
+        if p.exists():
+            if not p.is_dir():
+                raise FileError(out, "--out", None, f"{p} is an existing file, not a folder; give a folder")
+            return
 
 
 def atomic_write(path: Path, write):

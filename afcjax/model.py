@@ -177,5 +177,14 @@ def extremes(static: Static):
     return ex
 
 
-def diverged(y):
-    return jnp.abs(y[ZS]) > 1.0
+def diverged(static: Static):
+    """A runaway: body travel, suspension travel or tyre deflection past its bound (p.bounds).
+    A wheel that runs away from a body held near its reference shows in the last two only."""
+
+    def bad(t, y, p: Params):
+        b = p.bounds
+        zr = road_height(static.road, p.disturbance.road, t)
+        return ((jnp.abs(y[ZS]) > b.body_travel) | (jnp.abs(y[ZS] - y[ZU]) > b.suspension_travel)
+                | (jnp.abs(y[ZU] - zr) > b.tyre_deflection))
+
+    return bad

@@ -104,6 +104,19 @@ class Solver:
 
 
 @_pytree
+class Bounds:
+    """A lane whose state passes any of these stops with status `diverged` (MODEL.md section 6).
+
+    Runaway bounds, not the car's working space: the model is linear and has no bump stops,
+    so a heavy load may compress the spring 0.5 m and still be a valid (if poor) answer. A wheel
+    that runs away from the body is caught by the travel bound even while the body stays put.
+    """
+    body_travel: float = 1.0  # |z_s|, m
+    suspension_travel: float = 1.0  # |z_s - z_u|, m
+    tyre_deflection: float = 0.5  # |z_u - z_r|, m (0.5 m is 125 kN on the paper's tyre, 36x its static load)
+
+
+@_pytree
 class Params:
     vehicle: Vehicle = field(default_factory=Vehicle)
     disturbance: Disturbance = field(default_factory=Disturbance)
@@ -112,6 +125,7 @@ class Params:
     actuator: Actuator = field(default_factory=Actuator)
     reference: Reference = field(default_factory=Reference)
     solver: Solver = field(default_factory=Solver)
+    bounds: Bounds = field(default_factory=Bounds)
 
 
 @dataclass(frozen=True)
@@ -196,12 +210,15 @@ _POSITIVE = {
     "vehicle.ms0", "vehicle.mu", "vehicle.ks", "vehicle.kt", "vehicle.g",
     "afc.tau_f", "afc.Ts", "solver.rtol", "solver.atol", "disturbance.road.duration",
     "afc.mass0", "actuator.f_max", "solver.h_max",
+    "bounds.body_travel", "bounds.suspension_travel", "bounds.tyre_deflection",
 }
 _NONNEGATIVE = {
     "vehicle.payload", "vehicle.c", "gains.ka", "actuator.tau", "disturbance.harmonic.freq",
     "solver.h_min", "disturbance.constant.onset", "disturbance.harmonic.onset",
     "disturbance.road.onset",
 }
+MAY_BE_INFINITE = {"afc.mass_min", "afc.mass_max", "actuator.f_max", "solver.h_max", "bounds.body_travel",
+                   "bounds.suspension_travel", "bounds.tyre_deflection"}
 _SWITCH = {"vehicle.payload_weight", "disturbance.constant.on", "disturbance.harmonic.on"}
 
 
@@ -215,24 +232,32 @@ def allowed(path: str) -> str:
     return "a finite number"
 
 
+def unphysical(path: str, value) -> np.ndarray:
+    """Bool mask, True where an entry of `value` is not allowed for parameter `path`."""
+    a = np.asarray(value, dtype=float)
+    bad = np.isnan(a)
+    if path in _POSITIVE:
+        bad |= a <= 0
+    elif path in _NONNEGATIVE:
+        bad |= a < 0
+    elif path in _SWITCH:
+        bad |= ~np.isin(a, (0.0, 1.0))
+    if path not in MAY_BE_INFINITE:
+        bad |= np.isinf(a)
+    return bad
+
+
 def check_value(path: str, value) -> None:
     """Raise ValueError naming `path` if any entry of `value` is not physical."""
     a = np.asarray(value, dtype=float)
-    bad = None
     if a.size == 0:
-        bad = "it is empty"
-    elif np.isnan(a).any():
-        bad = "it is NaN"
-    elif path in _POSITIVE and (a <= 0).any():
-        bad = f"got {a[a <= 0].flat[0]:g}"
-    elif path in _NONNEGATIVE and (a < 0).any():
-        bad = f"got {a[a < 0].flat[0]:g}"
-    elif path in _SWITCH and not np.isin(a, (0.0, 1.0)).all():
-        bad = "got values other than 0 and 1"
-    elif path not in ("afc.mass_min", "afc.mass_max", "actuator.f_max", "solver.h_max") and np.isinf(a).any():
-        bad = "it is infinite"
-    if bad:
-        raise ValueError(f"parameter {path!r} must be {allowed(path)}; {bad}")
+        raise ValueError(f"parameter {path!r} must be {allowed(path)}; it is empty")
+    bad = unphysical(path, a)
+    if bad.any():
+        x = a[bad].flat[0]
+        what = "it is NaN" if np.isnan(x) else "it is infinite" if np.isinf(x) else (
+            "got values other than 0 and 1" if path in _SWITCH else f"got {x:g}")
+        raise ValueError(f"parameter {path!r} must be {allowed(path)}; {what}")
 
 
 def check_static(static: Static) -> None:
@@ -253,19 +278,85 @@ def check_static(static: Static) -> None:
 
 
 def check_params(params: Params, static: Static) -> None:
+    """Every value physical, and no constraint of CONSTRAINTS broken; ValueError names the first
+    offending scenario (batch index) otherwise."""
     for path in PATHS:
         check_value(path, get_path(params, path))
-    if static.loop == "ideal" and static.controller == "afc":
-        lag = np.asarray(params.actuator.tau)
-        fmax = np.asarray(params.actuator.f_max)
-        if (lag > 0).any() or np.isfinite(fmax).any():
-            raise ValueError(
-                "afc.loop 'ideal' solves the algebraic loop exactly and takes no actuator lag "
-                "or saturation; set actuator.tau = 0 and actuator.f_max = inf, or use loop 'filtered'"
-            )
-    lo, hi = np.asarray(params.afc.mass_min), np.asarray(params.afc.mass_max)
-    if (lo >= hi).any():
-        raise ValueError("afc.mass_min must be below afc.mass_max")
+    for c in CONSTRAINTS:
+        if applies(c.where, static):
+            i, text = c.first_broken({p: get_path(params, p) for p in c.paths})
+            if i is not None:
+                raise ValueError(f"scenario {i} ({text}): {c.message}")
+
+
+# ---------------------------------------------------------------- which configuration reads what
+
+def applies(where: dict, static: Static) -> bool:
+    """True if `static` matches every {field: allowed values} of `where` (empty: always)."""
+    return all(getattr(static, k) in v for k, v in where.items())
+
+
+_DRIVEN = {"controller": ("pd", "afc")}  # an actuator and a tracking law
+_AFC = {"controller": ("afc",)}
+_ILC = {"controller": ("afc",), "mass": ("ilc",)}
+# Which configurations read each parameter: a path or a group, most specific entry first;
+# a parameter under no entry is read by every configuration. A swept parameter that a
+# controller does not read gets a warning (its rows would only repeat), not an error: several
+# controllers share a sweep. New controllers, loops, mass laws and roads extend this table.
+USES = {
+    "gains.kp": _DRIVEN, "gains.kd": _DRIVEN, "gains.ka": _DRIVEN,
+    "gains.A": _ILC, "gains.B": _ILC, "afc.mass_min": _ILC, "afc.mass_max": _ILC,
+    "afc.mass0": _AFC,
+    "afc.tau_f": {**_AFC, "loop": ("filtered",)},
+    "afc.Ts": {**_AFC, "loop": ("sampled",)},
+    "actuator": _DRIVEN,
+    "disturbance.road.duration": {"road": ("bump_hole", "half_cosine")},
+    "disturbance.road": {"road": ("bump_hole", "half_cosine", "step")},
+}
+
+
+def uses(static: Static, path: str) -> bool:
+    """Does this configuration read parameter `path` (a derived path: the one it sets)?"""
+    path = DERIVED[path][0] if path in DERIVED else path
+    while path:
+        if path in USES:
+            return applies(USES[path], static)
+        path = path.rpartition(".")[0]
+    return True
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """A contradiction between parameters, or between a parameter and the configuration."""
+
+    paths: tuple  # the parameters it reads
+    bad: object  # {path: array} -> bool array, True where broken
+    message: str
+    where: dict = field(default_factory=dict)  # the configurations it applies to (as in USES)
+
+    def first_broken(self, values: dict):
+        """(index, 'path=value, ...') of the first entry that breaks it, or (None, '')."""
+        v = dict(zip(values, np.broadcast_arrays(*(np.atleast_1d(np.asarray(x, float)) for x in values.values()))))
+        bad = np.broadcast_to(self.bad(v), next(iter(v.values())).shape)
+        if not bad.any():
+            return None, ""
+        i = int(np.argmax(bad))
+        return i, ", ".join(f"{p}={v[p][i]:g}" for p in self.paths)
+
+
+_IDEAL_AFC = {"controller": ("afc",), "loop": ("ideal",)}
+CONSTRAINTS = (
+    Constraint(("actuator.tau",), lambda v: v["actuator.tau"] > 0,
+               "afc loop 'ideal' solves the algebraic loop exactly and cannot honour an actuator lag; "
+               "set actuator.tau = 0, or use loop 'filtered' or 'sampled'", _IDEAL_AFC),
+    Constraint(("actuator.f_max",), lambda v: np.isfinite(v["actuator.f_max"]),
+               "afc loop 'ideal' solves the algebraic loop exactly and cannot honour a saturation; "
+               "set actuator.f_max = inf, or use loop 'filtered' or 'sampled'", _IDEAL_AFC),
+    Constraint(("afc.mass_min", "afc.mass_max"), lambda v: v["afc.mass_min"] >= v["afc.mass_max"],
+               "afc.mass_min must be below afc.mass_max", _ILC),
+    Constraint(("solver.h_min", "solver.h_max"), lambda v: v["solver.h_min"] > v["solver.h_max"],
+               "solver.h_min must not exceed solver.h_max"),
+)
 
 
 # ---------------------------------------------------------------- units and derived axes
@@ -280,11 +371,12 @@ UNITS = {
     "gains.B": "kg/m", "afc.mass0": "kg", "afc.tau_f": "s", "afc.Ts": "s", "afc.mass_min": "kg",
     "afc.mass_max": "kg", "actuator.tau": "s", "actuator.f_max": "N", "reference.height": "m",
     "solver.rtol": "1", "solver.atol": "1", "solver.h_min": "s", "solver.h_max": "s",
+    "bounds.body_travel": "m", "bounds.suspension_travel": "m", "bounds.tyre_deflection": "m",
     "afc.mass0_ratio": "1",
 }
 
-# name -> (target path, description). The target is computed per scenario from the ratio.
-DERIVED = {"afc.mass0_ratio": ("afc.mass0", "M^_0 / m_s, with m_s = ms0 + payload")}
+# name -> (target path, description, the other parameters it reads). Computed per scenario.
+DERIVED = {"afc.mass0_ratio": ("afc.mass0", "M^_0 / m_s, with m_s = ms0 + payload", ("vehicle.ms0", "vehicle.payload"))}
 
 
 def resolve_derived(overrides: dict) -> dict:

@@ -7,6 +7,7 @@ padded) -> one batched call per chunk on all local devices -> chunk Parquet file
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import shutil
@@ -18,54 +19,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import core, io, metrics as M, params as P, parallel, sweepfile
+from . import cluster, core, io, metrics as M, params as P, parallel, plots, sweepfile
+from .chunks import chunk_frame, chunk_params, static_for
 
 STATE = ".sweep-state.json"  # what the chunks in this folder were computed from
 
 
 class Refused(Exception):
     """The out dir holds another sweep's results."""
-
-
-def static_for(spec, ctrl, table) -> P.Static:
-    st = P.Static(ctrl.controller, ctrl.loop, ctrl.mass, spec.model["road"], spec.model["t_end"],
-                  spec.model["dt_save"], max_steps=spec.model["max_steps"], dtype=spec.model["dtype"])
-    value = lambda path, default: table.get(path, ctrl.base.get(path, spec.base.get(path, default)))
-    return core.resolve_auto(st, float(np.min(value("afc.Ts", P.AFC.Ts))), value("actuator.tau", P.Actuator.tau),
-                             value("actuator.f_max", P.Actuator.f_max))
-
-
-def chunk_params(spec, ctrl, table, lo, hi, size):
-    """Params for scenarios [lo, hi), padded to `size` by repeating the last scenario."""
-    idx = np.minimum(np.arange(lo, lo + size), hi - 1)
-    cols = {k: np.asarray(v)[idx] for k, v in table.items()}
-    over = P.resolve_derived({**spec.base, **ctrl.base, **cols})
-    over = {k: (np.broadcast_to(np.asarray(v, float), (size,)) if np.ndim(v) else v) for k, v in over.items()}
-    p, _ = core.batch_params(over, dtype=spec.model["dtype"])
-    return p
-
-
-def check_all(spec, table):
-    """Validate every scenario's parameters before anything runs."""
-    for ctrl in spec.controllers:
-        over = P.resolve_derived({**spec.base, **ctrl.base, **table})
-        for path, v in over.items():
-            P.check_value(path, v)
-
-
-def chunk_frame(out, spec, ctrl, table, lo, hi):
-    n = hi - lo
-    df = pd.DataFrame({"scenario": np.arange(lo, hi)})
-    for k, v in table.items():
-        df[k] = np.asarray(v)[lo:hi]
-    df["controller"] = ctrl.label
-    for k in M.METRICS:
-        df[k] = np.asarray(out.metrics[k])[:n]
-    df["status"] = M.status_names(np.asarray(out.status)[:n])
-    df["steps"] = np.asarray(out.steps)[:n]
-    df["rejected"] = np.asarray(out.rejected)[:n]
-    df["rhs_evals"] = np.asarray(out.n_rhs)[:n]
-    return df
 
 
 def prepare_out(spec, out: Path, overwrite: bool):
@@ -86,25 +47,43 @@ def chunk_path(out, ci, lo):
     return out / "chunks" / f"c{ci:02d}_{lo:09d}.parquet"
 
 
-def run_local(spec, table, size, todo, done):
+def run_local(spec, size, todo, done):
     """All local devices; chunk k+1 is dispatched before chunk k is written. Returns compile times."""
     pending, exes, compile_s = None, {}, {}
-    for job in todo + [None]:
+    for job in itertools.chain(todo, [None]):
         launched = None
         if job is not None:
             ci, lo, hi = job
             ctrl = spec.controllers[ci]
-            p = chunk_params(spec, ctrl, table, lo, hi, size)
+            cols = spec.columns(lo, hi)
+            p = chunk_params(spec, ctrl, cols, size)
             if ctrl.label not in exes:  # compile once per controller, timed apart from running
                 t0 = time.perf_counter()
-                exes[ctrl.label] = parallel.sharded(static_for(spec, ctrl, table)).lower(p).compile()
+                exes[ctrl.label] = parallel.sharded(static_for(spec, ctrl)).lower(p).compile()
                 compile_s[ctrl.label] = time.perf_counter() - t0
-            launched = (job, exes[ctrl.label](p))  # async dispatch
+            launched = (job, cols, exes[ctrl.label](p))  # async dispatch
         if pending is not None:
-            (pci, plo, phi), pres = pending
-            done(pending[0], chunk_frame(pres, spec, spec.controllers[pci], table, plo, phi))
+            (pci, plo, phi), pcols, pres = pending
+            done(pending[0], chunk_frame(pres, spec.controllers[pci], pcols, plo, phi))
         pending = launched
     return compile_s, []
+
+
+def chunk_size_for(spec, chunk_size=None):
+    ndev = parallel.n_devices()
+    return parallel.round_up(min(chunk_size or spec.chunk_size, parallel.round_up(spec.n_scenarios(), ndev)), ndev)
+
+
+def all_jobs(spec, size):
+    """(controller index, first, end) of every chunk, lazily: a huge sweep never lists them all."""
+    n = spec.n_scenarios()
+    for ci in range(len(spec.controllers)):
+        for lo in range(0, n, size):
+            yield ci, lo, min(lo + size, n)
+
+
+def n_jobs(spec, size):
+    return len(spec.controllers) * -(-spec.n_scenarios() // size)
 
 
 def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_workers=None, scheduler=None,
@@ -113,23 +92,25 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
 
     dask_workers / scheduler: run the chunks on a Dask LocalCluster of that many worker
     processes, or on the cluster at that address (see afcjax.cluster); same files either way.
+    Scenarios are built chunk by chunk from their indices (afcjax.scenarios): memory is bounded
+    by the chunk size, not the sweep size, until the results table is assembled.
     """
     from tqdm import tqdm
 
     t_start, wall0 = datetime.now(timezone.utc), time.perf_counter()
-    table = spec.scenarios()
-    check_all(spec, table)
-    n = spec.n_scenarios()
-    ndev = parallel.n_devices()
-    size = parallel.round_up(min(chunk_size or spec.chunk_size, parallel.round_up(n, ndev)), ndev)
+    n, ndev = spec.n_scenarios(), parallel.n_devices()
+    size = chunk_size_for(spec, chunk_size)
+    for w in spec.warnings:
+        print(f"warning: {spec.file}: {w}", file=sys.stderr)
     prepare_out(spec, out, overwrite)
-    jobs = [(ci, lo, min(lo + size, n)) for ci in range(len(spec.controllers)) for lo in range(0, n, size)]
-    todo = [j for j in jobs if not chunk_path(out, j[0], j[1]).exists()]
+    total = n_jobs(spec, size)
+    have = {p.name for p in (out / "chunks").iterdir()}
+    todo = (j for j in all_jobs(spec, size) if chunk_path(out, j[0], j[1]).name not in have)
+    resumed = sum(1 for j in all_jobs(spec, size) if chunk_path(out, j[0], j[1]).name in have) if have else 0
     # Test hooks: stop after N chunks (deterministic interruption), or pause after each chunk (to kill by PID).
     stop_after = int(os.environ.get("AFCJAX_STOP_AFTER_CHUNKS", "0"))
     pause = float(os.environ.get("AFCJAX_SLOW_CHUNKS_S", "0"))
-    bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), unit="chunk", disable=quiet,
-               desc=spec.name, dynamic_ncols=True)
+    bar = tqdm(total=total, initial=resumed, unit="chunk", disable=quiet, desc=spec.name, dynamic_ncols=True)
     count = {"chunks": 0, "scenarios": 0}
     t_run = time.perf_counter()
 
@@ -146,33 +127,30 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
             raise KeyboardInterrupt(f"stopped after {stop_after} chunks (AFCJAX_STOP_AFTER_CHUNKS)")
 
     if dask_workers or scheduler:
-        from . import cluster
-
-        compile_s, failed = cluster.run_chunks(spec, table, size, ndev, todo, done, static_for,
-                                               n_workers=dask_workers, address=scheduler, cache_dir=cache_dir)
+        compile_s, failed = cluster.run_chunks(spec, size, ndev, todo, done, n_workers=dask_workers,
+                                               address=scheduler, cache_dir=cache_dir)
     else:
-        compile_s, failed = run_local(spec, table, size, todo, done)
+        compile_s, failed = run_local(spec, size, todo, done)
     bar.close()
     run_s = time.perf_counter() - t_run
     wall = time.perf_counter() - wall0
-    df = assemble(out, jobs, lambda ci, lo: chunk_path(out, ci, lo))
+    df = assemble(out, lambda: all_jobs(spec, size), lambda ci, lo: chunk_path(out, ci, lo))
     meta = dict(
         name=spec.name, sweep_file=spec.file, sweep_hash=spec.hash, sweep=spec.parsed,
         versions=versions(), start_time=t_start.isoformat(), wall_time_s=wall,
         scenarios_per_s=(count["scenarios"] / run_s) if count["scenarios"] else None,
         scenarios=n, rows=len(df), chunk_size=size, device_count=ndev, compile_s=compile_s,
         backend=("dask " + (scheduler or f"LocalCluster({dask_workers})")) if (dask_workers or scheduler) else "local",
-        resumed_chunks=len(jobs) - len(todo), failed_chunks=failed, units=units(spec),
+        resumed_chunks=resumed, computed_chunks=count["chunks"], failed_chunks=failed, units=units(spec),
+        warnings=spec.warnings,
         status_counts=df.groupby("controller")["status"].value_counts().unstack(fill_value=0).to_dict("index"),
     )
     io.atomic_json(out / "meta.json", meta)
     write_summary(spec, df, out)
-    from . import plots
-
     for metric in spec.metrics:
         plots.save_heatmap(spec, df, metric, out)
     if spec.trajectories["scenarios"] or spec.trajectories["worst"]:
-        save_trajectories(spec, df, table, out)
+        save_trajectories(spec, df, out)
     if failed:
         raise ChunksFailed(failed)
     return df
@@ -190,17 +168,17 @@ def pick_scenarios(spec, df, label):
         g = df[df.controller == label].assign(_bad=lambda d: d.status != "ok")
         g = g.sort_values(["_bad", metric], ascending=False, na_position="first")
         picked += [int(i) for i in g.scenario.head(k)]
-    return sorted({i for i in picked if 0 <= i < spec.n_scenarios()})
+    return sorted(set(picked))  # listed indices were checked against the sweep's size when it was loaded
 
 
-def save_trajectories(spec, df, table, out):
+def save_trajectories(spec, df, out):
     """Rerun the picked scenarios with trajectories kept (10 ms grid) -> trajectories.parquet + .png."""
     frames = []
     for ctrl in spec.controllers:
         idx = pick_scenarios(spec, df, ctrl.label)
         if not idx:
             continue
-        over = P.resolve_derived({**spec.base, **ctrl.base, **{k: np.asarray(v)[idx] for k, v in table.items()}})
+        over = P.resolve_derived({**spec.base, **ctrl.base, **spec.space.at(idx)})
         r = core.simulate(ctrl.controller, loop=ctrl.loop, mass=ctrl.mass, road=spec.model["road"],
                           t_end=spec.model["t_end"], dt_save=spec.model["dt_save"], overrides=over,
                           trajectory_dt=round(0.01 / spec.model["dt_save"]) * spec.model["dt_save"],
@@ -212,8 +190,6 @@ def save_trajectories(spec, df, table, out):
         return None
     tr = pd.concat(frames, ignore_index=True)
     io.atomic_write(out / "trajectories.parquet", lambda p: tr.to_parquet(p, index=False))
-    from . import plots
-
     fig = plots.trajectories_figure(tr)
     fig.savefig(out / "trajectories.png", dpi=110)
     plots.plt.close(fig)
@@ -221,17 +197,16 @@ def save_trajectories(spec, df, table, out):
 
 
 def assemble(out, jobs, path):
-    """Chunks -> results.parquet and results.csv, each written atomically."""
+    """Chunks -> results.parquet and results.csv, each written atomically. jobs() yields the chunks."""
     import pyarrow.csv as pc
     import pyarrow.parquet as pq
 
-    jobs = [j for j in jobs if path(j[0], j[1]).exists()]  # failed chunks are reported, not invented
-
     def stream(open_writer):
-        """A writer for path p that receives every chunk's table in order."""
+        """A writer for path p that receives every chunk's table in order (failed chunks are
+        reported, not invented)."""
         def write(p):
             writer = None
-            for ci, lo, _ in jobs:
+            for ci, lo, _ in (j for j in jobs() if path(j[0], j[1]).exists()):
                 t = pq.read_table(path(ci, lo))
                 writer = writer or open_writer(p, t.schema)
                 writer.write_table(t)
@@ -295,10 +270,24 @@ def main(argv=None):
     ap.add_argument("--dask", type=int, metavar="N", help="run chunks on a local Dask cluster of N worker processes")
     ap.add_argument("--scheduler", metavar="ADDR", help="run chunks on an existing Dask cluster, e.g. tcp://host:8786")
     ap.add_argument("--cache-dir", help="persistent JAX compilation cache for this process and the workers")
+    ap.add_argument("--dry-run", action="store_true", help="print the scenario and chunk counts, controllers, varying "
+                    "parameters, warnings and an estimated wall time from a short calibration; write nothing")
+    ap.add_argument("--force", action="store_true",
+                    help=f"run a sweep of more than {sweepfile.MAX_ROWS:,} rows (scenarios x controllers)")
     args = ap.parse_args(argv)
     try:
-        spec = sweepfile.load(args.file)
+        if args.chunk_size is not None and args.chunk_size < 1:
+            raise io.FileError(args.file, "--chunk-size", None, f"must be >= 1; got {args.chunk_size}")
+        spec = sweepfile.load(args.file, force=args.force)
         out = args.out or Path("results") / spec.name
+        io.check_out(out)
+        if args.dry_run:
+            from . import dryrun
+
+            size = chunk_size_for(spec, args.chunk_size)
+            print("\n".join(dryrun.describe(spec, size)), flush=True)
+            print("\n".join(dryrun.calibrate(spec)))
+            return 0
         if args.cache_dir:
             import jax
 

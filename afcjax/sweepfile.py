@@ -5,8 +5,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import metrics as M, params as P
+from . import checks, metrics as M, params as P
 from .io import Doc, check_keys, flatten, number, type_name
+from .scenarios import Space
 
 TOP = ("name", "description", "base", "model", "controllers", "axes", "samples", "metrics", "plot",
        "chunk_size", "trajectories")
@@ -14,6 +15,9 @@ MODEL_KEYS = ("road", "t_end", "dt_save", "dtype", "max_steps")
 CTRL_KEYS = ("label", "controller", "loop", "mass", "base")
 REDUCE = ("max", "mean", "min")
 AXIS_PATHS = P.PATHS + tuple(P.DERIVED)
+# Rows (scenarios x controllers) a sweep may have without --force: about 2 h at the measured
+# 1 500-1 900 rows/s on 2 cores, and a results table of a few GB that is read back whole.
+MAX_ROWS = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -40,32 +44,23 @@ class SweepSpec:
     plot: dict
     chunk_size: int
     trajectories: dict
+    space: Space = None
+    warnings: list = field(default_factory=list)  # parameters a controller does not read
 
     def scenarios(self):
-        return scenarios(self.axes, self.samples)
+        """{column: values} of every scenario (builds them all: for small sweeps and tests)."""
+        return self.space.all()
+
+    def columns(self, lo, hi):
+        return self.space.columns(lo, hi)
 
     def n_scenarios(self):
-        if self.samples:
-            return self.samples["n"]
-        return int(np.prod([len(v) for v in self.axes.values()])) if self.axes else 1
+        return self.space.n
 
 
 def scenarios(axes, samples):
     """{column: values} for every scenario (grid product, or random/LHS draws)."""
-    if samples:
-        return draw_samples(samples)
-    mesh = np.meshgrid(*axes.values(), indexing="ij")
-    return {k: m.reshape(-1) for k, m in zip(axes, mesh)}
-
-
-def draw_samples(s):
-    rng = np.random.default_rng(s["seed"])
-    n, names = s["n"], list(s["ranges"])
-    if s["method"] == "lhs":  # one draw per stratum on each axis, strata shuffled independently
-        u = (np.stack([rng.permutation(n) for _ in names], 1) + rng.random((n, len(names)))) / n
-    else:
-        u = rng.random((n, len(names)))
-    return {k: lo + (hi - lo) * u[:, i] for i, (k, (lo, hi)) in enumerate(s["ranges"].items())}
+    return Space(axes, samples).all()
 
 
 def _choice(doc, key, value, options):
@@ -146,6 +141,8 @@ def _samples(doc, s):
         raise doc.error("samples.n", f"must be >= 1; got {n}")
     method = _choice(doc, "samples.method", s.get("method", "lhs"), ("lhs", "random"))
     seed = number(doc, "samples.seed", s.get("seed", 0), integer=True)
+    if seed < 0:
+        raise doc.error("samples.seed", f"must be >= 0; got {seed}")
     ranges = s.get("ranges")
     if not isinstance(ranges, dict) or not ranges:
         raise doc.error("samples.ranges", "must map parameter paths to [low, high]")
@@ -199,7 +196,7 @@ def _plot(doc, p, axis_names, metric_names):
     return out
 
 
-def _trajectories(doc, t):
+def _trajectories(doc, t, n):
     t = t or {}
     check_keys(doc, t, ("worst", "scenarios"), "trajectories")
     out = {"scenarios": [], "worst": None}
@@ -207,12 +204,19 @@ def _trajectories(doc, t):
         s = t["scenarios"]
         if not isinstance(s, list):
             raise doc.error("trajectories.scenarios", "must be a list of scenario indices")
-        out["scenarios"] = [number(doc, "trajectories.scenarios", i, integer=True) for i in s]
+        for k, i in enumerate(s):
+            i = number(doc, f"trajectories.scenarios[{k}]", i, integer=True)
+            if not 0 <= i < n:
+                raise doc.error(f"trajectories.scenarios[{k}]", f"scenario {i} does not exist: the sweep has {n} "
+                                f"scenario(s), numbered 0 to {n - 1}")
+            out["scenarios"].append(i)
     if "worst" in t:
         w = t["worst"]
         check_keys(doc, w, ("metric", "n"), "trajectories.worst")
-        out["worst"] = (_choice(doc, "trajectories.worst.metric", w.get("metric"), M.METRICS),
-                        number(doc, "trajectories.worst.n", w.get("n", 3), integer=True))
+        k = number(doc, "trajectories.worst.n", w.get("n", 3), integer=True)
+        if not 1 <= k <= 100:
+            raise doc.error("trajectories.worst.n", f"must be 1 to 100 (scenarios rerun per controller); got {k}")
+        out["worst"] = (_choice(doc, "trajectories.worst.metric", w.get("metric"), M.METRICS), k)
     return out
 
 
@@ -230,8 +234,11 @@ def header(path, top):
     return doc, d, name, base
 
 
-def load(path) -> SweepSpec:
-    """Parse and validate a sweep file; raises io.FileError (file, key path, line)."""
+def load(path, *, force=False) -> SweepSpec:
+    """Parse and validate a sweep file; raises io.FileError (file, key path, line).
+
+    Every scenario's parameters are checked here (checks.first_broken), without building the
+    grid. force: accept more than MAX_ROWS rows."""
     doc, d, name, base = header(path, TOP)
     axes_raw = d.get("axes") or {}
     if not isinstance(axes_raw, dict):
@@ -240,7 +247,7 @@ def load(path) -> SweepSpec:
         raise doc.error("samples", "give axes: (a grid) or samples: (random draws), not both")
     axes = {str(k): _axis(doc, f"axes.{k}", str(k), v) for k, v in axes_raw.items()}
     samples = _samples(doc, d["samples"]) if d.get("samples") else None
-    names = list(samples["ranges"]) if samples else list(axes)
+    space = Space(axes, samples)
     mets = d.get("metrics", ["e_max_after_2s", "e_rms"])
     if not isinstance(mets, list) or not mets:
         raise doc.error("metrics", "must be a non-empty list of metric names")
@@ -248,26 +255,39 @@ def load(path) -> SweepSpec:
     chunk = number(doc, "chunk_size", d.get("chunk_size", 2048), integer=True)
     if chunk < 1:
         raise doc.error("chunk_size", f"must be >= 1; got {chunk}")
+    model = _model(doc, d.get("model"))
+    controllers = _controllers(doc, d.get("controllers"))
+    _check_size(doc, space, len(controllers), force)
     spec = SweepSpec(
         name=name, file=str(path), hash=doc.hash, parsed=d, base={k: v for k, (v, _) in base.items()},
-        model=_model(doc, d.get("model")), controllers=_controllers(doc, d.get("controllers")), axes=axes,
-        samples=samples, metrics=mets, plot=_plot(doc, d.get("plot"), names, mets), chunk_size=chunk,
-        trajectories=_trajectories(doc, d.get("trajectories")),
+        model=model, controllers=controllers, axes=axes, samples=samples,
+        metrics=mets, plot=_plot(doc, d.get("plot"), space.names, mets), chunk_size=chunk,
+        trajectories=_trajectories(doc, d.get("trajectories"), space.n), space=space,
     )
-    _check_combinations(doc, spec)
+    cases = [checks.Case(c.label, static_of(spec, c), {**spec.base, **c.base}, f"controllers[{i}]", tuple(c.base))
+             for i, c in enumerate(controllers)]
+    for case in cases:
+        broken = checks.first_broken(space, case, "samples.ranges" if samples else "axes")
+        if broken:
+            raise doc.error(broken.key, broken.message)
+    spec.warnings = checks.unused(space, cases)
     return spec
 
 
-def _check_combinations(doc, spec):
-    """Cross-parameter checks (e.g. ideal loop without lag) on the first scenario of each controller."""
-    from .core import batch_params
+def static_of(spec, ctrl) -> P.Static:
+    """The configuration a controller runs under (before the automatic settings)."""
+    m = spec.model
+    return P.Static(ctrl.controller, ctrl.loop, ctrl.mass, m["road"], m["t_end"], m["dt_save"],
+                    max_steps=m["max_steps"], dtype=m["dtype"])
 
-    first = {k: v[:1] for k, v in spec.scenarios().items()}
-    for i, c in enumerate(spec.controllers):
-        over = P.resolve_derived({**spec.base, **c.base, **first})
-        static = P.Static(c.controller, c.loop, c.mass, spec.model["road"], spec.model["t_end"], spec.model["dt_save"])
-        try:
-            p, _ = batch_params(over)
-            P.check_params(p, static)
-        except ValueError as e:
-            raise doc.error(f"controllers[{i}]", str(e)) from None
+
+def _check_size(doc, space, n_ctrl, force):
+    rows = space.n * n_ctrl
+    if rows > MAX_ROWS and not force:
+        key = "samples.n" if space.samples else "axes"
+        hours = rows / 1500 / 3600
+        raise doc.error(key, f"{space.n:,} scenarios x {n_ctrl} controller(s) = {rows:,} rows is over the limit of "
+                        f"{MAX_ROWS:,} rows (about {hours:,.0f} h at ~1 500 rows/s on 2 cores); use samples: "
+                        f"{{n: ..., ranges: ...}} to draw fewer scenarios, or a coarser grid, or pass --force")
+    if rows >= 2**62:
+        raise doc.error("axes", f"{space.n:.3g} scenarios cannot be numbered; use a coarser grid")

@@ -128,6 +128,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     try:
         spec = tunefile.load(args.file)
+        out = args.out or Path("results") / f"tune-{spec.name}"
+        io.check_out(out)
+        for w in spec.warnings:
+            print(f"warning: {spec.file}: {w}", file=sys.stderr)
         hist, gains, info = optimise(spec, quiet=args.quiet)
     except io.FileError as e:
         print(f"error: {e}", file=sys.stderr)
@@ -138,7 +142,6 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("\ninterrupted; nothing written", file=sys.stderr)
         return 130
-    out = args.out or Path("results") / f"tune-{spec.name}"
     table = write_outputs(spec, hist, gains, info, out)
     print(table.to_string(index=False))
     print(f"{info['iterations']} iterations x {info['scenarios']} scenarios = {info['simulations']} simulations "

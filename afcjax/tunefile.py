@@ -1,13 +1,13 @@
 """Tune file (YAML) -> validated TuneSpec; shares the sweep file's validators and error style."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from . import params as P
+from . import checks, params as P
 from .io import check_keys, number
 from .objective import AGGREGATES, GAINS, WEIGHTABLE
-from .sweepfile import _axis, _choice, _model, _samples, header, scenarios
+from .scenarios import Space
+from .sweepfile import _axis, _choice, _model, _samples, header
 
 TOP = ("name", "description", "controller", "loop", "mass", "base", "model", "tune", "objective", "batch",
        "optimizer")
@@ -34,9 +34,10 @@ class TuneSpec:
     axes: dict
     samples: dict | None
     optimizer: dict
+    warnings: list
 
     def scenarios(self):
-        return scenarios(self.axes, self.samples)
+        return Space(self.axes, self.samples).all()
 
 
 def _tune(doc, t, controller, mass):
@@ -123,11 +124,21 @@ def load(path) -> TuneSpec:
     if axes and samples:
         raise doc.error("batch", "give axes: or samples:, not both")
     weights, limits, penalty, how, param = _objective(doc, d.get("objective"))
+    space = Space(axes, samples)
+    if space.n > 4096:
+        raise doc.error("batch", f"{space.n} scenarios; at most 4096 per tuning batch (each step simulates all of them)")
+    model = _model(doc, d.get("model"))
+    tuned = _tune(doc, d.get("tune"), controller, mass)
+    static = P.Static(controller, loop, mass, model["road"], model["t_end"], model["dt_save"])
+    case = checks.Case(controller, static, {k: v for k, (v, _) in base.items()}, "controller")
+    broken = checks.first_broken(space, case, "batch.samples.ranges" if samples else "batch.axes")
+    if broken:
+        raise doc.error(broken.key, broken.message)
+    warnings = checks.unused(space, [case])
+    warnings += [f"base.{p} is set but controller {controller!r} does not read it" for p in case.base
+                 if not P.uses(static, p)]
     spec = TuneSpec(name=name, file=str(path), hash=doc.hash, parsed=d, controller=controller, loop=loop, mass=mass,
-                    base={k: v for k, (v, _) in base.items()}, model=_model(doc, d.get("model")),
-                    tune=_tune(doc, d.get("tune"), controller, mass), weights=weights, limits=limits,
+                    base=case.base, model=model, tune=tuned, weights=weights, limits=limits,
                     penalty=penalty, aggregate=how, aggregate_param=param, axes=axes, samples=samples,
-                    optimizer=_optimizer(doc, d.get("optimizer")))
-    if math.prod(len(v) for v in axes.values()) > 4096 or (samples and samples["n"] > 4096):
-        raise doc.error("batch", "at most 4096 scenarios per tuning batch (each step simulates all of them)")
+                    optimizer=_optimizer(doc, d.get("optimizer")), warnings=warnings)
     return spec

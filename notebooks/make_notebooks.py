@@ -15,7 +15,10 @@ import pandas as pd
 import matplotlib.pyplot as plt
 import afcjax
 SMALL = os.environ.get("AFCJAX_SMALL") == "1"   # the tests run every notebook in this small mode
-OUT = Path(os.environ.get("AFCJAX_NB_OUT", "nb_out"))
+# Scratch output under the repository's git-ignored build/ folder, wherever the notebook is run from.
+ROOT = next((p for p in [Path.cwd(), *Path.cwd().parents] if (p / "pyproject.toml").exists()), Path.cwd())
+OUT = Path(os.environ.get("AFCJAX_NB_OUT", ROOT / "build" / "notebooks"))
+OUT.mkdir(parents=True, exist_ok=True)
 """
 
 NB1 = [
@@ -74,7 +77,6 @@ axes:
 metrics: [e_max_after_2s, e_rms]
 plot: {{threshold: {{metric: e_max_after_2s, value: 0.005}}}}
 '''
-OUT.mkdir(exist_ok=True)
 (OUT / "nb_payload.yaml").write_text(text)
 from afcjax import sweepfile, sweep
 spec = sweepfile.load(OUT / "nb_payload.yaml")
@@ -122,7 +124,6 @@ text = open("../sweeps/tune_pd.yaml" if Path("../sweeps").exists() else "sweeps/
 if SMALL:
     text = text.replace("steps: 40", "steps: 3").replace("linspace: [0, 500, 3]", "values: [0, 500]")
     text = text.replace("linspace: [0, 5000, 3]", "values: [3500]")
-OUT.mkdir(exist_ok=True)
 (OUT / "tune.yaml").write_text(text)
 from afcjax import tune, tunefile
 spec = tunefile.load(OUT / "tune.yaml")

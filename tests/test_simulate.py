@@ -58,6 +58,31 @@ def test_diverging_scenario_is_a_status_not_a_crash():
     assert np.isnan(df.e_rms[1]) and np.isfinite(df.e_rms[0])
 
 
+def test_runaway_wheel_is_diverged_not_a_number():
+    """The afc_mass notebook case (M^_0 = 0.1 m_s, T_s = 0.5 ms, 3 s): the body stays within 0.61 m
+    while the wheel runs 13.8 m away from it. The suspension-travel bound stops it; without the
+    bounds the same lane runs to the end and reports that travel as a number."""
+    ms = afcjax.Params().vehicle.ms0
+    r = afcjax.simulate("afc", loop="sampled", mass="fixed", t_end=3.0, overrides={
+        "afc.mass0": 0.1 * ms, "afc.Ts": 0.0005,
+        "bounds.suspension_travel": [1.0, np.inf], "bounds.tyre_deflection": [0.5, np.inf]}).metrics
+    assert list(r.status) == ["diverged", "ok"]
+    assert r.travel_max[1] > 10 and abs(r.zs_min[1]) < 1.0 and np.isnan(r.travel_max[0])
+
+
+@pytest.mark.parametrize("bound", ["body_travel", "suspension_travel", "tyre_deflection"])
+def test_each_bound_stops_a_lane_exactly_when_passed(bound):
+    """PD on the paper's scenario, bounds at 0.95x and 1.05x the peak of that quantity in the
+    unbounded run's 1 ms trajectory: below the peak the lane is diverged, above it ok."""
+    free = afcjax.simulate("pd", trajectory_dt=0.001)
+    tr = free.traj
+    peak = {"body_travel": np.abs(tr["zs"]), "suspension_travel": np.abs(tr["zs"] - tr["zu"]),
+            "tyre_deflection": np.abs(tr["zu"] - tr["zr"])}[bound].max()
+    assert free.metrics.status[0] == "ok" and peak > 0.005
+    df = afcjax.simulate("pd", overrides={f"bounds.{bound}": [0.95 * peak, 1.05 * peak]}).metrics
+    assert list(df.status) == ["diverged", "ok"]
+
+
 @pytest.mark.parametrize("kw,needle", [
     (dict(overrides={"vehicle.ms0": -1.0}), "vehicle.ms0"),
     (dict(overrides={"vehicle.kt": 0.0}), "vehicle.kt"),
@@ -68,6 +93,9 @@ def test_diverging_scenario_is_a_status_not_a_crash():
     (dict(loop="magic"), "loop"),
     (dict(mass="guess"), "mass"),
     (dict(loop="ideal", overrides={"actuator.tau": 0.01}), "ideal"),
+    (dict(loop="ideal", overrides={"actuator.tau": [0.0, 0.0, 0.01]}), "scenario 2"),
+    (dict(overrides={"afc.mass_min": [0.0, 500.0], "afc.mass_max": 400.0}), "scenario 1"),
+    (dict(overrides={"bounds.tyre_deflection": 0.0}), "bounds.tyre_deflection"),
 ])
 def test_bad_values_raise_clear_errors(kw, needle):
     with pytest.raises(ValueError, match=needle.replace(".", r"\.")):

@@ -52,7 +52,7 @@ def test_actuator_branches_follow_the_sweep_values(tmp_path):
     """A sweep compiles the lag / saturation branches exactly when some scenario needs them."""
     def static(text):
         spec = sweepfile.load(write(tmp_path, text))
-        return sweep.static_for(spec, spec.controllers[0], spec.scenarios())
+        return sweep.static_for(spec, spec.controllers[0])
 
     plain = static(SMALL)
     assert plain.lag is False and plain.saturation is False
@@ -231,6 +231,8 @@ def test_resume_after_interruption_is_identical(tmp_path, tiny_run, monkeypatch)
     monkeypatch.delenv("AFCJAX_STOP_AFTER_CHUNKS")
     resumed = sweep.run(spec, tmp_path / "out", quiet=True)
     pd.testing.assert_frame_equal(resumed, full, check_exact=True)
+    _, meta = sweep.load_results(tmp_path / "out")
+    assert (meta["resumed_chunks"], meta["computed_chunks"]) == (2, 4)  # 2 controllers x 3 chunks of 4
 
 
 def test_changed_file_refused_without_overwrite(tmp_path, tiny_run):
@@ -259,3 +261,32 @@ def test_real_kill_then_resume(tmp_path, tiny_run):
     assert r.returncode == 0, r.stderr
     res = pd.read_parquet(out / "results.parquet")
     pd.testing.assert_frame_equal(res, full, check_exact=True)
+
+
+def test_unused_swept_parameter_is_warned_and_its_rows_repeat(tmp_path, capsys):
+    """gains.A is read only by AFC with ILC: PD's rows along it are identical, and the sweep says so
+    on screen and in meta.json."""
+    f = write(tmp_path, """\
+    name: unused
+    model: {t_end: 0.5}
+    controllers: [pd]
+    axes: {gains.A: [100, 600]}
+    """)
+    spec = sweepfile.load(f)
+    df = sweep.run(spec, tmp_path / "o", quiet=True)
+    assert df.e_rms[0] == df.e_rms[1] and df.steps[0] == df.steps[1]
+    _, meta = sweep.load_results(tmp_path / "o")
+    assert len(meta["warnings"]) == 1 and "gains.A" in meta["warnings"][0] and "'pd'" in meta["warnings"][0]
+    assert "warning:" in capsys.readouterr().err
+
+
+def test_dry_run_describes_and_writes_nothing(tmp_path, capsys):
+    f = write(tmp_path, SMALL.replace("controllers: [pd, afc]", "controllers: [pd, {controller: afc, loop: sampled}]"))
+    out = tmp_path / "out"
+    assert sweep.main([str(f), "--out", str(out), "--dry-run"]) == 0
+    text = capsys.readouterr().out
+    assert "9 scenarios x 2 controller(s) = 18 rows, 6 chunk(s) of 4" in text
+    assert "vehicle.payload: 3 values, 0 to 500 kg" in text
+    assert "afc.Ts" not in text  # not swept: no warning
+    assert "calibration pd: 9 scenarios" in text and "estimated wall time" in text
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["s.yaml"]

@@ -1,0 +1,51 @@
+"""One chunk of a sweep: its parameters in, its rows out. Used by the local runner and by Dask workers."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from . import core, metrics as M, params as P
+from .sweepfile import static_of
+
+
+def possible_values(spec, ctrl, path) -> np.ndarray:
+    """Every value `path` takes in the sweep (a drawn parameter: the ends of its range)."""
+    if path in spec.axes:
+        return np.asarray(spec.axes[path])
+    if spec.samples and path in spec.samples["ranges"]:
+        return np.asarray(spec.samples["ranges"][path])
+    return np.atleast_1d(ctrl.base.get(path, spec.base.get(path, P.get_path(P.Params(), path))))
+
+
+def static_for(spec, ctrl) -> P.Static:
+    """A controller's compiled configuration, with the automatic settings decided over all its scenarios."""
+    value = lambda path: possible_values(spec, ctrl, path)
+    return core.resolve_auto(static_of(spec, ctrl), float(np.min(value("afc.Ts"))), value("actuator.tau"),
+                             value("actuator.f_max"))
+
+
+def chunk_params(spec, ctrl, cols, size):
+    """Params for the chunk's scenarios (cols: {column: values}), padded to `size` by repeating the last."""
+    n = len(next(iter(cols.values()))) if cols else 1
+    idx = np.minimum(np.arange(size), n - 1)
+    cols = {k: np.asarray(v)[idx] for k, v in cols.items()}
+    over = P.resolve_derived({**spec.base, **ctrl.base, **cols})
+    over = {k: np.broadcast_to(np.asarray(v, float), (size,)) for k, v in over.items()}
+    p, _ = core.batch_params(over, dtype=spec.model["dtype"])
+    return p
+
+
+def chunk_frame(out, ctrl, cols, lo, hi):
+    """The rows of scenarios [lo, hi) from a batch's outputs (padding dropped)."""
+    n = hi - lo
+    df = pd.DataFrame({"scenario": np.arange(lo, hi)})
+    for k, v in cols.items():
+        df[k] = np.asarray(v)[:n]
+    df["controller"] = ctrl.label
+    for k in M.METRICS:
+        df[k] = np.asarray(out.metrics[k])[:n]
+    df["status"] = M.status_names(np.asarray(out.status)[:n])
+    df["steps"] = np.asarray(out.steps)[:n]
+    df["rejected"] = np.asarray(out.rejected)[:n]
+    df["rhs_evals"] = np.asarray(out.n_rhs)[:n]
+    return df

@@ -1,0 +1,76 @@
+# Every file here must be refused: exit code 2, a message with every `expect` string (case-
+# insensitive), no traceback, nothing written. cmd: sweep (default) or tune. args: extra
+# command-line arguments; OUT_FILE stands for an existing regular file.
+unknown_top_key.yaml: {expect: ["nmae", "did you mean 'name'", ":1:"]}
+unknown_axis_param.yaml: {expect: ["axes.vehicle.paylod", "did you mean 'vehicle.payload'"]}
+unknown_base_param.yaml: {expect: ["base.vehicle.mass", "unknown parameter"]}
+unknown_controller.yaml: {expect: ["controllers[1].controller", "one of", "lqr"]}
+unknown_controller_key.yaml: {expect: ["controllers[0].gain", "unknown key"]}
+unknown_loop.yaml: {expect: ["controllers[0].loop", "digital", "filtered"]}
+unknown_mass_law.yaml: {expect: ["controllers[0].mass", "adaptive", "ilc"]}
+unknown_road.yaml: {expect: ["model.road", "cobbles", "bump_hole"]}
+unknown_model_key.yaml: {expect: ["model.t_stop", "unknown key"]}
+unknown_metric.yaml: {expect: ["metrics[0]", "e_max", "e_max_after_2s"]}
+unknown_axis_kind.yaml: {expect: ["axes.vehicle.payload.range", "unknown key", "linspace"]}
+wrong_type_chunk_size.yaml: {expect: ["chunk_size", "an integer", "'four'"]}
+wrong_type_axis_value.yaml: {expect: ["axes.vehicle.payload.values", "a number", "'heavy'"]}
+wrong_type_axes_list.yaml: {expect: ["axes", "mapping", "a list"]}
+wrong_type_name.yaml: {expect: ["name", "non-empty string"]}
+wrong_type_bool_value.yaml: {expect: ["base.vehicle.payload", "a number", "true/false"]}
+wrong_type_base_list.yaml: {expect: ["base", "mapping of parameters"]}
+negative_payload.yaml: {expect: ["axes.vehicle.payload", ">= 0", "got -5"]}
+zero_tyre_stiffness.yaml: {expect: ["base.vehicle.kt", "> 0", "got 0"]}
+nan_stiffness.yaml: {expect: ["base.vehicle.ks", "nan"]}
+infinite_gain.yaml: {expect: ["axes.gains.kp", "infinite"]}
+negative_t_end.yaml: {expect: ["model.t_end", "> 0", "-1"]}
+coarse_dt_save.yaml: {expect: ["model.dt_save", "0.005", "0.01"]}
+switch_not_binary.yaml: {expect: ["base.disturbance.constant.on", "0 or 1"]}
+switch_written_yes.yaml: {expect: ["base.disturbance.harmonic.on", "a number", "'yes'"]}
+zero_mass_ratio.yaml: {expect: ["afc.mass0_ratio", "> 0"]}
+negative_bound.yaml: {expect: ["axes.bounds.suspension_travel", "> 0", "-0.1"]}
+empty_axis.yaml: {expect: ["axes.vehicle.payload", "empty"]}
+linspace_zero_num.yaml: {expect: ["axes.vehicle.payload.linspace", "num must be >= 1"]}
+logspace_from_zero.yaml: {expect: ["axes.gains.kp.logspace", "> 0"]}
+inverted_sample_range.yaml: {expect: ["samples.ranges.vehicle.payload", "low must be below high"]}
+zero_samples.yaml: {expect: ["samples.n", ">= 1"]}
+negative_sample_seed.yaml: {expect: ["samples.seed", ">= 0"]}
+axes_and_samples.yaml: {expect: ["samples", "not both"]}
+zero_chunk_size.yaml: {expect: ["chunk_size", ">= 1"]}
+ideal_loop_with_lag_later.yaml: {expect: ["axes.actuator.tau", "scenario 1", "actuator.tau=0.01", "controller 'afc_ideal'", "lag"]}
+ideal_loop_with_saturation_base.yaml: {expect: ["base.actuator.f_max", "scenario 0", "saturation"]}
+ideal_loop_lag_in_controller_base.yaml: {expect: ["controllers[0].base.actuator.tau", "lag"]}
+mass_clamp_inverted_later.yaml: {expect: ["axes.afc.mass_max", "scenario 1", "afc.mass_max=100", "mass_min must be below"]}
+mass_clamp_inverted_in_draws.yaml: {expect: ["samples.ranges.afc.mass_min", "scenario", "mass_min must be below"]}
+h_min_over_h_max_later.yaml: {expect: ["axes.solver.h_min", "scenario 1", "solver.h_min=0.01", "h_max"]}
+trajectory_index_out_of_range.yaml: {expect: ["trajectories.scenarios[0]", "99999", "2 scenario(s)"]}
+trajectory_worst_negative.yaml: {expect: ["trajectories.worst.n", "-1"]}
+plot_axis_not_swept.yaml: {expect: ["plot.x", "gains.kp", "vehicle.payload"]}
+duplicate_labels.yaml: {expect: ["controllers", "unique"]}
+duplicate_top_key.yaml: {expect: ["metrics", "duplicate key", ":6:", "line 5"]}
+duplicate_nested_key.yaml: {expect: ["axes.vehicle.payload", "duplicate key", ":6:", "line 5"]}
+anchor_and_alias.yaml: {expect: [":3:", "anchor &b", "not supported"]}
+billion_laughs.yaml: {expect: [":1:", "anchor &a", "not supported"]}
+python_tag.yaml: {expect: ["yaml", "python/object"]}
+two_documents.yaml: {expect: [":5:", "yaml", "another document"]}
+yaml_syntax.yaml: {expect: ["yaml syntax error"]}
+not_a_mapping.yaml: {expect: ["must be a mapping"]}
+empty.yaml: {expect: ["empty"]}
+only_comments.yaml: {expect: ["empty"]}
+binary.yaml: {expect: ["binary", "nul"]}
+latin1.yaml: {expect: ["not utf-8", "0xe9"]}
+a_directory.yaml: {expect: ["a_directory.yaml", "is a directory"]}
+no_such_file.yaml: {expect: ["no such file"]}
+huge_grid.yaml: {expect: ["axes", "10,000,000,000 scenarios", "limit", "samples:", "coarser grid", "--force"]}
+huge_samples.yaml: {expect: ["samples.n", "100,000,000 scenarios", "--force"]}
+valid_for_out_is_file.yaml: {args: ["--out", "OUT_FILE"], expect: ["--out", "existing file"]}
+valid_for_bad_chunk_arg.yaml: {args: ["--chunk-size", "0"], expect: ["--chunk-size", ">= 1"]}
+tune_unknown_gain.yaml: {cmd: tune, expect: ["tune.A", "cannot tune", "kp, kd, ka"]}
+tune_duplicate_gain.yaml: {cmd: tune, expect: ["tune.kd", "duplicate key", "line 4"]}
+tune_inverted_bounds.yaml: {cmd: tune, expect: ["tune.kp.bounds", "0 < low < high"]}
+tune_init_outside_bounds.yaml: {cmd: tune, expect: ["tune.kp.init", "outside bounds"]}
+tune_unknown_weight.yaml: {cmd: tune, expect: ["objective.weights.comfort", "one of"]}
+tune_batch_too_big.yaml: {cmd: tune, expect: ["batch", "4097", "4096"]}
+tune_ideal_loop_with_lag.yaml: {cmd: tune, expect: ["base.actuator.tau", "scenario 0", "lag"]}
+tune_clamp_inverted_later.yaml: {cmd: tune, expect: ["batch.axes.afc.mass_max", "scenario 1", "mass_min must be below"]}
+tune_negative_steps.yaml: {cmd: tune, expect: ["optimizer", "steps >= 1"]}
+tune_valid_for_out_is_file.yaml: {cmd: tune, args: ["--out", "OUT_FILE"], expect: ["--out", "existing file"]}

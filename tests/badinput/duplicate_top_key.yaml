@@ -1,0 +1,6 @@
+name: bad
+model: {t_end: 0.5}
+controllers: [pd]
+axes: {vehicle.payload: [0, 100]}
+metrics: [e_rms]
+metrics: [itae]

@@ -1,0 +1,6 @@
+name: bad
+model: {t_end: 0.5}
+controllers: [pd]
+axes:
+  vehicle.payload: {linspace: [0, 500, 100000]}
+  disturbance.constant.force: {linspace: [0, 5000, 100000]}

@@ -1,0 +1,1 @@
+# a sweep file with nothing in it

@@ -1,0 +1,5 @@
+name: bad
+controller: pd
+tune:
+  kd: {init: 0.05}
+  kd: {init: 0.1}

@@ -1,0 +1,3 @@
+name: bad
+controller: pd
+tune: {kp: {init: 5, bounds: [0.03, 3]}}

@@ -1,0 +1,3 @@
+name: bad
+controller: pd
+tune: {kp: {init: 0.3, bounds: [3, 0.03]}}

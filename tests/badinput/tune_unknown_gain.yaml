@@ -1,0 +1,3 @@
+name: bad
+controller: pd
+tune: {A: {init: 600}}

@@ -1,0 +1,3 @@
+nmae: bad
+controllers: [pd]
+axes: {vehicle.payload: [0, 100]}

@@ -1,0 +1,3 @@
+name: [bad]
+controllers: [pd]
+axes: {vehicle.payload: [0, 100]}
