@@ -36,7 +36,7 @@ def solve_one(static: P.Static, p: P.Params) -> dopri.Solution:
         rtol=p.solver.rtol, atol=p.solver.atol, h_min=p.solver.h_min, h_max=p.solver.h_max,
         period=p.afc.Ts if sampled else jnp.inf,
         update=model.sample_update(static) if sampled else None,
-        diverged=model.diverged(static), error_mask=model.ERROR_MASK, max_steps=static.max_steps,
+        diverged=model.diverged, error_mask=model.ERROR_MASK, max_steps=static.max_steps,
         dynamic_rows=model.N_DYNAMIC,
     )
 

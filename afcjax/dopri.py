@@ -185,8 +185,9 @@ def solve(f: Callable, y0: jax.Array, args, **kw) -> Solution:
     rtol, atol, h_min, h_max: per lane or scalar. A step <= h_min is accepted whatever its error.
     period: sample period per lane; at t = k*period (k = 0, 1, ...) `update(t, y, args)`
         replaces the state, e.g. a zero-order-hold controller. inf: none.
-    diverged(t, y, args): True stops the lane with status DIVERGED (non-finite always does);
-        checked on every accepted step's end state.
+    diverged(t, y, dy, args): True stops the lane with status DIVERGED (a non-finite state
+        always does). Tested on the state each step starts from and on the final state, with
+        dy = f there (the carried derivative), so f can report values it computes anyway.
     error_mask: static bools, which components enter the error norm (quadratures may be left out).
     max_steps: static bound on accepted + rejected steps per lane.
     h0: first step; None picks it (Hairer). Fixed-step mode: h0 = h_max = h with huge tolerances.
@@ -270,6 +271,7 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
 
     def body(c):
         t, y, h_prop, active = c["t"], c["y"], c["h"], ~c["done"]
+        runaway = diverged(t, y, c["f"], args) if diverged is not None else False
         t_stop, t_sp = _next_stop(t, breakpoints, c["k"], period, grid.t_end)
         land = t + LAND * h_prop >= t_stop
         h = jax.lax.stop_gradient(jnp.where(land, t_stop - t, h_prop))
@@ -282,7 +284,7 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
         t_new = jnp.where(land, t_stop, t + h)
         finishing = t_new >= grid.t_end
 
-        omax, traj, j = record(c, t, t_new, y, h, ks, active & accept)
+        omax, traj, j = record(c, t, t_new, y, h, ks, active & accept & ~runaway)
 
         at_sample = land & (t_stop == t_sp)
         y_new = jnp.where(at_sample, update(t_new, y5, args), y5) if sampled else y5
@@ -300,11 +302,11 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
         h_next = jax.lax.stop_gradient(jnp.minimum(h_next, h_cap))
 
         bad = ~jnp.all(jnp.isfinite(y_new), axis=0)
-        if diverged is not None:
-            bad = bad | diverged(t_new, y_new, args)
+        if diverged is not None:  # the state this step starts from, with f there: both already in
+            bad = bad | runaway    # the carry (testing the new state instead cost 5-13%, NOTES.md)
         n_acc = c["n_acc"] + (active & accept)
         n_rej = c["n_rej"] + (active & ~accept)
-        status = jnp.where(accept & bad, DIVERGED, OK)
+        status = jnp.where((accept & bad) | runaway, DIVERGED, OK)
         status = jnp.where((status == OK) & (n_acc + n_rej >= max_steps) & ~(accept & finishing), MAX_STEPS, status)
         step = accept & ~bad
         new = dict(
@@ -321,7 +323,10 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
     c = jax.lax.while_loop(lambda c: jnp.any(~c["done"]), body, carry)
     # The last grid point, t_end, from the final state and f there (a fresh evaluation: the
     # last step lands on t_end). Lanes that stopped early never reach it.
-    reached = c["done"] & (c["status"] == OK)
+    status = c["status"]
+    if diverged is not None:  # the end state, which no step started from
+        status = jnp.where(c["done"] & (status == OK) & diverged(c["t"], c["y"], c["f"], args), DIVERGED, status)
+    reached = c["done"] & (status == OK)
     at_end = (c["t"], c["y"][rows], c["f"][rows], args)
     omax = jnp.where(reached, jnp.maximum(c["omax"], extremes(*at_end)), c["omax"])
     traj = c["traj"]
@@ -329,6 +334,6 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
         traj = traj.at[-1].set(jnp.where(reached, observe(*at_end), traj[-1]))
     traj = None if traj is None else jnp.moveaxis(traj, 2, 0)
     return Solution(
-        y=c["y"], t=c["t"], obs_max=omax, traj=traj, status=c["status"],
+        y=c["y"], t=c["t"], obs_max=omax, traj=traj, status=status,
         n_accepted=c["n_acc"], n_rejected=c["n_rej"], n_rhs=c["n_rhs"],
     )

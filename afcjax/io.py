@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import re
 import tempfile
@@ -56,15 +57,24 @@ Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9]
 MAX_FILE_BYTES = 1 << 20  # a sweep or tune file is a page of YAML; anything bigger is not one
 
 
-def _refuse_anchors(path, text):
-    """Anchors and aliases are refused before anything is built: expanding nested aliases
-    (a "billion laughs") grows without bound, and no afcjax file needs them."""
+MAX_DEPTH = 16  # nesting levels; a sweep file uses at most 5
+
+
+def _refuse_anchors_and_depth(path, text):
+    """Anchors, aliases and deep nesting are refused from the event stream, before anything is
+    built: expanding nested aliases (a "billion laughs") grows without bound, composing thousands
+    of nested brackets overflows Python's stack, and no afcjax file needs either."""
+    depth = 0
     for ev in yaml.parse(text, Loader=Loader):
         name = getattr(ev, "anchor", None)
         if isinstance(ev, yaml.AliasEvent) or name is not None:
             what = f"alias *{name}" if isinstance(ev, yaml.AliasEvent) else f"anchor &{name}"
             raise FileError(path, "", ev.start_mark.line + 1,
                             f"YAML {what}: anchors (&) and aliases (*) are not supported; write the values out")
+        depth += isinstance(ev, yaml.CollectionStartEvent) - isinstance(ev, yaml.CollectionEndEvent)
+        if depth > MAX_DEPTH:
+            raise FileError(path, "", ev.start_mark.line + 1,
+                            f"nested more than {MAX_DEPTH} levels deep; a sweep or tune file needs at most 5")
 
 
 def _refuse_duplicates(path, node, prefix=""):
@@ -114,7 +124,7 @@ class Doc:
         self.path = Path(path)
         self.text = read_text(path)
         try:
-            _refuse_anchors(path, self.text)
+            _refuse_anchors_and_depth(path, self.text)
             node = yaml.compose(self.text, Loader=Loader)
             _refuse_duplicates(path, node)
             self.data = yaml.load(self.text, Loader=Loader)
@@ -153,10 +163,14 @@ def type_name(x):
         type(x), type(x).__name__)
 
 
-def number(doc: Doc, key, x, *, integer=False):
+def number(doc: Doc, key, x, *, integer=False, finite=True):
+    """x if it is a number (an integer if asked); finite unless `finite=False` (parameter values,
+    whose own rules say where inf is allowed: params.check_value)."""
     ok = isinstance(x, int) if integer else isinstance(x, (int, float))
     if isinstance(x, bool) or not ok:
         raise doc.error(key, f"must be {'an integer' if integer else 'a number'}; got {type_name(x)} {x!r}")
+    if finite and not math.isfinite(x):
+        raise doc.error(key, f"must be a finite number; got {x}")
     return x
 
 
@@ -173,7 +187,7 @@ def flatten(doc: Doc, mapping, prefix, key_prefix) -> dict:
         if isinstance(v, dict):
             out.update(flatten(doc, v, path, key))
         elif path in P.PATHS:
-            out[path] = (number(doc, key, v), key)
+            out[path] = (number(doc, key, v, finite=False), key)
         else:
             hint = P.closest(path, P.PATHS)
             raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))

@@ -177,14 +177,11 @@ def extremes(static: Static):
     return ex
 
 
-def diverged(static: Static):
+def diverged(t, y, dy, p: Params):
     """A runaway: body travel, suspension travel or tyre deflection past its bound (p.bounds).
-    A wheel that runs away from a body held near its reference shows in the last two only."""
-
-    def bad(t, y, p: Params):
-        b = p.bounds
-        zr = road_height(static.road, p.disturbance.road, t)
-        return ((jnp.abs(y[ZS]) > b.body_travel) | (jnp.abs(y[ZS] - y[ZU]) > b.suspension_travel)
-                | (jnp.abs(y[ZU] - zr) > b.tyre_deflection))
-
-    return bad
+    A wheel that runs away from a body held near its reference shows in the last two only.
+    The tyre deflection comes from f's tyre-force row (k_t (z_u - z_r), the integrand of I_FT),
+    so the road is not evaluated again: doing so cost 5-13% of the loop (A/B, benchmarks/NOTES.md)."""
+    b = p.bounds
+    return ((jnp.abs(y[ZS]) > b.body_travel) | (jnp.abs(y[ZS] - y[ZU]) > b.suspension_travel)
+            | (jnp.abs(dy[I_FT]) > b.tyre_deflection * p.vehicle.kt))

@@ -18,6 +18,8 @@ AXIS_PATHS = P.PATHS + tuple(P.DERIVED)
 # Rows (scenarios x controllers) a sweep may have without --force: about 2 h at the measured
 # 1 500-1 900 rows/s on 2 cores, and a results table of a few GB that is read back whole.
 MAX_ROWS = 10_000_000
+MAX_T_END = 3600.0  # s: the step counters and save-grid indices are int32
+MAX_STEPS = 100_000_000
 
 
 @dataclass(frozen=True)
@@ -58,11 +60,6 @@ class SweepSpec:
         return self.space.n
 
 
-def scenarios(axes, samples):
-    """{column: values} for every scenario (grid product, or random/LHS draws)."""
-    return Space(axes, samples).all()
-
-
 def _choice(doc, key, value, options):
     if value not in options:
         hint = P.closest(str(value), options)
@@ -92,14 +89,14 @@ def _axis(doc, key, path, spec):
     if not isinstance(v, list):
         raise doc.error(f"{key}.{kind}", f"must be a list; got {type_name(v)}")
     if kind == "values":
-        vals = np.array([number(doc, f"{key}.values", x) for x in v], float)
+        vals = np.array([number(doc, f"{key}.values", x, finite=False) for x in v], float)
     else:
         if len(v) != 3:
             raise doc.error(f"{key}.{kind}", "must be [start, stop, num]")
         a, b = (number(doc, f"{key}.{kind}", x) for x in v[:2])
         num = number(doc, f"{key}.{kind}", v[2], integer=True)
-        if num < 1:
-            raise doc.error(f"{key}.{kind}", f"num must be >= 1; got {num}")
+        if not 1 <= num <= MAX_ROWS:
+            raise doc.error(f"{key}.{kind}", f"num must be 1 to {MAX_ROWS:,}; got {num}")
         if kind == "logspace" and (a <= 0 or b <= 0):
             raise doc.error(f"{key}.{kind}", "logspace start and stop are values (not exponents) and must be > 0")
         vals = np.linspace(a, b, num) if kind == "linspace" else np.geomspace(a, b, num)
@@ -170,12 +167,13 @@ def _model(doc, m):
     out["dt_save"] = float(number(doc, "model.dt_save", m.get("dt_save", 1e-3)))
     out["dtype"] = _choice(doc, "model.dtype", m.get("dtype", "float64"), ("float64", "float32"))
     out["max_steps"] = number(doc, "model.max_steps", m.get("max_steps", 0), integer=True)
-    if out["t_end"] <= 0:
-        raise doc.error("model.t_end", f"must be > 0 s; got {out['t_end']}")
-    if not 0 < out["dt_save"] <= min(out["t_end"], 0.005):
-        raise doc.error("model.dt_save", f"must be in (0, 0.005] s (never coarser than tau_f); got {out['dt_save']}")
-    if out["max_steps"] < 0:
-        raise doc.error("model.max_steps", "must be >= 0 (0: automatic)")
+    if not 0 < out["t_end"] <= MAX_T_END:
+        raise doc.error("model.t_end", f"must be in (0, {MAX_T_END:g}] s; got {out['t_end']}")
+    if not 1e-5 <= out["dt_save"] <= min(out["t_end"], 0.005):
+        raise doc.error("model.dt_save", f"must be in [1e-05, 0.005] s (never coarser than tau_f) and <= t_end; "
+                        f"got {out['dt_save']}")
+    if not 0 <= out["max_steps"] <= MAX_STEPS:
+        raise doc.error("model.max_steps", f"must be 0 (automatic) to {MAX_STEPS:,}; got {out['max_steps']}")
     return out
 
 
@@ -192,7 +190,10 @@ def _plot(doc, p, axis_names, metric_names):
     if t is not None:
         check_keys(doc, t, ("metric", "value"), "plot.threshold")
         metric = _choice(doc, "plot.threshold.metric", t.get("metric"), M.METRICS)
-        out["threshold"] = (metric, float(number(doc, "plot.threshold.value", t.get("value"))))
+        value = float(number(doc, "plot.threshold.value", t.get("value")))
+        if not np.isfinite(value):
+            raise doc.error("plot.threshold.value", f"must be a finite number; got {value}")
+        out["threshold"] = (metric, value)
     return out
 
 

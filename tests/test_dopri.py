@@ -94,7 +94,7 @@ def test_status_max_steps_and_diverged():
     kw = dict(grid=grid, observe=lambda t, y, dy, a: y, breakpoints=jnp.asarray([jnp.inf]), rtol=1e-9, atol=1e-12)
     assert int(dopri.solve(linear, jnp.asarray(Y0), None, max_steps=20, **kw).status) == dopri.MAX_STEPS
     blowup = lambda t, y, a: y**2
-    sol = dopri.solve(blowup, jnp.ones(2), None, diverged=lambda t, y, a: jnp.abs(y[0]) > 1e3, **kw)
+    sol = dopri.solve(blowup, jnp.ones(2), None, diverged=lambda t, y, dy, a: jnp.abs(y[0]) > 1e3, **kw)
     assert int(sol.status) == dopri.DIVERGED
 
 

@@ -76,7 +76,7 @@ BAD = [
     (SMALL.replace("{values: [0, 250, 500]}", "{values: []}"), "axes.vehicle.payload", "empty"),
     (SMALL.replace("{values: [0, 250, 500]}", "{values: [0, -5]}"), "axes.vehicle.payload", ">= 0"),
     (SMALL.replace("controllers: [pd, afc]", "controllers: [pd, lqr]"), "controllers[1].controller", "one of"),
-    (SMALL.replace("t_end: 2.5", "t_end: -1"), "model.t_end", "> 0"),
+    (SMALL.replace("t_end: 2.5", "t_end: -1"), "model.t_end", "(0, 3600]"),
     (SMALL.replace("model: {t_end: 2.5}", "base: {vehicle: {kt: 0}}"), "base.vehicle.kt", "> 0"),
     (SMALL.replace("metrics: [e_max_after_2s, e_rms]", "metrics: [e_max]"), "metrics[0]", "one of"),
     (SMALL.replace("name: tiny", "name: tiny\n  bad: [1"), "", "YAML syntax"),
@@ -290,3 +290,28 @@ def test_dry_run_describes_and_writes_nothing(tmp_path, capsys):
     assert "afc.Ts" not in text  # not swept: no warning
     assert "calibration pd: 9 scenarios" in text and "estimated wall time" in text
     assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["s.yaml"]
+
+
+def test_forced_huge_grid_starts_at_once(tmp_path, monkeypatch):
+    """10^10 scenarios with --force: the first chunk is built from its indices and written
+    (nothing is expanded up front), then the run is stopped by the test hook."""
+    f = write(tmp_path, """\
+    name: huge
+    model: {t_end: 0.1}
+    controllers: [pd]
+    axes:
+      vehicle.payload: {linspace: [0, 500, 100000]}
+      disturbance.constant.force: {linspace: [0, 5000, 100000]}
+    chunk_size: 4
+    """)
+    spec = sweepfile.load(f, force=True)
+    monkeypatch.setenv("AFCJAX_STOP_AFTER_CHUNKS", "1")
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        sweep.run(spec, tmp_path / "out", quiet=True)
+    assert time.perf_counter() - t0 < 60
+    (chunk,) = (tmp_path / "out" / "chunks").glob("*.parquet")
+    df = pd.read_parquet(chunk)
+    assert list(df.scenario) == [0, 1, 2, 3] and (df.status == "ok").all()
+    np.testing.assert_allclose(df["disturbance.constant.force"], np.arange(4) * 5000 / 99999, rtol=1e-12)
+    assert (df["vehicle.payload"] == 0).all()

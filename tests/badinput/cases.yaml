@@ -22,14 +22,14 @@ negative_payload.yaml: {expect: ["axes.vehicle.payload", ">= 0", "got -5"]}
 zero_tyre_stiffness.yaml: {expect: ["base.vehicle.kt", "> 0", "got 0"]}
 nan_stiffness.yaml: {expect: ["base.vehicle.ks", "nan"]}
 infinite_gain.yaml: {expect: ["axes.gains.kp", "infinite"]}
-negative_t_end.yaml: {expect: ["model.t_end", "> 0", "-1"]}
+negative_t_end.yaml: {expect: ["model.t_end", "(0, 3600]", "-1"]}
 coarse_dt_save.yaml: {expect: ["model.dt_save", "0.005", "0.01"]}
 switch_not_binary.yaml: {expect: ["base.disturbance.constant.on", "0 or 1"]}
 switch_written_yes.yaml: {expect: ["base.disturbance.harmonic.on", "a number", "'yes'"]}
 zero_mass_ratio.yaml: {expect: ["afc.mass0_ratio", "> 0"]}
 negative_bound.yaml: {expect: ["axes.bounds.suspension_travel", "> 0", "-0.1"]}
 empty_axis.yaml: {expect: ["axes.vehicle.payload", "empty"]}
-linspace_zero_num.yaml: {expect: ["axes.vehicle.payload.linspace", "num must be >= 1"]}
+linspace_zero_num.yaml: {expect: ["axes.vehicle.payload.linspace", "num must be 1 to", "got 0"]}
 logspace_from_zero.yaml: {expect: ["axes.gains.kp.logspace", "> 0"]}
 inverted_sample_range.yaml: {expect: ["samples.ranges.vehicle.payload", "low must be below high"]}
 zero_samples.yaml: {expect: ["samples.n", ">= 1"]}
@@ -74,3 +74,12 @@ tune_ideal_loop_with_lag.yaml: {cmd: tune, expect: ["base.actuator.tau", "scenar
 tune_clamp_inverted_later.yaml: {cmd: tune, expect: ["batch.axes.afc.mass_max", "scenario 1", "mass_min must be below"]}
 tune_negative_steps.yaml: {cmd: tune, expect: ["optimizer", "steps >= 1"]}
 tune_valid_for_out_is_file.yaml: {cmd: tune, args: ["--out", "OUT_FILE"], expect: ["--out", "existing file"]}
+deep_nesting.yaml: {expect: [":2:", "nested more than 16 levels"]}
+huge_t_end.yaml: {expect: ["model.t_end", "3600", "1000000000"]}
+tiny_dt_save.yaml: {expect: ["model.dt_save", "1e-05", "1e-12"]}
+huge_max_steps.yaml: {expect: ["model.max_steps", "100,000,000"]}
+huge_axis.yaml: {expect: ["axes.vehicle.payload.linspace", "num must be 1 to 10,000,000", "100000000000"]}
+overflowing_number.yaml: {expect: ["axes.vehicle.payload", "infinite"]}
+nan_threshold.yaml: {expect: ["plot.threshold.value", "finite"]}
+tune_infinite_learning_rate.yaml: {cmd: tune, expect: ["optimizer.learning_rate", "finite", "inf"]}
+infinite_sample_range.yaml: {expect: ["samples.ranges.afc.mass_min", "finite", "-inf"]}

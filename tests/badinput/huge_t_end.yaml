@@ -1,0 +1,3 @@
+name: bad
+model: {t_end: 1.0e9}
+controllers: [pd]
