@@ -3,13 +3,37 @@ import os as _os
 
 import jax as _jax
 
+
+def _cpu_count() -> int:
+    """Cores this process may use: its affinity mask, capped by a cgroup CPU quota (a container
+    limited to 2 CPUs on a 64-core host sees 64 in its affinity mask)."""
+    try:
+        n = len(_os.sched_getaffinity(0))
+    except AttributeError:  # no affinity API (macOS)
+        n = _os.cpu_count() or 1
+    for path, parse in (("/sys/fs/cgroup/cpu.max", lambda s: s.split()),  # cgroup v2: "quota period"
+                        ("/sys/fs/cgroup/cpu/cpu.cfs_quota_us", lambda s: [s.strip(), _period_v1()])):
+        try:
+            quota, period = parse(open(path).read())
+            if quota not in ("max", "-1"):
+                n = min(n, max(1, -(-int(quota) // int(period))))
+            break
+        except (OSError, ValueError):
+            continue
+    return n
+
+
+def _period_v1() -> str:
+    return open("/sys/fs/cgroup/cpu/cpu.cfs_period_us").read().strip()
+
+
 # One XLA CPU device per core, so sweeps can give each device its own adaptive loop
 # (a jit-sharded while_loop would wait for the slowest lane on any device).
 # Must happen before the backend starts; AFCJAX_CPU_DEVICES overrides the count.
 try:
-    _n = int(_os.environ.get("AFCJAX_CPU_DEVICES", len(_os.sched_getaffinity(0))))
+    _n = int(_os.environ.get("AFCJAX_CPU_DEVICES", _cpu_count()))
     _jax.config.update("jax_num_cpu_devices", max(_n, 1))
-except (RuntimeError, AttributeError, ValueError):  # backend already started, or no affinity API
+except (RuntimeError, ValueError):  # backend already started
     pass
 
 # float64 is the default (MODEL.md section 6); float32 is an explicit option.

@@ -9,8 +9,8 @@ through the sweep's own writer, so files, resume and progress bar are the same.
 from __future__ import annotations
 
 import os
-import signal
 import time
+from pathlib import Path
 
 import jax
 import numpy as np
@@ -21,10 +21,28 @@ from .chunks import chunk_frame, chunk_params, static_for
 _EXES: dict = {}  # per worker process: (static, lanes) -> compiled executable
 
 
+def _fault_hook(ci, lo):
+    """Fault injection for the tests; inert unless AFCJAX_HOOK_CHUNK names this chunk ("ci:lo").
+
+    Each attempt at the chunk leaves a file attempt-<n>-<pid> in AFCJAX_HOOK_DIR. AFCJAX_HOOK_MODE:
+    `fail` raises on every attempt, `fail_once` on the first only, `hold` makes the first attempt
+    wait until a file `release` appears there (so a test can kill the worker that holds it)."""
+    if os.environ.get("AFCJAX_HOOK_CHUNK") != f"{ci}:{lo}":
+        return
+    d = Path(os.environ["AFCJAX_HOOK_DIR"])
+    n = len(list(d.glob("attempt-*")))  # attempts at one chunk are sequential
+    (d / f"attempt-{n}-{os.getpid()}").touch()
+    mode = os.environ["AFCJAX_HOOK_MODE"]
+    if mode == "fail" or (mode == "fail_once" and n == 0):
+        raise RuntimeError(f"injected failure in chunk {ci}:{lo} (attempt {n})")
+    if mode == "hold" and n == 0:
+        while not (d / "release").exists():
+            time.sleep(0.05)
+
+
 def compute_chunk(spec, ci, lo, hi, size, blocks, static):
     """On a worker: the chunk's scenarios [lo, hi) -> its results DataFrame (built there from their indices)."""
-    if os.environ.get("AFCJAX_FAIL_CHUNK") == f"{ci}:{lo}":  # test hook: this chunk always raises
-        raise RuntimeError(f"injected failure in chunk {ci}:{lo}")
+    _fault_hook(ci, lo)
     ctrl = spec.controllers[ci]
     cols = spec.columns(lo, hi)
     p = chunk_params(spec, ctrl, cols, size)
@@ -46,14 +64,6 @@ def _set_cache(cache_dir):
     jax.config.update("jax_compilation_cache_dir", cache_dir)
 
 
-def _kill_one_worker(client):
-    """Test hook: SIGKILL one worker process (its nanny restarts it; its tasks are recomputed)."""
-    pids = client.run(os.getpid)
-    addr, pid = sorted(pids.items())[0]
-    os.kill(pid, signal.SIGKILL)
-    return pid
-
-
 def run_chunks(spec, size, ndev, todo, done, *, n_workers=None, address=None, cache_dir=None, retries=2):
     """Submit the chunks, a bounded window at a time; write each as it completes.
     Returns (compile_s {}, failed chunks)."""
@@ -68,7 +78,6 @@ def run_chunks(spec, size, ndev, todo, done, *, n_workers=None, address=None, ca
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, env=env)
         client = Client(cluster)
-    kill_after = int(os.environ.get("AFCJAX_KILL_WORKER_AFTER_CHUNKS", "0"))
     failed = []
     try:
         if cache_dir and address:
@@ -89,7 +98,6 @@ def run_chunks(spec, size, ndev, todo, done, *, n_workers=None, address=None, ca
             return fut
 
         queue = as_completed([f for f in (submit() for _ in range(window)) if f is not None])
-        n_done, killed = 0, False
         for fut in queue:
             job = futures.pop(fut)
             nxt = submit()
@@ -101,15 +109,15 @@ def run_chunks(spec, size, ndev, todo, done, *, n_workers=None, address=None, ca
                 print(f"chunk {job} failed after {retries} retries: {fut.exception()!r}")
                 continue
             done(job, fut.result())
-            n_done += 1
-            if kill_after and n_done >= kill_after and not killed:
-                _kill_one_worker(client)
-                killed = True
         return {}, failed
     except KeyboardInterrupt:
         raise
     finally:
+        if cluster is not None:  # a nanny still restarting a lost worker would race the close
+            try:
+                client.wait_for_workers(n_workers, timeout=60)
+            except Exception:  # noqa: BLE001 (closing anyway)
+                pass
         client.close()
         if cluster is not None:
             cluster.close()
-        time.sleep(0.1)

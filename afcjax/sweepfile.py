@@ -1,7 +1,9 @@
 """Sweep file (YAML) -> validated SweepSpec. Nothing runs or is written here."""
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -12,7 +14,7 @@ from .scenarios import Space
 TOP = ("name", "description", "base", "model", "controllers", "axes", "samples", "metrics", "plot",
        "chunk_size", "trajectories")
 MODEL_KEYS = ("road", "t_end", "dt_save", "dtype", "max_steps")
-CTRL_KEYS = ("label", "controller", "loop", "mass", "base")
+CTRL_KEYS = ("label", "controller", "loop", "mass", "base_file", "base")
 REDUCE = ("max", "mean", "min")
 AXIS_PATHS = P.PATHS + tuple(P.DERIVED)
 # Rows (scenarios x controllers) a sweep may have without --force: about 2 h at the measured
@@ -106,12 +108,26 @@ def _axis(doc, key, path, spec):
     return vals
 
 
+def _base_file(doc, key, value):
+    """A controller's `base_file:`: a YAML file with a `base:` block (the tuned.yaml that
+    `afcjax tune` writes), relative to the sweep file -> ({path: (value, key)}, its text)."""
+    if not isinstance(value, str) or not value:
+        raise doc.error(key, f"must be a path to a YAML file with a base: block; got {type_name(value)}")
+    inc = Doc(Path(doc.path).parent / value)
+    check_keys(inc, inc.data, ("base",), "")
+    base = flatten(inc, inc.data.get("base"), "", "base")
+    for path, (v, k) in base.items():
+        _check_values(inc, k, path, v)
+    return base, inc.text
+
+
 def _controllers(doc, raw):
+    """-> (controllers, texts of the files they include)."""
     if raw is None:
         raw = ["pd", "afc"]
     if not isinstance(raw, list) or not raw:
         raise doc.error("controllers", "must be a non-empty list, e.g. [pd, afc]")
-    out = []
+    out, included = [], []
     for i, c in enumerate(raw):
         key = f"controllers[{i}]"
         if isinstance(c, str):
@@ -120,15 +136,20 @@ def _controllers(doc, raw):
         kind = _choice(doc, f"{key}.controller", c.get("controller"), P.CONTROLLERS)
         loop = _choice(doc, f"{key}.loop", c.get("loop", "filtered"), P.LOOPS)
         mass = _choice(doc, f"{key}.mass", c.get("mass", "ilc"), P.MASS_LAWS)
-        base = flatten(doc, c.get("base"), "", f"{key}.base")
-        for path, (v, k) in base.items():
+        base = {}
+        if "base_file" in c:
+            base, text = _base_file(doc, f"{key}.base_file", c["base_file"])
+            included.append(text)
+        own = flatten(doc, c.get("base"), "", f"{key}.base")
+        for path, (v, k) in own.items():
             _check_values(doc, k, path, v)
+        base.update(own)
         label = str(c.get("label", kind if kind != "afc" or loop == "filtered" else f"afc_{loop}"))
         out.append(Controller(label, kind, loop, mass, {p: v for p, (v, _) in base.items()}))
     labels = [c.label for c in out]
     if len(set(labels)) != len(labels):
         raise doc.error("controllers", f"labels must be unique; got {labels} (add label: to tell them apart)")
-    return out
+    return out, included
 
 
 def _samples(doc, s):
@@ -257,10 +278,11 @@ def load(path, *, force=False) -> SweepSpec:
     if chunk < 1:
         raise doc.error("chunk_size", f"must be >= 1; got {chunk}")
     model = _model(doc, d.get("model"))
-    controllers = _controllers(doc, d.get("controllers"))
+    controllers, included = _controllers(doc, d.get("controllers"))
     _check_size(doc, space, len(controllers), force)
     spec = SweepSpec(
-        name=name, file=str(path), hash=doc.hash, parsed=d, base={k: v for k, (v, _) in base.items()},
+        name=name, file=str(path), hash=hashlib.sha256("\0".join([doc.text, *included]).encode()).hexdigest(),
+        parsed=d, base={k: v for k, (v, _) in base.items()},
         model=model, controllers=controllers, axes=axes, samples=samples,
         metrics=mets, plot=_plot(doc, d.get("plot"), space.names, mets), chunk_size=chunk,
         trajectories=_trajectories(doc, d.get("trajectories"), space.n), space=space,

@@ -94,7 +94,7 @@ def write_outputs(spec, hist, gains, info, out: Path):
     j_paper, c_paper = (np.asarray(v) for v in f(x_paper))
     j_tuned, c_tuned = (np.asarray(v) for v in f(x_tuned))
     header = (f"# Tuned by `afcjax tune {spec.file}` ({spec.controller}, {spec.aggregate} objective "
-              f"{float(j_paper):.6g} -> {float(j_tuned):.6g}).\n# Paste this base: block into a sweep file.\n")
+              f"{float(j_paper):.6g} -> {float(j_tuned):.6g}).\n# Use it from a sweep file's controller as base_file: <this file> (sweeps/tuned.yaml), or paste\n# its base: block.\n")
     io.atomic_text(out / "tuned.yaml", header + yaml.safe_dump({"base": {"gains": gains}}, sort_keys=False))
     io.atomic_write(out / "history.csv", lambda p: hist.to_csv(p, index=False, float_format="%.8g"))
     nominal = {k: v for k, v in spec.base.items()}

@@ -30,8 +30,9 @@ harmonic force and a +-8 cm bump-and-hole road push it around. afcjax implements
 `MODEL.md` pins it down (Eq. 10, f_h = 1 Hz, a 4 s one-period sine road from t = 5 s, continuous-time ILC)."""),
     ("code", SETUP),
     ("code", """\
+T = 8.0 if SMALL else 20.0   # small mode (the tests): through the road's bump and hole only
 tight = {"solver.rtol": 1e-8, "solver.atol": 1e-10}
-runs = {c: afcjax.simulate(c, overrides=tight, trajectory_dt=0.002) for c in ("passive", "pd", "afc")}
+runs = {c: afcjax.simulate(c, t_end=T, overrides=tight, trajectory_dt=0.002) for c in ("passive", "pd", "afc")}
 pd.concat([r.metrics for r in runs.values()])[["controller", "zs_min", "zs_final", "e_max_after_2s", "fa_peak", "mhat_final", "steps"]]"""),
     ("md", """**The paper's claims**: with PD the body is pushed down about 17 cm (`zs_min`) and never reaches the
 reference; AFC follows the reference to the end of the run and needs more actuator force."""),
@@ -50,7 +51,7 @@ with a zero-order hold."""),
     ("code", """\
 loops = {}
 for loop in ("ideal", "filtered", "sampled"):
-    loops[loop] = afcjax.simulate("afc", loop=loop, overrides={"afc.Ts": 0.001}, trajectory_dt=0.002)
+    loops[loop] = afcjax.simulate("afc", loop=loop, t_end=T, overrides={"afc.Ts": 0.001}, trajectory_dt=0.002)
 for loop, r in loops.items():
     plt.plot(r.t, r.traj["zs"][0], label=loop)
 plt.xlabel("t (s)"); plt.ylabel("z_s (m)"); plt.legend(); plt.xlim(0, 12)
@@ -144,6 +145,8 @@ worst first."""),
 def build(cells, name):
     nb = nbf.v4.new_notebook()
     nb.cells = [nbf.v4.new_markdown_cell(s) if k == "md" else nbf.v4.new_code_cell(s) for k, s in cells]
+    for i, cell in enumerate(nb.cells):  # stable ids: regenerating changes only what the cells say
+        cell.id = f"{name.split('_')[0]}-{i:02d}"
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
     nbf.write(nb, HERE / name)
 

@@ -14,3 +14,11 @@ def paper_runs():
     from afcjax import paper
 
     return paper.run()
+
+
+# Hypothesis is derandomized (the same examples on every run: a red CI run can be reproduced)
+# and keeps no example database in the tree.
+from hypothesis import settings as _settings  # noqa: E402
+
+_settings.register_profile("afcjax", derandomize=True, database=None)
+_settings.load_profile("afcjax")

@@ -1,12 +1,17 @@
-"""Sweeps on a Dask LocalCluster: same table as the local run, survives a killed worker, reports failures."""
+"""Sweeps on a Dask LocalCluster: the same table as the local run; a worker killed while it holds a
+chunk, a chunk that fails once and one that always fails, each observed, not assumed."""
+import os
+import signal
+import threading
+import time
+
+import distributed  # noqa: F401  (the test extra requires it: a missing install fails, never skips)
 import numpy as np
 import pandas as pd
 import pytest
 from test_sweep import SMALL, write
 
 from afcjax import sweep, sweepfile
-
-pytest.importorskip("distributed")
 
 
 def same(a, b):
@@ -25,6 +30,26 @@ def local(tmp_path_factory):
     return sweep.run(sweepfile.load(write(d, SMALL)), d / "out", quiet=True)
 
 
+@pytest.fixture
+def hook(tmp_path, monkeypatch):
+    """Arm the fault hook of afcjax.cluster on chunk 1:4 (AFC, scenarios 4-7); returns its folder."""
+    d = tmp_path / "hook"
+    d.mkdir()
+
+    def arm(mode):
+        for k, v in (("AFCJAX_HOOK_CHUNK", "1:4"), ("AFCJAX_HOOK_DIR", str(d)), ("AFCJAX_HOOK_MODE", mode)):
+            monkeypatch.setenv(k, v)
+        return d
+
+    return arm
+
+
+def attempts(d):
+    """[(attempt, worker pid)] in order."""
+    out = [tuple(int(x) for x in p.name.split("-")[1:]) for p in d.glob("attempt-*")]
+    return sorted(out)
+
+
 def test_dask_matches_local(tmp_path, local):
     spec = sweepfile.load(write(tmp_path, SMALL))
     df = sweep.run(spec, tmp_path / "out", quiet=True, dask_workers=2)
@@ -32,20 +57,55 @@ def test_dask_matches_local(tmp_path, local):
     assert pd.read_json(tmp_path / "out" / "meta.json", typ="series")["backend"].startswith("dask")
 
 
-def test_killed_worker_is_recovered(tmp_path, local, monkeypatch):
-    monkeypatch.setenv("AFCJAX_KILL_WORKER_AFTER_CHUNKS", "1")  # SIGKILL one worker PID after the first chunk
+def test_worker_killed_while_holding_a_chunk_is_recovered(tmp_path, local, hook):
+    """The chunk's first attempt waits; the test SIGKILLs the worker running it, checks that the
+    process is gone, and the chunk is recomputed by another process with the same table."""
+    d = hook("hold")
+    killed = {}
+
+    def kill_when_held():
+        deadline = time.monotonic() + 300
+        while not attempts(d) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        if attempts(d):
+            pid = attempts(d)[0][1]
+            os.kill(pid, signal.SIGKILL)
+            while time.monotonic() < deadline:
+                try:
+                    os.kill(pid, 0)
+                except ProcessLookupError:
+                    killed["pid"] = pid
+                    break
+                time.sleep(0.05)
+
+    t = threading.Thread(target=kill_when_held, daemon=True)
+    t.start()
     spec = sweepfile.load(write(tmp_path, SMALL))
     df = sweep.run(spec, tmp_path / "out", quiet=True, dask_workers=2)
+    t.join(timeout=5)
+    (first, pid0), (second, pid1) = attempts(d)
+    assert (first, second) == (0, 1) and killed.get("pid") == pid0 and pid1 != pid0
     same(df, local)
 
 
-def test_failing_chunk_is_reported_not_dropped(tmp_path, monkeypatch):
-    monkeypatch.setenv("AFCJAX_FAIL_CHUNK", "1:4")
+def test_chunk_that_fails_once_is_retried(tmp_path, local, hook):
+    d = hook("fail_once")
     spec = sweepfile.load(write(tmp_path, SMALL))
-    with pytest.raises(sweep.ChunksFailed) as e:
-        sweep.run(spec, tmp_path / "out", quiet=True, dask_workers=2)
-    assert e.value.args[0][0]["first_scenario"] == 4 and "injected" in e.value.args[0][0]["error"]
-    meta = pd.read_json(tmp_path / "out" / "meta.json", typ="series")
-    assert len(meta["failed_chunks"]) == 1
-    res = pd.read_parquet(tmp_path / "out" / "results.parquet")
+    df = sweep.run(spec, tmp_path / "out", quiet=True, dask_workers=2)
+    assert [a for a, _ in attempts(d)] == [0, 1]
+    assert pd.read_json(tmp_path / "out" / "meta.json", typ="series")["failed_chunks"] == []
+    same(df, local)
+
+
+def test_chunk_that_always_fails_exits_1_and_is_listed(tmp_path, hook, capsys):
+    d = hook("fail")
+    f = write(tmp_path, SMALL)
+    out = tmp_path / "out"
+    assert sweep.main([str(f), "--out", str(out), "--dask", "2", "--quiet"]) == 1
+    assert [a for a, _ in attempts(d)] == [0, 1, 2]  # the first try and two retries
+    assert "1 chunk(s) failed after retries" in capsys.readouterr().err
+    meta = pd.read_json(out / "meta.json", typ="series")
+    (failed,) = meta["failed_chunks"]
+    assert failed["first_scenario"] == 4 and failed["controller"] == "afc" and "injected" in failed["error"]
+    res = pd.read_parquet(out / "results.parquet")
     assert len(res) == 18 - 4 and not ((res.controller == "afc") & res.scenario.between(4, 7)).any()

@@ -89,6 +89,28 @@ def test_periodic_update_map():
     assert abs(float(sol.y[0]) - 0.1 * sum(range(10))) < 1e-10
 
 
+def test_rhs_counter_equals_the_calls_to_f():
+    """n_rhs against a count kept by f itself (a host callback on every evaluation), on a run with
+    rejected steps and two breakpoint landings, where the fresh evaluation after a landing counts."""
+    from jax.experimental import io_callback
+
+    calls = [0]
+
+    def bump(t):
+        calls[0] += 1
+        return np.zeros((), np.float64)
+
+    def counted(t, y, args):
+        z = io_callback(bump, jax.ShapeDtypeStruct((), jnp.float64), t.sum(), ordered=True)
+        return jnp.asarray(M) @ y + z
+
+    grid = dopri.Grid(T, 10, 0, 8)
+    sol = dopri.solve(counted, jnp.asarray(Y0), None, grid=grid, observe=lambda t, y, dy, a: y,
+                      breakpoints=jnp.asarray([0.3, 1.1]), rtol=1e-8, atol=1e-10)
+    assert int(sol.n_rejected) > 0 and int(sol.n_accepted) > 50
+    assert int(sol.n_rhs) == calls[0]
+
+
 def test_status_max_steps_and_diverged():
     grid = dopri.Grid(T, 10, 0, 8)
     kw = dict(grid=grid, observe=lambda t, y, dy, a: y, breakpoints=jnp.asarray([jnp.inf]), rtol=1e-9, atol=1e-12)

@@ -51,29 +51,51 @@ def test_ideal_loop_gives_analytic_closed_loop():
 
 
 def test_afc_estimate_tracks_minus_S():
-    """With M^ = m_s, the filtered estimate q follows -S (all body forces but F_a), not F_d."""
-    over = {**TIGHT, "vehicle.payload": 100.0, "afc.mass0": 390.0, "disturbance.harmonic.freq": 0.5}
-    r = afcjax.simulate("afc", mass="fixed", road="flat", overrides=over, trajectory_dt=0.001)
-    tr = {k: v[0] for k, v in r.traj.items()}
-    minus_S = tr["fa"] - 390.0 * tr["accel"]  # F_a - m_s zs'' = -S by Newton's law on the body
+    """With M^ = m_s, the filtered estimate F^_d follows -S (every body force but F_a), taken from
+    the independent reference model's states, and not F_d alone."""
+    import reference
+
+    over = {**TIGHT, "vehicle.payload": 100.0, "afc.mass0": 390.0, "disturbance.harmonic.freq": 0.5,
+            "disturbance.road.height": 0.0}
+    r = afcjax.simulate("afc", mass="fixed", overrides=over, trajectory_dt=0.001)
+    _, g = reference.run_cached("afc", "filtered", "fixed", payload=100.0, M0=390.0, fh=0.5, a=0.0)
+    u = -g["S"]  # F_a - m_s z_s'' = -S exactly when M^ = m_s; the filter should be its 5 ms low-pass
+    a, h, tau = np.exp(-1e-3 / 0.005), 1e-3, 0.005
+    q = np.zeros_like(u)  # the low-pass, exact for u linear between grid points
+    for k in range(len(u) - 1):
+        q[k + 1] = a * q[k] + (1 - a) * u[k] + (u[k + 1] - u[k]) * (1 - tau * (1 - a) / h)
     late = r.t > 4.0  # after the ~10 Hz wheel ring from the t = 0 steps has died out (3% damping)
-    err = np.abs(tr["fhat"][late] - minus_S[late])
-    assert np.max(err) < 0.01 * np.max(np.abs(minus_S[late]))
-    # -S includes the payload's weight and the spring force, so it is not F_d alone.
-    fd = 3500.0 + 100.0 * np.sin(2 * np.pi * 0.5 * r.t[late])
-    assert np.max(np.abs(tr["fhat"][late] - fd)) > 500.0
+    err = np.max(np.abs(r.traj["fhat"][0][late] - q[late]))
+    assert err < 1e-3, err  # N: measured 6.9e-4 (the recursion's linear interpolation); the lag behind -S is 2.2 N
+    assert np.max(np.abs(r.traj["fhat"][0][late] - u[late])) > 1.0
+    fd = 3500.0 + 100.0 * np.sin(2 * np.pi * 0.5 * r.t[late])  # -S includes the payload's weight and the spring
+    assert np.max(np.abs(r.traj["fhat"][0][late] - fd)) > 500.0
 
 
-def test_payload_adds_weight_and_inertia():
-    """Passive sag grows by m_p g / (ks kt / (ks + kt)) with weight on, and not at all with it off."""
-    base = {**TIGHT, **QUIET}
-    r = afcjax.simulate("passive", road="flat", overrides={**base, "vehicle.payload": [0.0, 100.0, 100.0],
-                                                             "vehicle.payload_weight": [1.0, 1.0, 0.0]})
-    k = 18812.0 * 250000.0 / (18812.0 + 250000.0)
-    zf = r.metrics.zs_final.to_numpy()
-    assert abs(zf[0]) < 1e-12
-    assert abs(zf[1] - (-100.0 * 9.81 / k)) < 1e-6
-    assert abs(zf[2]) < 1e-12
+def test_payload_adds_inertia_and_weight_to_the_dynamics():
+    """Passive car, step road at 0.5 s, 200 kg payload with and without its weight: z_s(t) against
+    the exact solution of the linear 4-state system, x(t) = A^-1 (e^{A (t - t0)} - I) B u, built
+    with m_s = 490 kg. The same formula with the payload's inertia left out misses by > 1 mm."""
+    from scipy.linalg import expm
+
+    v = Params().vehicle
+    mp, h, t0 = 200.0, 0.02, 0.5
+    base = {**TIGHT, **QUIET, "vehicle.payload": mp, "disturbance.road.height": h, "disturbance.road.onset": t0}
+    r = afcjax.simulate("passive", road="step", t_end=3.0, trajectory_dt=0.001,
+                        overrides={**base, "vehicle.payload_weight": [1.0, 0.0]})
+
+    def exact(ms, w):
+        A = np.array([[0, 1, 0, 0], [-v.ks / ms, -v.c / ms, v.ks / ms, v.c / ms], [0, 0, 0, 1],
+                      [v.ks / v.mu, v.c / v.mu, -(v.ks + v.kt) / v.mu, -v.c / v.mu]])
+        b_road = np.array([0, 0, 0, v.kt / v.mu]) * h
+        b_weight = np.array([0, -w * mp * v.g / ms, 0, 0])
+        step = lambda t, b: np.linalg.solve(A, (expm(A * t) - np.eye(4)) @ b) if t > 0 else np.zeros(4)
+        return np.array([step(t, b_weight)[0] + step(t - t0, b_road)[0] for t in r.t])
+
+    for row, w in ((0, 1.0), (1, 0.0)):
+        err = np.max(np.abs(r.traj["zs"][row] - exact(v.ms0 + mp, w)))
+        assert err < 1e-8, (w, err)
+        assert np.max(np.abs(r.traj["zs"][row] - exact(v.ms0, w))) > 1e-3
 
 
 def test_fast_sine_matches_numpy():

@@ -1,4 +1,7 @@
-"""afcjax against an independent numpy model solved by scipy DOP853 (tests/reference.py)."""
+"""afcjax against an independent numpy model solved by scipy DOP853 (tests/reference.py): the
+trajectory, and every metric of MODEL.md section 5 from the reference's own quadrature and grid."""
+import functools
+
 import numpy as np
 import pytest
 import reference
@@ -14,19 +17,50 @@ CASES = [
     ("afc", "sampled", "ilc"),
     ("afc", "sampled", "fixed"),
 ]
+# Max |z_s - ref| on the 10 ms grid at rtol 1e-9 / atol 1e-12, measured 2026-12-15 (m); the test
+# allows 100x. A Butcher coefficient off in its 5th digit raises it to ~4e-8 m.
+ZS_ERR = {"passive": 1.6e-12, "pd": 1.1e-12, "afc-filtered": 5.2e-12, "afc-ideal": 3.5e-16, "afc-sampled": 1.3e-11}
+# Metric tolerances (relative, absolute floor) per kind, ~40-120x the worst error measured over
+# CASES (2026-12-15): state extremes 2.5e-8, rate/force extremes 8.3e-8, integrals 4.3e-7.
+EXTREME = (1e-6, 1e-12)
+RATE_FORCE = (1e-5, 1e-9)
+INTEGRAL = (2e-5, 1e-12)
+TOL = {**dict.fromkeys(["zs_min", "zs_max", "zs_final", "e_max_after_2s", "travel_max", "mhat_min", "mhat_max",
+                        "mhat_final"], EXTREME),
+       **dict.fromkeys(["accel_peak", "fa_peak"], RATE_FORCE),
+       **dict.fromkeys(["e_rms", "e_ss", "itae", "accel_rms", "fa_rms", "tyre_load_rms"], INTEGRAL)}
+
+
+@functools.lru_cache(maxsize=None)
+def both(controller, loop, mass):
+    over, ref_over = {"solver.rtol": 1e-9, "solver.atol": 1e-12}, {}
+    if loop == "sampled":
+        over["afc.Ts"], ref_over["Ts"] = 0.002, 0.002
+    r = afcjax.simulate(controller, loop=loop, mass=mass, overrides=over, trajectory_dt=0.01)
+    return r, reference.run_cached(controller, loop, mass, **ref_over)
+
+
+def test_every_metric_is_compared():
+    assert set(TOL) == set(afcjax.metrics.METRICS)
 
 
 @pytest.mark.parametrize("controller,loop,mass", CASES)
-def test_matches_scipy_dop853(controller, loop, mass):
-    over = {"solver.rtol": 1e-9, "solver.atol": 1e-12}
-    ref_over = {}
-    if loop == "sampled":
-        over["afc.Ts"] = 0.002
-        ref_over["Ts"] = 0.002
-    r = afcjax.simulate(controller, loop=loop, mass=mass, overrides=over, trajectory_dt=0.01)
+def test_trajectory_matches_scipy_dop853(controller, loop, mass):
+    r, (_, grid) = both(controller, loop, mass)
     assert r.metrics.status[0] == "ok"
-    ref = reference.solve(controller, loop, mass, t_eval=r.t, **ref_over)
-    assert np.max(np.abs(r.traj["zs"][0] - ref)) <= 1e-6
+    err = np.max(np.abs(r.traj["zs"][0] - grid["zs"][::10]))
+    assert err <= 100 * ZS_ERR[controller if controller != "afc" else f"afc-{loop}"], err
+
+
+@pytest.mark.parametrize("controller,loop,mass", CASES)
+def test_metrics_match_the_reference(controller, loop, mass):
+    r, (ref, _) = both(controller, loop, mass)
+    m = r.metrics.iloc[0]
+    for k, (rel, floor) in TOL.items():
+        if k.startswith("mhat") and controller != "afc":
+            assert np.isnan(m[k]), k
+            continue
+        assert abs(m[k] - ref[k]) <= rel * abs(ref[k]) + floor, (k, m[k], ref[k])
 
 
 def test_payload_and_onsets_match_scipy():
@@ -35,4 +69,4 @@ def test_payload_and_onsets_match_scipy():
             "disturbance.constant.onset": 1.5, "disturbance.harmonic.onset": 0.7, "disturbance.harmonic.freq": 3.0}
     r = afcjax.simulate("pd", overrides=over, trajectory_dt=0.01)
     ref = reference.solve("pd", t_eval=r.t, payload=150.0, tc=1.5, th=0.7, fh=3.0)
-    assert np.max(np.abs(r.traj["zs"][0] - ref)) <= 1e-6
+    assert np.max(np.abs(r.traj["zs"][0] - ref)) <= 100 * 1.8e-12  # measured 1.8e-12 m

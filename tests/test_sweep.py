@@ -1,5 +1,6 @@
 """Sweep files: grid expansion, validation, execution, resume, outputs."""
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -220,47 +221,70 @@ def test_failed_cells_are_marked(tmp_path):
     assert hatched
 
 
-def test_resume_after_interruption_is_identical(tmp_path, tiny_run, monkeypatch):
+def chunk_files(out):
+    """{name: (inode, mtime_ns)} of the finished chunks: a recomputed chunk gets a new file."""
+    return {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in (out / "chunks").glob("*.parquet")}
+
+
+def test_resume_recomputes_only_the_missing_chunks(tmp_path, tiny_run, monkeypatch):
     _, full, _ = tiny_run
     spec = sweepfile.load(write(tmp_path, SMALL))
+    out = tmp_path / "out"
     monkeypatch.setenv("AFCJAX_STOP_AFTER_CHUNKS", "2")
     with pytest.raises(KeyboardInterrupt):
-        sweep.run(spec, tmp_path / "out", quiet=True)
-    assert len(list((tmp_path / "out" / "chunks").glob("*.parquet"))) == 2
-    assert not (tmp_path / "out" / "results.parquet").exists()
+        sweep.run(spec, out, quiet=True)
+    before = chunk_files(out)
+    assert len(before) == 2 and not (out / "results.parquet").exists()
     monkeypatch.delenv("AFCJAX_STOP_AFTER_CHUNKS")
-    resumed = sweep.run(spec, tmp_path / "out", quiet=True)
+    resumed = sweep.run(spec, out, quiet=True)
     pd.testing.assert_frame_equal(resumed, full, check_exact=True)
-    _, meta = sweep.load_results(tmp_path / "out")
+    after = chunk_files(out)
+    assert len(after) == 6 and {k: after[k] for k in before} == before  # the finished two untouched
+    _, meta = sweep.load_results(out)
     assert (meta["resumed_chunks"], meta["computed_chunks"]) == (2, 4)  # 2 controllers x 3 chunks of 4
 
 
-def test_changed_file_refused_without_overwrite(tmp_path, tiny_run):
-    _, _, out = tiny_run
+def test_changed_file_refused_without_overwrite_and_replaced_with_it(tmp_path, tiny_run):
+    _, full, done = tiny_run
+    out = tmp_path / "out"
+    shutil.copytree(done, out)  # a copy: the fixture's folder stays as it was
+    before = chunk_files(out)
     spec = sweepfile.load(write(tmp_path, SMALL.replace("name: tiny", "name: tiny  # edited")))
     with pytest.raises(sweep.Refused, match="--overwrite"):
         sweep.run(spec, out, quiet=True)
+    assert chunk_files(out) == before
+    df = sweep.run(spec, out, quiet=True, overwrite=True)
+    pd.testing.assert_frame_equal(df, full, check_exact=True)
+    after = chunk_files(out)
+    assert after.keys() == before.keys() and all(after[k] != before[k] for k in before)  # all recomputed
+    _, meta = sweep.load_results(out)
+    assert (meta["resumed_chunks"], meta["computed_chunks"], meta["sweep_hash"]) == (0, 6, spec.hash)
 
 
 def test_real_kill_then_resume(tmp_path, tiny_run):
-    """Kill a sweep subprocess by PID once its first chunk is on disk; rerun finishes identically."""
+    """SIGKILL a sweep subprocess while it pauses after its first chunk (so exactly one is on disk);
+    the rerun recomputes the other five and finishes identically."""
     _, full, _ = tiny_run
     f = write(tmp_path, SMALL)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "afcjax.sweep", str(f), "--out", str(out), "--quiet"]
-    env = dict(os.environ, AFCJAX_SLOW_CHUNKS_S="1.0")
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    t0 = time.time()
-    while not list(out.glob("chunks/*.parquet")) and time.time() - t0 < 240 and proc.poll() is None:
-        time.sleep(0.05)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    n_done = len(list(out.glob("chunks/*.parquet")))
-    assert 1 <= n_done < 10 and not (out / "results.parquet").exists()
+    env = dict(os.environ, AFCJAX_SLOW_CHUNKS_S="600")  # pause after each chunk: the kill lands in it
+    with open(tmp_path / "stderr.txt", "w") as err:
+        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=err)
+        deadline = time.monotonic() + 300
+        while not list(out.glob("chunks/*.parquet")) and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        alive = proc.poll() is None
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert alive, (tmp_path / "stderr.txt").read_text()
+    assert len(chunk_files(out)) == 1 and not (out / "results.parquet").exists()
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     res = pd.read_parquet(out / "results.parquet")
     pd.testing.assert_frame_equal(res, full, check_exact=True)
+    _, meta = sweep.load_results(out)
+    assert (meta["resumed_chunks"], meta["computed_chunks"]) == (1, 5)
 
 
 def test_unused_swept_parameter_is_warned_and_its_rows_repeat(tmp_path, capsys):
@@ -285,7 +309,10 @@ def test_dry_run_describes_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "out"
     assert sweep.main([str(f), "--out", str(out), "--dry-run"]) == 0
     text = capsys.readouterr().out
-    assert "9 scenarios x 2 controller(s) = 18 rows, 6 chunk(s) of 4" in text
+    from afcjax import parallel
+
+    size = parallel.round_up(4, parallel.n_devices())
+    assert f"9 scenarios x 2 controller(s) = 18 rows, {2 * -(-9 // size)} chunk(s) of {size}" in text
     assert "vehicle.payload: 3 values, 0 to 500 kg" in text
     assert "afc.Ts" not in text  # not swept: no warning
     assert "calibration pd: 9 scenarios" in text and "estimated wall time" in text

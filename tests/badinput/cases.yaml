@@ -83,3 +83,6 @@ overflowing_number.yaml: {expect: ["axes.vehicle.payload", "infinite"]}
 nan_threshold.yaml: {expect: ["plot.threshold.value", "finite"]}
 tune_infinite_learning_rate.yaml: {cmd: tune, expect: ["optimizer.learning_rate", "finite", "inf"]}
 infinite_sample_range.yaml: {expect: ["samples.ranges.afc.mass_min", "finite", "-inf"]}
+base_file_missing.yaml: {expect: ["no_such_gains.yaml", "no such file"]}
+base_file_bad_content.yaml: {expect: ["included_gains_bad.yaml.txt", "base.gains.kx", "unknown parameter"]}
+included_gains_bad.yaml.txt: {expect: ["included_gains_bad.yaml.txt", "name: must be a non-empty string"]}  # read alone: no name

@@ -1,0 +1,123 @@
+"""Plant realistic bugs in a copy of the package, one at a time, and run the tests against each.
+
+Not part of CI (a full pass recompiles everything per bug: about 2-3 minutes each on 2 cores).
+Every bug must be caught by at least one test; the table goes into TESTING.md.
+
+    python benchmarks/mutation_probe.py [--only NAME ...] [--out benchmarks/mutation_probe.md]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+# The test files run against every bug (the notebooks and Dask ones exercise the same code through
+# slower paths); --tests changes it.
+TESTS = ["tests/test_dopri.py", "tests/test_model.py", "tests/test_reference.py", "tests/test_simulate.py",
+         "tests/test_paper.py", "tests/test_scenarios.py", "tests/test_sweep.py", "tests/test_badinput.py"]
+
+# name: (file, text to replace (must occur once), replacement, what the bug is)
+MUTANTS = {
+    "wheel_damping_sign": ("afcjax/model.py", "- v.c * (y[VU] - y[VS]) - fa) / v.mu", "+ v.c * (y[VU] - y[VS]) - fa) / v.mu",
+                           "the sign of the wheel's damping term flipped"),
+    "no_fresh_f_after_landing": ("afcjax/dopri.py", "fresh = lambda: jnp.where(land, f(t_new, y_new[rows], args), ks[6])",
+                                 "fresh = lambda: ks[6]", "no fresh f after a breakpoint landing (FSAL across a jump)"),
+    "butcher_5th_digit": ("afcjax/dopri.py", "[19372 / 6561,", "[19373 / 6561,",
+                          "one Butcher coefficient off in the 5th digit (19372/6561 -> 19373/6561)"),
+    "resume_ignored": ("afcjax/sweep.py", "todo = (j for j in all_jobs(spec, size) if chunk_path(out, j[0], j[1]).name not in have)",
+                       "todo = all_jobs(spec, size)", "resume ignored: every chunk recomputed"),
+    "error_norm_old_y_only": ("afcjax/dopri.py", "rtol * jnp.maximum(jnp.abs(y0), jnp.abs(y1))", "rtol * jnp.abs(y0)",
+                              "error scale from the step's start only (not max(|y0|, |y1|))"),
+    "step_exponent_quarter": ("afcjax/dopri.py", "jnp.exp(-0.2 * jnp.log(", "jnp.exp(-0.25 * jnp.log(",
+                              "step-size controller exponent 1/4 instead of 1/5"),
+    "sample_update_dropped": ("afcjax/dopri.py", "y_new = jnp.where(at_sample, update(t_new, y5, args), y5) if sampled else y5",
+                              "y_new = y5", "the sampled loop's update map never applied after t = 0"),
+    "ilc_derivative_sign": ("afcjax/model.py", "dm = p.gains.A * e - p.gains.B * y[VS]", "dm = p.gains.A * e + p.gains.B * y[VS]",
+                            "ILC law with B e' of the wrong sign (e' = -z_s')"),
+    "filter_uses_true_mass": ("afcjax/model.py", "dq = (fa - y[MH] * a_s - y[Q])", "dq = (fa - sprung_mass(p) * a_s - y[Q])",
+                              "the AFC estimate uses the true mass instead of M^"),
+    "e_rms_without_sqrt": ("afcjax/metrics.py", '"e_rms": jnp.sqrt(y[..., I_E2] / T)', '"e_rms": y[..., I_E2] / T',
+                           "e_rms without its square root"),
+    "tyre_load_sprung_only": ("afcjax/metrics.py", "wheel_load = (sprung_mass(params) + v.mu) * v.g",
+                              "wheel_load = sprung_mass(params) * v.g", "tyre load divided by the sprung weight only"),
+    "e_ss_over_whole_run": ("afcjax/metrics.py", '"e_ss": y[..., I_ESS] / min(2.0, T)', '"e_ss": y[..., I_ESS] / T',
+                            "e_ss averaged over the whole run instead of the last 2 s"),
+    "travel_is_body_only": ("afcjax/model.py", "travel_abs=jnp.abs(y[ZS] - y[ZU])", "travel_abs=jnp.abs(y[ZS])",
+                            "travel_max from z_s alone"),
+    "tyre_bound_ignored": ("afcjax/model.py", "| (jnp.abs(dy[I_FT]) > b.tyre_deflection * p.vehicle.kt))", ")",
+                           "the tyre-deflection runaway bound never tested"),
+    "grid_index_column_major": ("afcjax/scenarios.py", "sub = np.unravel_index(idx, self.shape)",
+                                "sub = np.unravel_index(idx, self.shape, order='F')",
+                                "grid index mapped column-major (rows get other scenarios' values)"),
+    "chunk_rows_off_by_one": ("afcjax/chunks.py", "df[k] = np.asarray(out.metrics[k])[:n]",
+                              "df[k] = np.asarray(out.metrics[k])[1:n + 1]", "a chunk's metric rows shifted by one"),
+}
+
+
+def run_one(name, tests, timeout):
+    file, old, new, _ = MUTANTS[name]
+    with tempfile.TemporaryDirectory(prefix=f"mut-{name}-") as tmp:
+        tmp = Path(tmp)
+        for part in ("afcjax", "tests", "sweeps", "pyproject.toml"):
+            src = ROOT / part
+            (shutil.copytree if src.is_dir() else shutil.copy2)(src, tmp / part)
+        target = tmp / file
+        text = target.read_text()
+        if text.count(old) != 1:
+            return dict(name=name, error=f"pattern found {text.count(old)} times in {file}")
+        target.write_text(text.replace(old, new))
+        env = dict(os.environ, PYTHONPATH=str(tmp))
+        env.pop("AFCJAX_CACHE_DIR", None)
+        where = subprocess.run([sys.executable, "-c", "import afcjax; print(afcjax.__file__)"], cwd=tmp, env=env,
+                               capture_output=True, text=True).stdout.strip()
+        if not where.startswith(str(tmp)):  # an installed afcjax would shadow the planted bug
+            return dict(name=name, error=f"the copy was not imported (got {where})")
+        t0 = time.perf_counter()
+        r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-rf", *tests],
+                           cwd=tmp, env=env, capture_output=True, text=True, timeout=timeout)
+        wall = time.perf_counter() - t0
+        failed = sorted(set(re.findall(r"^FAILED (\S+?)(?: - |$)", r.stdout, re.M)))
+        m = re.search(r"(\d+) failed", r.stdout)
+        p = re.search(r"(\d+) passed", r.stdout)
+        return dict(name=name, failed=int(m.group(1)) if m else 0, passed=int(p.group(1)) if p else 0,
+                    tests=failed, wall=wall, rc=r.returncode)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", nargs="*", help="bugs to plant (default: all)")
+    ap.add_argument("--tests", nargs="*", default=TESTS, help="test files to run against each bug")
+    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "mutation_probe.md")
+    ap.add_argument("--timeout", type=int, default=1200)
+    a = ap.parse_args(argv)
+    rows = []
+    for name in a.only or list(MUTANTS):
+        res = run_one(name, a.tests, a.timeout)
+        rows.append(res)
+        print(f"{name}: {res.get('failed', '?')} failed / {res.get('passed', '?')} passed "
+              f"in {res.get('wall', 0):.0f} s {res.get('error', '')}", flush=True)
+    lines = ["| bug planted | tests that failed | which (first 4) |", "|---|---|---|"]
+    for r in rows:
+        desc = MUTANTS[r["name"]][3]
+        if "error" in r:
+            lines.append(f"| {desc} | not planted: {r['error']} | |")
+            continue
+        which = ", ".join(f"`{t.split('::')[-1]}`" for t in r["tests"][:4]) + (" …" if len(r["tests"]) > 4 else "")
+        lines.append(f"| {desc} (`{r['name']}`) | {r['failed']} of {r['failed'] + r['passed']} | {which} |")
+    a.out.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    missed = [r["name"] for r in rows if r.get("failed", 0) == 0]
+    if missed:
+        print(f"NOT CAUGHT: {missed}")
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
