@@ -10,6 +10,7 @@ import argparse
 import itertools
 import json
 import os
+import re
 import shutil
 import sys
 import time
@@ -29,8 +30,11 @@ class Refused(Exception):
     """The out dir holds another sweep's results."""
 
 
-def prepare_out(spec, out: Path, overwrite: bool):
-    state = {"hash": spec.hash, "file": spec.file}
+def prepare_out(spec, out: Path, overwrite: bool, size: int):
+    """Check the out dir against what its chunks were computed from (file hash, chunk size), then
+    record this run's. Chunk files are named by their first scenario, so a resume with another
+    chunk size would take a finished chunk for a different one: that is refused."""
+    state = {"hash": spec.hash, "file": spec.file, "chunk_size": size}
     f = out / STATE
     if overwrite:  # start afresh, whatever is there
         shutil.rmtree(out / "chunks", ignore_errors=True)
@@ -39,12 +43,24 @@ def prepare_out(spec, out: Path, overwrite: bool):
         if old.get("hash") != spec.hash:
             raise Refused(f"{out} holds results of another version of the sweep file ({old.get('file')}); "
                           f"pass --overwrite to replace them, or --out to write elsewhere")
+        if old.get("chunk_size", size) != size:
+            raise Refused(f"{out} holds chunks of {old['chunk_size']} scenarios, this run makes chunks of {size}; "
+                          f"pass --chunk-size {old['chunk_size']} to resume, or --overwrite to start afresh")
     (out / "chunks").mkdir(parents=True, exist_ok=True)
     io.atomic_json(f, state)
 
 
 def chunk_path(out, ci, lo):
     return out / "chunks" / f"c{ci:02d}_{lo:09d}.parquet"
+
+
+def _is_job(name, spec, size):
+    """Is `name` the file of one of this sweep's chunks?"""
+    m = re.fullmatch(r"c(\d+)_(\d+)\.parquet", name)
+    if not m:
+        return False
+    ci, lo = int(m.group(1)), int(m.group(2))
+    return ci < len(spec.controllers) and lo % size == 0 and lo < spec.n_scenarios()
 
 
 def run_local(spec, size, todo, done):
@@ -102,11 +118,11 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     size = chunk_size_for(spec, chunk_size)
     for w in spec.warnings:
         print(f"warning: {spec.file}: {w}", file=sys.stderr)
-    prepare_out(spec, out, overwrite)
+    prepare_out(spec, out, overwrite, size)
     total = n_jobs(spec, size)
     have = {p.name for p in (out / "chunks").iterdir()}
     todo = (j for j in all_jobs(spec, size) if chunk_path(out, j[0], j[1]).name not in have)
-    resumed = sum(1 for j in all_jobs(spec, size) if chunk_path(out, j[0], j[1]).name in have) if have else 0
+    resumed = sum(1 for name in have if _is_job(name, spec, size))  # without listing every job
     # Test hooks: stop after N chunks (deterministic interruption), or pause after each chunk (to kill by PID).
     stop_after = int(os.environ.get("AFCJAX_STOP_AFTER_CHUNKS", "0"))
     pause = float(os.environ.get("AFCJAX_SLOW_CHUNKS_S", "0"))

@@ -1,9 +1,11 @@
 """Plant realistic bugs in a copy of the package, one at a time, and run the tests against each.
 
-Not part of CI (a full pass recompiles everything per bug: about 2-3 minutes each on 2 cores).
-Every bug must be caught by at least one test; the table goes into TESTING.md.
+Not part of CI. Each bug recompiles what it touches; by default the tests stop at the first
+failure (-x), which is enough to show the bug is caught and keeps a pass to about a minute per
+bug on 2 cores; --all-failures runs every test file to count them. Every bug must be caught by
+at least one test; the table goes into TESTING.md.
 
-    python benchmarks/mutation_probe.py [--only NAME ...] [--out benchmarks/mutation_probe.md]
+    python benchmarks/mutation_probe.py [--only NAME ...] [--all-failures] [--out FILE]
 """
 from __future__ import annotations
 
@@ -61,7 +63,7 @@ MUTANTS = {
 }
 
 
-def run_one(name, tests, timeout):
+def run_one(name, tests, timeout, first_only=True):
     file, old, new, _ = MUTANTS[name]
     with tempfile.TemporaryDirectory(prefix=f"mut-{name}-") as tmp:
         tmp = Path(tmp)
@@ -73,20 +75,23 @@ def run_one(name, tests, timeout):
         if text.count(old) != 1:
             return dict(name=name, error=f"pattern found {text.count(old)} times in {file}")
         target.write_text(text.replace(old, new))
-        env = dict(os.environ, PYTHONPATH=str(tmp))
-        env.pop("AFCJAX_CACHE_DIR", None)
+        env = dict(os.environ, PYTHONPATH=str(tmp))  # AFCJAX_CACHE_DIR, if set, is shared: keys are HLO hashes
         where = subprocess.run([sys.executable, "-c", "import afcjax; print(afcjax.__file__)"], cwd=tmp, env=env,
                                capture_output=True, text=True).stdout.strip()
         if not where.startswith(str(tmp)):  # an installed afcjax would shadow the planted bug
             return dict(name=name, error=f"the copy was not imported (got {where})")
         t0 = time.perf_counter()
-        r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-rf", *tests],
+        r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-rfE",
+                            *(["-x"] if first_only else []), *tests],
                            cwd=tmp, env=env, capture_output=True, text=True, timeout=timeout)
         wall = time.perf_counter() - t0
-        failed = sorted(set(re.findall(r"^FAILED (\S+?)(?: - |$)", r.stdout, re.M)))
+        # a failed test or an error (in a fixture, say) both catch the bug
+        failed = sorted(set(re.findall(r"^(?:FAILED|ERROR) (\S+?)(?: - |$)", r.stdout, re.M)))
         m = re.search(r"(\d+) failed", r.stdout)
+        e = re.search(r"(\d+) errors?", r.stdout)
         p = re.search(r"(\d+) passed", r.stdout)
-        return dict(name=name, failed=int(m.group(1)) if m else 0, passed=int(p.group(1)) if p else 0,
+        return dict(name=name, failed=(int(m.group(1)) if m else 0) + (int(e.group(1)) if e else 0),
+                    passed=int(p.group(1)) if p else 0,
                     tests=failed, wall=wall, rc=r.returncode)
 
 
@@ -96,21 +101,24 @@ def main(argv=None):
     ap.add_argument("--tests", nargs="*", default=TESTS, help="test files to run against each bug")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "mutation_probe.md")
     ap.add_argument("--timeout", type=int, default=1200)
+    ap.add_argument("--all-failures", action="store_true", help="run every test against each bug (slow)")
     a = ap.parse_args(argv)
     rows = []
     for name in a.only or list(MUTANTS):
-        res = run_one(name, a.tests, a.timeout)
+        res = run_one(name, a.tests, a.timeout, first_only=not a.all_failures)
         rows.append(res)
         print(f"{name}: {res.get('failed', '?')} failed / {res.get('passed', '?')} passed "
               f"in {res.get('wall', 0):.0f} s {res.get('error', '')}", flush=True)
-    lines = ["| bug planted | tests that failed | which (first 4) |", "|---|---|---|"]
+    head = "first test that failed (-x)" if not a.all_failures else "tests that failed"
+    lines = [f"| bug planted | {head} | which (first 4) |", "|---|---|---|"]
     for r in rows:
         desc = MUTANTS[r["name"]][3]
         if "error" in r:
             lines.append(f"| {desc} | not planted: {r['error']} | |")
             continue
         which = ", ".join(f"`{t.split('::')[-1]}`" for t in r["tests"][:4]) + (" …" if len(r["tests"]) > 4 else "")
-        lines.append(f"| {desc} (`{r['name']}`) | {r['failed']} of {r['failed'] + r['passed']} | {which} |")
+        count = f"{r['failed']} of {r['failed'] + r['passed']}" if a.all_failures else f"after {r['passed']} passed"
+        lines.append(f"| {desc} (`{r['name']}`) | {count} | {which} |")
     a.out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     missed = [r["name"] for r in rows if r.get("failed", 0) == 0]

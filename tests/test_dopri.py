@@ -89,6 +89,26 @@ def test_periodic_update_map():
     assert abs(float(sol.y[0]) - 0.1 * sum(range(10))) < 1e-10
 
 
+@pytest.mark.parametrize("rtol", [1e-6, 1e-8, 1e-10])
+def test_step_controller_takes_scipy_rk45s_steps(rtol):
+    """scipy's RK45 is the same Dormand-Prince pair with the same controller (RMS norm on
+    max(|y0|, |y1|), safety 0.9, exponent -1/5, factors in [0.2, 10]). From the same first step
+    it must accept and reject exactly the same steps (measured: 63/9, 159/10, 405/11)."""
+    from scipy.integrate import RK45
+
+    atol, h0 = rtol * 1e-3, 1e-3
+    ref = RK45(lambda t, y: M @ y, 0.0, Y0, T, rtol=rtol, atol=atol, first_step=h0)
+    steps = 0
+    while ref.status == "running":
+        ref.step()
+        steps += 1
+    rejected = (ref.nfev - 1) // 6 - steps  # 6 new stages per attempt after the first f
+    sol = dopri.solve(linear, jnp.asarray(Y0), None, grid=dopri.Grid(T, 1, 0, 2), observe=lambda t, y, dy, a: y,
+                      breakpoints=jnp.asarray([jnp.inf]), rtol=rtol, atol=atol, h0=h0)
+    assert (int(sol.n_accepted), int(sol.n_rejected)) == (steps, rejected)
+    assert np.max(np.abs(np.asarray(sol.y) - ref.y)) < 1e-9  # measured 8.5e-11 at rtol 1e-6
+
+
 def test_rhs_counter_equals_the_calls_to_f():
     """n_rhs against a count kept by f itself (a host callback on every evaluation), on a run with
     rejected steps and two breakpoint landings, where the fresh evaluation after a landing counts."""

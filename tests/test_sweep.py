@@ -342,3 +342,27 @@ def test_forced_huge_grid_starts_at_once(tmp_path, monkeypatch):
     assert list(df.scenario) == [0, 1, 2, 3] and (df.status == "ok").all()
     np.testing.assert_allclose(df["disturbance.constant.force"], np.arange(4) * 5000 / 99999, rtol=1e-12)
     assert (df["vehicle.payload"] == 0).all()
+
+
+def test_base_file_supplies_gains_and_counts_in_the_hash(tmp_path):
+    (tmp_path / "tuned.yaml").write_text("base:\n  gains: {kp: 4.0, kd: 0.07}\n")
+    text = ("name: t\ncontrollers: [{controller: pd, label: tuned, base_file: tuned.yaml, base: {gains: {kd: 0.09}}}]\n"
+            "axes: {vehicle.payload: [0, 100]}\n")
+    f = write(tmp_path, text)
+    spec = sweepfile.load(f)
+    assert spec.controllers[0].base == {"gains.kp": 4.0, "gains.kd": 0.09}  # its own base: wins
+    (tmp_path / "tuned.yaml").write_text("base:\n  gains: {kp: 4.5, kd: 0.07}\n")
+    again = sweepfile.load(f)
+    assert again.controllers[0].base["gains.kp"] == 4.5 and again.hash != spec.hash
+
+
+def test_resume_with_another_chunk_size_is_refused(tmp_path, tiny_run, monkeypatch):
+    """Chunk files are named by their first scenario: resuming with chunks of 2 would take the
+    finished chunk 4-7 for the chunk 4-5 and leave 6-7 out."""
+    spec = sweepfile.load(write(tmp_path, SMALL))
+    monkeypatch.setenv("AFCJAX_STOP_AFTER_CHUNKS", "2")
+    with pytest.raises(KeyboardInterrupt):
+        sweep.run(spec, tmp_path / "out", quiet=True)
+    monkeypatch.delenv("AFCJAX_STOP_AFTER_CHUNKS")
+    with pytest.raises(sweep.Refused, match="--chunk-size 4"):
+        sweep.run(spec, tmp_path / "out", quiet=True, chunk_size=2)
