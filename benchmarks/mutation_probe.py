@@ -36,7 +36,7 @@ MUTANTS = {
     "resume_ignored": ("afcjax/sweep.py", "todo = (j for j in all_jobs(spec, size) if chunk_path(out, j[0], j[1]).name not in have)",
                        "todo = all_jobs(spec, size)", "resume ignored: every chunk recomputed"),
     "error_norm_old_y_only": ("afcjax/dopri.py", "rtol * jnp.maximum(jnp.abs(y0), jnp.abs(y1))", "rtol * jnp.abs(y0)",
-                              "error scale from the step's start only (not max(|y0|, |y1|))"),
+                              "error scale from the step's start only (not max(abs y0, abs y1))"),
     "step_exponent_quarter": ("afcjax/dopri.py", "jnp.exp(-0.2 * jnp.log(", "jnp.exp(-0.25 * jnp.log(",
                               "step-size controller exponent 1/4 instead of 1/5"),
     "sample_update_dropped": ("afcjax/dopri.py", "y_new = jnp.where(at_sample, update(t_new, y5, args), y5) if sampled else y5",
