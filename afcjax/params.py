@@ -105,7 +105,7 @@ class Solver:
 
 @_pytree
 class Bounds:
-    """A lane whose state passes any of these stops with status `diverged` (MODEL.md section 6).
+    """A lane whose state passes any of these stops with status `diverged` (docs/MODEL.md section 5).
 
     Runaway bounds, not the car's working space: the model is linear and has no bump stops,
     so a heavy load may compress the spring 0.5 m and still be a valid (if poor) answer. A wheel
