@@ -26,7 +26,7 @@ def _fault_hook(ci, lo):
 
     Each attempt at the chunk leaves a file attempt-<n>-<pid> in AFCJAX_HOOK_DIR. AFCJAX_HOOK_MODE:
     `fail` raises on every attempt, `fail_once` on the first only, `hold` makes the first attempt
-    wait until a file `release` appears there (so a test can kill the worker that holds it)."""
+    wait until a file `release` appears there, or 300 s (so a test can kill the worker that holds it)."""
     if os.environ.get("AFCJAX_HOOK_CHUNK") != f"{ci}:{lo}":
         return
     d = Path(os.environ["AFCJAX_HOOK_DIR"])
@@ -35,8 +35,9 @@ def _fault_hook(ci, lo):
     mode = os.environ["AFCJAX_HOOK_MODE"]
     if mode == "fail" or (mode == "fail_once" and n == 0):
         raise RuntimeError(f"injected failure in chunk {ci}:{lo} (attempt {n})")
-    if mode == "hold" and n == 0:
-        while not (d / "release").exists():
+    if mode == "hold" and n == 0:  # at most 300 s, so a test whose kill went wrong fails instead of hanging
+        deadline = time.monotonic() + 300
+        while not (d / "release").exists() and time.monotonic() < deadline:
             time.sleep(0.05)
 
 
