@@ -22,10 +22,8 @@ def build(spec):
     jitted: it is called inside the jitted L-BFGS update, and compiler options go on the outer jit)."""
     over = P.resolve_derived({**spec.base, **spec.scenarios()})
     batch, n = core.batch_params(over, dtype=spec.model["dtype"])
-    static = P.Static(spec.controller, spec.loop, spec.mass, spec.model["road"], spec.model["t_end"],
-                      spec.model["dt_save"], max_steps=spec.model["max_steps"], dtype=spec.model["dtype"])
-    P.check_params(batch, static)
-    static = core.finalize_static(static, batch)
+    P.check_params(batch, spec.static)
+    static = core.finalize_static(spec.static, batch)
     names = tuple(spec.tune)
     f = make_objective(static, batch, names, spec.weights, spec.limits, spec.penalty, spec.aggregate,
                        spec.aggregate_param)

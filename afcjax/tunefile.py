@@ -35,6 +35,7 @@ class TuneSpec:
     samples: dict | None
     optimizer: dict
     warnings: list
+    static: P.Static  # the configuration it runs under (before the automatic settings)
 
     def scenarios(self):
         return Space(self.axes, self.samples).all()
@@ -129,7 +130,8 @@ def load(path) -> TuneSpec:
         raise doc.error("batch", f"{space.n} scenarios; at most 4096 per tuning batch (each step simulates all of them)")
     model = _model(doc, d.get("model"))
     tuned = _tune(doc, d.get("tune"), controller, mass)
-    static = P.Static(controller, loop, mass, model["road"], model["t_end"], model["dt_save"])
+    static = P.Static(controller, loop, mass, model["road"], model["t_end"], model["dt_save"],
+                      max_steps=model["max_steps"], dtype=model["dtype"])
     case = checks.Case(controller, static, {k: v for k, (v, _) in base.items()}, "controller")
     broken = checks.first_broken(space, case, "batch.samples.ranges" if samples else "batch.axes")
     if broken:
@@ -140,5 +142,5 @@ def load(path) -> TuneSpec:
     spec = TuneSpec(name=name, file=str(path), hash=doc.hash, parsed=d, controller=controller, loop=loop, mass=mass,
                     base=case.base, model=model, tune=tuned, weights=weights, limits=limits,
                     penalty=penalty, aggregate=how, aggregate_param=param, axes=axes, samples=samples,
-                    optimizer=_optimizer(doc, d.get("optimizer")), warnings=warnings)
+                    optimizer=_optimizer(doc, d.get("optimizer")), warnings=warnings, static=static)
     return spec
