@@ -36,7 +36,7 @@ class Broken(NamedTuple):
 
 
 def _value_constraint(target):
-    return P.Constraint((target,), lambda v: P.unphysical(target, v[target]), f"{target} must be {P.allowed(target)}")
+    return P.Constraint((target,), lambda v, s: P.unphysical(target, v[target]), f"{target} must be {P.allowed(target)}")
 
 
 def constraints(case: Case, names) -> list:
@@ -81,7 +81,7 @@ def _first_in_draws(space, case, c, prefix):
     names = involved(space.names, c.paths)
     for lo in range(0, space.n if names else 1, CHUNK):  # no draw changes it: scenario 0 decides
         cols = space.columns(lo, min(lo + CHUNK, space.n)) if names else {}
-        i, _ = c.first_broken(_values(case, cols, c.paths))
+        i, _ = c.first_broken(_values(case, cols, c.paths), case.static)
         if i is not None:
             return lo + i, (f"{prefix}.{names[0]}" if names else None), c
     return None
@@ -96,7 +96,7 @@ def _first_on_grid(space, case, c, prefix):
     for lo in range(0, total, CHUNK):
         sub = np.unravel_index(np.arange(lo, min(lo + CHUNK, total)), shape) if names else ()
         cols = {a: np.asarray(space.axes[a])[s] for a, s in zip(names, sub)}
-        i, _ = c.first_broken(_values(case, cols, c.paths))
+        i, _ = c.first_broken(_values(case, cols, c.paths), case.static)
         if i is not None:
             return sum(int(s[i]) * st for s, st in zip(sub, strides)), (f"{prefix}.{names[0]}" if names else None), c
     return None

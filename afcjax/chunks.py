@@ -19,9 +19,7 @@ def possible_values(spec, ctrl, path) -> np.ndarray:
 
 def static_for(spec, ctrl) -> P.Static:
     """A controller's compiled configuration, with the automatic settings decided over all its scenarios."""
-    value = lambda path: possible_values(spec, ctrl, path)
-    return core.resolve_auto(static_of(spec, ctrl), float(np.min(value("afc.Ts"))), value("actuator.tau"),
-                             value("actuator.f_max"))
+    return core.resolve_auto(static_of(spec, ctrl), lambda path: possible_values(spec, ctrl, path))
 
 
 def chunk_params(spec, ctrl, cols, size):
@@ -43,7 +41,8 @@ def chunk_frame(out, ctrl, cols, lo, hi):
         df[k] = np.asarray(v)[:n]
     df["controller"] = ctrl.label
     for k in M.METRICS:
-        df[k] = np.asarray(out.metrics[k])[:n]
+        if k in out.metrics:
+            df[k] = np.asarray(out.metrics[k])[:n]
     df["status"] = M.status_names(np.asarray(out.status)[:n])
     df["steps"] = np.asarray(out.steps)[:n]
     df["rejected"] = np.asarray(out.rejected)[:n]

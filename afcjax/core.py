@@ -11,12 +11,16 @@ import numpy as np
 import pandas as pd
 
 from . import dopri, metrics, model, params as P
+from . import roads
 from .roads import breakpoints
 
 
-def default_max_steps(static: P.Static, ts_min: float) -> int:
-    """Enough steps for the run: adaptive steps plus, when sampled, one per sample instant."""
+def default_max_steps(static: P.Static, ts_min: float, speed_max: float = 0.0) -> int:
+    """Enough steps for the run: adaptive steps plus, when sampled, one per sample instant, and
+    on the iso8608 road some per period of its highest temporal frequency speed * N_MAX."""
     base = int(2000 * static.t_end) + 1000
+    if static.road == "iso8608":
+        base += int(20 * static.t_end * speed_max * roads.N_MAX)
     if static.controller == "afc" and static.loop == "sampled":
         base += int(1.2 * static.t_end / ts_min) + 1000
     return base
@@ -29,15 +33,17 @@ def solve_one(static: P.Static, p: P.Params) -> dopri.Solution:
     dtype = jnp.dtype(static.dtype)
     sampled = static.controller == "afc" and static.loop == "sampled"
     grid = dopri.Grid(static.t_end, static.n_grid, static.save_stride, static.points_per_step)
+    lay = model.layout(static)
+    p = model.prepare(static, p)
     return dopri.solve(
-        model.vector_field(static), model.initial_state(p, dtype), p,
+        model.vector_field(static), model.initial_state(p, dtype, static), p,
         grid=grid, observe=model.observe(static), extremes=model.extremes(static),
         breakpoints=breakpoints(static.road, p.disturbance, static.t_end),
         rtol=p.solver.rtol, atol=p.solver.atol, h_min=p.solver.h_min, h_max=p.solver.h_max,
         period=p.afc.Ts if sampled else jnp.inf,
         update=model.sample_update(static) if sampled else None,
-        diverged=model.diverged, error_mask=model.ERROR_MASK, max_steps=static.max_steps,
-        dynamic_rows=model.N_DYNAMIC,
+        diverged=model.diverged(static), error_mask=lay.error_mask, max_steps=static.max_steps,
+        dynamic_rows=lay.n_dynamic,
     )
 
 
@@ -87,10 +93,11 @@ def compiled(static: P.Static):
     return jit(functools.partial(solve_batch, static))
 
 
-def resolve_auto(static: P.Static, ts_min: float, tau, f_max) -> P.Static:
+def resolve_auto(static: P.Static, value) -> P.Static:
     """Fill the automatic settings: max_steps, grid points per step (which caps h), and whether
-    the actuator lag and saturation are compiled in (only if some scenario has tau > 0 or a
-    finite f_max: tau, f_max are the batch's values).
+    the actuator lag, saturation, unilateral tyre and bump stops are compiled in (only if some
+    scenario has tau > 0, a finite f_max, tyre.unilateral = 1 or a finite stops.gap).
+    value(path): every value the parameter takes in the batch.
 
     Measured optimum (benchmarks/NOTES.md): PD's smooth response is step-cap bound and runs
     fastest with 11 points (h < 10.9 ms); AFC's 10 Hz wheel ring bounds its steps by accuracy,
@@ -99,17 +106,22 @@ def resolve_auto(static: P.Static, ts_min: float, tau, f_max) -> P.Static:
     if static.points_per_step == 0:
         static = dataclasses.replace(static, points_per_step=5 if static.controller == "afc" else 11)
     if static.max_steps == 0:
-        static = dataclasses.replace(static, max_steps=default_max_steps(static, ts_min))
-    if static.lag is None:
-        static = dataclasses.replace(static, lag=bool(np.any(np.asarray(tau) > 0)))
-    if static.saturation is None:
-        static = dataclasses.replace(static, saturation=bool(np.any(np.isfinite(np.asarray(f_max)))))
+        ts_min = float(np.min(np.asarray(value("afc.Ts"))))
+        speed = float(np.max(np.asarray(value("disturbance.road.speed"))))
+        static = dataclasses.replace(static, max_steps=default_max_steps(static, ts_min, speed))
+    auto = {"lag": ("actuator.tau", lambda a: a > 0), "saturation": ("actuator.f_max", np.isfinite),
+            "unilateral": ("tyre.unilateral", lambda a: a > 0), "stops": ("stops.gap", np.isfinite)}
+    for name, (path, on) in auto.items():
+        if getattr(static, name) is None:
+            static = dataclasses.replace(static, **{name: bool(np.any(on(np.asarray(value(path), float))))})
+    if static.ride is None:
+        static = dataclasses.replace(static, ride=P.ride_on(static))
     return static
 
 
 def finalize_static(static: P.Static, p: P.Params) -> P.Static:
     P.check_static(static)
-    return resolve_auto(static, float(np.min(np.asarray(p.afc.Ts))), p.actuator.tau, p.actuator.f_max)
+    return resolve_auto(static, lambda path: P.get_path(p, path))
 
 
 def batch_params(overrides: dict | None = None, base: P.Params | None = None, dtype="float64"):
@@ -143,6 +155,8 @@ def simulate(
     dt_save: float = 1e-3,
     dtype: str = "float64",
     max_steps: int = 0,
+    ride: bool | None = None,
+    road_lines: int = P.Static.road_lines,
     **kw,
 ) -> Result:
     """Simulate one scenario or a batch.
@@ -153,13 +167,16 @@ def simulate(
         (vehicle__payload=100) are accepted too.
     trajectory_dt: keep z_s, z_u, z_r, e, accel, F_a, M^ ... every this many seconds
         (a multiple of dt_save), or None for metrics only.
+    ride: compute the ride metrics (Wk states, windowed quadratures); None: on the iso8608 road.
+    road_lines: iso8608 sinusoids per octave band (8 bands).
     """
     overrides = dict(overrides or {})
     overrides.update({k.replace("__", "."): v for k, v in kw.items()})
     stride = 0 if trajectory_dt is None else int(round(trajectory_dt / dt_save))
     if trajectory_dt is not None and (stride < 1 or abs(stride * dt_save - trajectory_dt) > 1e-9):
         raise ValueError(f"trajectory_dt must be a positive multiple of dt_save={dt_save}; got {trajectory_dt}")
-    static = P.Static(controller, loop, mass, road, float(t_end), float(dt_save), stride, max_steps=max_steps, dtype=dtype)
+    static = P.Static(controller, loop, mass, road, float(t_end), float(dt_save), stride, max_steps=max_steps,
+                      dtype=dtype, ride=ride, road_lines=int(road_lines))
     P.check_static(static)
     p, n = batch_params(overrides, dtype=dtype)
     P.check_params(p, static)

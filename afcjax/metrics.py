@@ -5,15 +5,27 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import dopri
-from .model import I_A2, I_E2, I_ESS, I_F2, I_FT, I_FT2, I_TE, MH, ZS, extreme_names, sprung_mass
+from . import model as Mo
+from .model import MH, ZS, extreme_names, sprung_mass
 
 UNITS = {
     "zs_min": "m", "zs_max": "m", "zs_final": "m", "e_rms": "m", "e_max_after_2s": "m", "e_ss": "m",
     "itae": "m s^2", "accel_rms": "m/s^2", "accel_peak": "m/s^2", "travel_max": "m",
     "tyre_load_rms": "1", "fa_peak": "N", "fa_rms": "N", "mhat_min": "kg", "mhat_max": "kg",
-    "mhat_final": "kg", "status": "", "steps": "", "rejected": "", "rhs_evals": "",
+    "mhat_final": "kg",
+    # ride metrics over the window [t_w, t_end] (docs/MODEL.md section 8.2)
+    "aw": "m/s^2", "vdv": "m/s^1.75", "liftoff_share": "1", "ride_accel_rms": "m/s^2",
+    "ride_tyre_load_rms": "1", "ride_travel_max": "m", "power_mean": "W",
+    "status": "", "steps": "", "rejected": "", "rhs_evals": "",
 }
 METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected", "rhs_evals"))
+RIDE_METRICS = ("aw", "vdv", "liftoff_share", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_max", "power_mean")
+
+
+def _load_rms(s1, s2, T, wheel_load):
+    """RMS of the tyre force about its mean, from int F and int F^2 over T, per static wheel load."""
+    mean = s1 / T
+    return jnp.sqrt(jnp.maximum(s2 / T - mean**2, 0.0)) / wheel_load
 
 
 def compute(sol: dopri.Solution, params, static) -> dict:
@@ -25,28 +37,37 @@ def compute(sol: dopri.Solution, params, static) -> dict:
     no_mhat = static.controller != "afc"
     if no_mhat:  # not recorded; NaN below
         hi["mhat"] = hi["mhat_neg"] = jnp.zeros_like(y[..., MH])
-    mean_ft = y[..., I_FT] / T
-    var_ft = jnp.maximum(y[..., I_FT2] / T - mean_ft**2, 0.0)
+    lay = Mo.layout(static)
+    q = lambda k: y[..., lay.quad + k]
     v = params.vehicle
     wheel_load = (sprung_mass(params) + v.mu) * v.g
     out = {
         "zs_min": -hi["zs_neg"],
         "zs_max": hi["zs"],
         "zs_final": y[..., ZS],
-        "e_rms": jnp.sqrt(y[..., I_E2] / T),
+        "e_rms": jnp.sqrt(q(Mo.E2) / T),
         "e_max_after_2s": hi["e_abs_after_2s"],
-        "e_ss": y[..., I_ESS] / min(2.0, T),
-        "itae": y[..., I_TE],
-        "accel_rms": jnp.sqrt(y[..., I_A2] / T),
+        "e_ss": q(Mo.ESS) / min(2.0, T),
+        "itae": q(Mo.TE),
+        "accel_rms": jnp.sqrt(q(Mo.A2) / T),
         "accel_peak": hi["accel_abs"],
         "travel_max": hi["travel_abs"],
-        "tyre_load_rms": jnp.sqrt(var_ft) / wheel_load,
+        "tyre_load_rms": _load_rms(q(Mo.FT), q(Mo.FT2), T, wheel_load),
         "fa_peak": hi["fa_abs"],
-        "fa_rms": jnp.sqrt(y[..., I_F2] / T),
+        "fa_rms": jnp.sqrt(q(Mo.F2) / T),
         "mhat_min": -hi["mhat_neg"],
         "mhat_max": hi["mhat"],
         "mhat_final": y[..., MH],
     }
+    if lay.ride is not None:
+        w = lambda k: y[..., lay.ride + k]
+        Tw = T - Mo.ride_start(params)
+        out.update({
+            "aw": jnp.sqrt(w(Mo.W_A2) / Tw), "vdv": jnp.sqrt(jnp.sqrt(w(Mo.W_A4))),
+            "liftoff_share": w(Mo.W_LIFT) / Tw, "ride_accel_rms": jnp.sqrt(w(Mo.W_ACC2) / Tw),
+            "ride_tyre_load_rms": _load_rms(w(Mo.W_FT), w(Mo.W_FT2), Tw, wheel_load),
+            "ride_travel_max": hi["ride_travel_abs"], "power_mean": w(Mo.W_POWER) / Tw,
+        })
     ok = sol.status == dopri.OK
     for k, val in out.items():
         val = jnp.broadcast_to(val, ok.shape)

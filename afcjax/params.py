@@ -16,7 +16,8 @@ import numpy as np
 CONTROLLERS = ("passive", "pd", "afc")
 LOOPS = ("filtered", "ideal", "sampled")
 MASS_LAWS = ("fixed", "ilc")
-ROADS = ("bump_hole", "step", "half_cosine", "flat")
+ROADS = ("bump_hole", "step", "half_cosine", "flat", "iso8608")
+ROAD_CLASSES = "ABCDEFGH"  # ISO 8608 classes; G_d(n0) geometric means 16e-6 * 4**k m^3 (FIELD_NOTES.md)
 
 
 def _pytree(cls):
@@ -57,6 +58,12 @@ class Road:
     height: float = 0.08  # bump peak (bump_hole, half_cosine) or step height, m
     onset: float = 5.0  # s
     duration: float = 4.0  # one period of the bump, s
+    # iso8608 (docs/MODEL.md section 8.1): G_d(n) = gd0 (n / 0.1)^-waviness, n in cycles/m
+    gd0: float = 256e-6  # m^3; class C's geometric mean
+    waviness: float = 2.0  # w, 1
+    speed: float = 20.0  # m/s
+    seed: float = 0.0  # integer 0 .. 2**24 - 1 (exact in float32); one seed is one spatial road
+    fade: float = 1.0  # raised-cosine fade-in after the onset, s; also starts the ride window
 
 
 @_pytree
@@ -117,6 +124,22 @@ class Bounds:
 
 
 @_pytree
+class Tyre:
+    unilateral: float = 0.0  # 1: the contact force F_t is floored at 0 (the wheel can leave the road)
+
+
+@_pytree
+class Stops:
+    gap: float = math.inf  # suspension travel |z_s - z_u| at which the bump stop engages, m; inf: none
+    k: float = 200000.0  # bump-stop stiffness beyond the gap, N/m
+
+
+@_pytree
+class Ride:
+    delay: float = 0.0  # the ride window starts at t_w = road.onset + road.fade + delay, s
+
+
+@_pytree
 class Params:
     vehicle: Vehicle = field(default_factory=Vehicle)
     disturbance: Disturbance = field(default_factory=Disturbance)
@@ -126,6 +149,9 @@ class Params:
     reference: Reference = field(default_factory=Reference)
     solver: Solver = field(default_factory=Solver)
     bounds: Bounds = field(default_factory=Bounds)
+    tyre: Tyre = field(default_factory=Tyre)
+    stops: Stops = field(default_factory=Stops)
+    ride: Ride = field(default_factory=Ride)
 
 
 @dataclass(frozen=True)
@@ -145,6 +171,11 @@ class Static:
     # Compile the actuator lag / saturation branches; None: decided from the batch (core.resolve_auto).
     lag: bool | None = None
     saturation: bool | None = None
+    unilateral: bool | None = None  # the unilateral-tyre floor (tyre.unilateral = 1 somewhere)
+    stops: bool | None = None  # bump stops (a finite stops.gap somewhere)
+    # Ride metrics (Wk filter states and windowed quadratures); None: on for the iso8608 road.
+    ride: bool | None = None
+    road_lines: int = 16  # iso8608: sinusoids per octave band, 8 bands: N = 128 (NOTES.md: convergence)
 
     @property
     def n_grid(self) -> int:
@@ -211,15 +242,18 @@ _POSITIVE = {
     "afc.tau_f", "afc.Ts", "solver.rtol", "solver.atol", "disturbance.road.duration",
     "afc.mass0", "actuator.f_max", "solver.h_max",
     "bounds.body_travel", "bounds.suspension_travel", "bounds.tyre_deflection",
+    "disturbance.road.speed", "disturbance.road.waviness", "stops.gap",
 }
 _NONNEGATIVE = {
     "vehicle.payload", "vehicle.c", "gains.ka", "actuator.tau", "disturbance.harmonic.freq",
     "solver.h_min", "disturbance.constant.onset", "disturbance.harmonic.onset",
-    "disturbance.road.onset",
+    "disturbance.road.onset", "disturbance.road.gd0", "disturbance.road.fade", "stops.k", "ride.delay",
 }
+SEED_LIMIT = 2**24  # seeds are exact integers in float32 below this
+_INTEGER = {"disturbance.road.seed": (0, SEED_LIMIT - 1), "disturbance.road.class": (0, len(ROAD_CLASSES) - 1)}
 MAY_BE_INFINITE = {"afc.mass_min", "afc.mass_max", "actuator.f_max", "solver.h_max", "bounds.body_travel",
-                   "bounds.suspension_travel", "bounds.tyre_deflection"}
-_SWITCH = {"vehicle.payload_weight", "disturbance.constant.on", "disturbance.harmonic.on"}
+                   "bounds.suspension_travel", "bounds.tyre_deflection", "stops.gap"}
+_SWITCH = {"vehicle.payload_weight", "disturbance.constant.on", "disturbance.harmonic.on", "tyre.unilateral"}
 
 
 def allowed(path: str) -> str:
@@ -229,6 +263,10 @@ def allowed(path: str) -> str:
         return "a number >= 0"
     if path in _SWITCH:
         return "0 or 1"
+    if path == "disturbance.road.class":
+        return f"an ISO 8608 road class, one of {', '.join(ROAD_CLASSES)}"
+    if path in _INTEGER:
+        return "an integer from {} to {:,}".format(*_INTEGER[path])
     return "a finite number"
 
 
@@ -242,6 +280,9 @@ def unphysical(path: str, value) -> np.ndarray:
         bad |= a < 0
     elif path in _SWITCH:
         bad |= ~np.isin(a, (0.0, 1.0))
+    elif path in _INTEGER:
+        lo, hi = _INTEGER[path]
+        bad |= (a != np.round(a)) | (a < lo) | (a > hi)
     if path not in MAY_BE_INFINITE:
         bad |= np.isinf(a)
     return bad
@@ -257,6 +298,8 @@ def check_value(path: str, value) -> None:
         x = a[bad].flat[0]
         what = "it is NaN" if np.isnan(x) else "it is infinite" if np.isinf(x) else (
             "got values other than 0 and 1" if path in _SWITCH else f"got {x:g}")
+        if path == "disturbance.road.class":
+            what = "got something else"
         raise ValueError(f"parameter {path!r} must be {allowed(path)}; {what}")
 
 
@@ -275,6 +318,8 @@ def check_static(static: Static) -> None:
         raise ValueError("points_per_step must be >= 2 (or 0 for automatic)")
     if static.max_steps < 0 or static.save_stride < 0:
         raise ValueError("max_steps and save_stride must be >= 0")
+    if not 1 <= static.road_lines <= 256:
+        raise ValueError(f"road_lines (sinusoids per octave band) must be 1 to 256; got {static.road_lines}")
 
 
 def check_params(params: Params, static: Static) -> None:
@@ -284,16 +329,24 @@ def check_params(params: Params, static: Static) -> None:
         check_value(path, get_path(params, path))
     for c in CONSTRAINTS:
         if applies(c.where, static):
-            i, text = c.first_broken({p: get_path(params, p) for p in c.paths})
+            i, text = c.first_broken({p: get_path(params, p) for p in c.paths}, static)
             if i is not None:
                 raise ValueError(f"scenario {i} ({text}): {c.message}")
 
 
 # ---------------------------------------------------------------- which configuration reads what
 
-def applies(where: dict, static: Static) -> bool:
-    """True if `static` matches every {field: allowed values} of `where` (empty: always)."""
+def applies(where, static: Static) -> bool:
+    """True if `static` matches every {field: allowed values} of `where` (empty: always);
+    a tuple of such dicts applies if any of them does."""
+    if isinstance(where, tuple):
+        return any(applies(w, static) for w in where)
     return all(getattr(static, k) in v for k, v in where.items())
+
+
+def ride_on(static: Static) -> bool:
+    """Are the ride metrics (Wk states, windowed quadratures) computed? Default: on the iso8608 road."""
+    return static.road == "iso8608" if static.ride is None else bool(static.ride)
 
 
 _DRIVEN = {"controller": ("pd", "afc")}  # an actuator and a tracking law
@@ -311,13 +364,21 @@ USES = {
     "afc.Ts": {**_AFC, "loop": ("sampled",)},
     "actuator": _DRIVEN,
     "disturbance.road.duration": {"road": ("bump_hole", "half_cosine")},
-    "disturbance.road": {"road": ("bump_hole", "half_cosine", "step")},
+    "disturbance.road.height": {"road": ("bump_hole", "half_cosine", "step")},
+    "disturbance.road.onset": ({"road": ("bump_hole", "half_cosine", "step", "iso8608")}, {"ride": (True,)}),
+    # the fade also starts the ride window (t_w = onset + fade + ride.delay)
+    "disturbance.road.fade": ({"road": ("iso8608",)}, {"ride": (True,)}),
+    "disturbance.road": {"road": ("iso8608",)},  # gd0, waviness, speed, seed (and class)
+    "ride": {"ride": (True,)},
+    "stops.k": {"stops": (True, None)},
 }
 
 
 def uses(static: Static, path: str) -> bool:
     """Does this configuration read parameter `path` (a derived path: the one it sets)?"""
     path = DERIVED[path][0] if path in DERIVED else path
+    if static.ride is None:  # the automatic choice, made explicit for the table
+        static = dataclasses.replace(static, ride=ride_on(static))
     while path:
         if path in USES:
             return applies(USES[path], static)
@@ -330,14 +391,14 @@ class Constraint:
     """A contradiction between parameters, or between a parameter and the configuration."""
 
     paths: tuple  # the parameters it reads
-    bad: object  # {path: array} -> bool array, True where broken
+    bad: object  # ({path: array}, Static) -> bool array, True where broken
     message: str
     where: dict = field(default_factory=dict)  # the configurations it applies to (as in USES)
 
-    def first_broken(self, values: dict):
+    def first_broken(self, values: dict, static: Static):
         """(index, 'path=value, ...') of the first entry that breaks it, or (None, '')."""
         v = dict(zip(values, np.broadcast_arrays(*(np.atleast_1d(np.asarray(x, float)) for x in values.values()))))
-        bad = np.broadcast_to(self.bad(v), next(iter(v.values())).shape)
+        bad = np.broadcast_to(self.bad(v, static), next(iter(v.values())).shape)
         if not bad.any():
             return None, ""
         i = int(np.argmax(bad))
@@ -346,16 +407,20 @@ class Constraint:
 
 _IDEAL_AFC = {"controller": ("afc",), "loop": ("ideal",)}
 CONSTRAINTS = (
-    Constraint(("actuator.tau",), lambda v: v["actuator.tau"] > 0,
+    Constraint(("actuator.tau",), lambda v, s: v["actuator.tau"] > 0,
                "afc loop 'ideal' solves the algebraic loop exactly and cannot honour an actuator lag; "
                "set actuator.tau = 0, or use loop 'filtered' or 'sampled'", _IDEAL_AFC),
-    Constraint(("actuator.f_max",), lambda v: np.isfinite(v["actuator.f_max"]),
+    Constraint(("actuator.f_max",), lambda v, s: np.isfinite(v["actuator.f_max"]),
                "afc loop 'ideal' solves the algebraic loop exactly and cannot honour a saturation; "
                "set actuator.f_max = inf, or use loop 'filtered' or 'sampled'", _IDEAL_AFC),
-    Constraint(("afc.mass_min", "afc.mass_max"), lambda v: v["afc.mass_min"] >= v["afc.mass_max"],
+    Constraint(("afc.mass_min", "afc.mass_max"), lambda v, s: v["afc.mass_min"] >= v["afc.mass_max"],
                "afc.mass_min must be below afc.mass_max", _ILC),
-    Constraint(("solver.h_min", "solver.h_max"), lambda v: v["solver.h_min"] > v["solver.h_max"],
+    Constraint(("solver.h_min", "solver.h_max"), lambda v, s: v["solver.h_min"] > v["solver.h_max"],
                "solver.h_min must not exceed solver.h_max"),
+    Constraint(("disturbance.road.onset", "disturbance.road.fade", "ride.delay"),
+               lambda v, s: v["disturbance.road.onset"] + v["disturbance.road.fade"] + v["ride.delay"] >= s.t_end,
+               "the ride window starts at road.onset + road.fade + ride.delay and must start before t_end; "
+               "lengthen t_end or move the onset", {"ride": (True,)}),
 )
 
 
@@ -372,11 +437,22 @@ UNITS = {
     "afc.mass_max": "kg", "actuator.tau": "s", "actuator.f_max": "N", "reference.height": "m",
     "solver.rtol": "1", "solver.atol": "1", "solver.h_min": "s", "solver.h_max": "s",
     "bounds.body_travel": "m", "bounds.suspension_travel": "m", "bounds.tyre_deflection": "m",
-    "afc.mass0_ratio": "1",
+    "afc.mass0_ratio": "1", "disturbance.road.gd0": "m^3", "disturbance.road.waviness": "1",
+    "disturbance.road.speed": "m/s", "disturbance.road.seed": "1", "disturbance.road.fade": "s",
+    "disturbance.road.class": "ISO 8608", "tyre.unilateral": "1", "stops.gap": "m", "stops.k": "N/m",
+    "ride.delay": "s",
 }
 
 # name -> (target path, description, the other parameters it reads). Computed per scenario.
-DERIVED = {"afc.mass0_ratio": ("afc.mass0", "M^_0 / m_s, with m_s = ms0 + payload", ("vehicle.ms0", "vehicle.payload"))}
+DERIVED = {"afc.mass0_ratio": ("afc.mass0", "M^_0 / m_s, with m_s = ms0 + payload", ("vehicle.ms0", "vehicle.payload")),
+           "disturbance.road.class": ("disturbance.road.gd0", "ISO 8608 road class, G_d(n0) its geometric mean", ())}
+# Derived axes whose values are labels: stored as their index, shown as the label.
+LABELS = {"disturbance.road.class": tuple(ROAD_CLASSES)}
+
+
+def class_gd0(index):
+    """G_d(n0) of ISO 8608 class index k (A = 0): the class's geometric mean 16e-6 * 4**k m^3."""
+    return 16e-6 * 4.0 ** np.asarray(index, float)
 
 
 def resolve_derived(overrides: dict) -> dict:
@@ -386,4 +462,6 @@ def resolve_derived(overrides: dict) -> dict:
         ratio = np.asarray(out.pop("afc.mass0_ratio"), dtype=float)
         ms = np.asarray(out.get("vehicle.ms0", Vehicle.ms0), float) + np.asarray(out.get("vehicle.payload", 0.0), float)
         out["afc.mass0"] = ratio * ms
+    if "disturbance.road.class" in out:
+        out["disturbance.road.gd0"] = class_gd0(out.pop("disturbance.road.class"))
     return out

@@ -46,7 +46,9 @@ def test_actuator_branches_left_out_only_when_no_scenario_needs_them():
 
 def test_metrics_shape_and_nan_rules():
     df = afcjax.simulate("pd", overrides={"vehicle.payload": [0.0, 50.0]}).metrics
-    assert len(df) == 2 and set(afcjax.metrics.METRICS) <= set(df.columns)
+    ride = set(afcjax.metrics.RIDE_METRICS)
+    assert len(df) == 2 and set(afcjax.metrics.METRICS) - ride <= set(df.columns)
+    assert not ride & set(df.columns)  # the ride states and quadratures are compiled only on request
     assert df.mhat_final.isna().all() and (df.status == "ok").all()
 
 
