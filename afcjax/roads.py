@@ -18,8 +18,7 @@ from .trig import cos2pi, sin2pi
 # per seed. Equal spacing within an octave lets a stage evaluate the M sinusoids of all bands as
 # one complex Horner polynomial in exp(2 pi i D_b x), and the octave structure gives every band's
 # exp(2 pi i D_b x) by squaring band 0's: two sine evaluations per stage instead of 2 N
-# (NOTES.md). Amplitudes sqrt(2 G_d(n) D_b): over a uniform delta each line's expected power is
-# exactly the PSD's integral over its bin.
+# (NOTES.md).
 N0 = 0.1  # reference spatial frequency, cycles/m
 N_MAX = 2.83  # cycles/m
 BANDS = 8  # octaves: N_MAX / 2**8 = 0.01105 cycles/m, the standard's 0.011
@@ -37,19 +36,30 @@ def _draws(seed, m: int, dtype):
     return jax.random.uniform(k1, (m, BANDS), dtype), jax.random.uniform(k2, (), dtype)
 
 
+def bin_power(gd0, w, lo, hi):
+    """The integral of G_d(n) = gd0 (n / N0)^-w over [lo, hi], cycles/m -> m^2."""
+    one = jnp.abs(w - 1) < 1e-9
+    e = jnp.where(one, 0.5, 1 - w)  # any exponent away from 0 where w = 1 (that branch is unused)
+    power = (hi**e - lo**e) / e * N0**w
+    return gd0 * jnp.where(one, N0 * jnp.log(hi / lo), power)
+
+
 def iso_lines(road, m: int):
     """Every line of each lane's road: (n (m, BANDS, lanes) cycles/m, amplitude m, phase cycles).
 
-    Works for scalar or (lanes,) parameters; the phases and jitter come from the seed alone, so a
-    seed is the same spatial road at every speed, chunking and device count."""
+    Line i of octave b sits at (m + i + delta) D_b in its bin [(m + i) D_b, (m + i + 1) D_b) and
+    carries that bin's power, so the lines' total power is the PSD's integral over
+    [N_MAX / 2**BANDS, N_MAX] for every seed. Works for scalar or (lanes,) parameters; the
+    phases and jitter come from the seed alone, so a seed is the same spatial road at every
+    speed, chunking and device count."""
     dtype = jnp.result_type(road.gd0)
     seed = jnp.atleast_1d(road.seed)
     phase, delta = jax.vmap(functools.partial(_draws, m=m, dtype=dtype), out_axes=-1)(seed)
     i = jnp.arange(m, dtype=dtype)[:, None, None]
     d_b = iso_spacing(m) * 2.0 ** jnp.arange(BANDS, dtype=dtype)[None, :, None]
-    n = (m + i + delta) * d_b
-    gd = jnp.atleast_1d(road.gd0) * (n / N0) ** (-jnp.atleast_1d(road.waviness))
-    return n, jnp.sqrt(2 * gd * d_b), phase
+    lo = (m + i) * d_b
+    power = bin_power(jnp.atleast_1d(road.gd0), jnp.atleast_1d(road.waviness), lo, lo + d_b)
+    return lo + delta * d_b, jnp.sqrt(2 * power), phase
 
 
 def iso_coefficients(road, m: int):

@@ -1,0 +1,156 @@
+"""Random roads and ride metrics (MODEL.md 8.1-8.2): road statistics, the Wk weighting, class
+scaling, lift-off, and the passive response against the independent scipy reference."""
+import functools
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+import reference
+from scipy.signal import welch
+
+import afcjax
+from afcjax import dopri, ride, roads
+from afcjax.params import Road, class_gd0
+
+TIGHT = {"solver.rtol": 1e-9, "solver.atol": 1e-12}
+
+
+def lines(seed=0, gd0=256e-6, waviness=2.0, m=16):
+    n, a, ph = roads.iso_lines(Road(seed=jnp.float64(seed), gd0=jnp.float64(gd0), waviness=jnp.float64(waviness)), m)
+    return tuple(np.asarray(v).ravel() for v in (n, a, ph))
+
+
+def realise(seed, waviness=2.0, length=20_000.0, dx=0.05):
+    """z(x) over `length` m in numpy: the sum of sines written out (not afcjax's Horner form)."""
+    n, a, ph = lines(seed, waviness=waviness)
+    x = np.arange(0.0, length, dx)
+    z = np.zeros_like(x)
+    for ni, ai, pi in zip(n, a, ph):
+        z += ai * np.sin(2 * np.pi * (ni * x + pi))
+    return x, z
+
+
+def psd_integral(gd0, w, lo=roads.N_MAX / 2**roads.BANDS, hi=roads.N_MAX):
+    n0 = roads.N0
+    if w == 1:
+        return gd0 * n0 * np.log(hi / lo)
+    return gd0 * n0**w * (hi ** (1 - w) - lo ** (1 - w)) / (1 - w)
+
+
+@pytest.mark.parametrize("w", [2.0, 3.0])
+def test_road_variance_and_slope_over_20_km(w):
+    x, z = realise(seed=7, waviness=w)
+    assert abs(z.var() / psd_integral(256e-6, w) - 1) < 0.02
+    # one-third-octave band powers from a Welch PSD; their slope on log-log axes is -w
+    f, pxx = welch(z, fs=1 / 0.05, nperseg=2**16)
+    centres = 0.1 * 2 ** (np.arange(-9, 13) / 3)  # 0.0125 .. 1.6 cycles/m
+    power = np.array([np.trapezoid(pxx[(f >= c * 2**-(1 / 6)) & (f < c * 2 ** (1 / 6))],
+                                   f[(f >= c * 2**-(1 / 6)) & (f < c * 2 ** (1 / 6))]) for c in centres])
+    slope = np.polyfit(np.log(centres), np.log(power / (centres * (2 ** (1 / 6) - 2 ** (-1 / 6)))), 1)[0]
+    assert abs(slope + w) < 0.05, slope
+
+
+def test_two_seeds_are_uncorrelated_over_20_km():
+    _, a = realise(1)
+    _, b = realise(2)
+    assert abs(np.corrcoef(a, b)[0, 1]) < 0.05
+
+
+def test_afcjax_road_is_the_sum_of_its_lines_at_any_batch():
+    """The Horner evaluation equals the written-out sum, and a lane's road does not depend on
+    the other lanes of its batch (chunking, devices) or on its speed (one seed, one spatial road)."""
+    t = jnp.linspace(5.0, 60.0, 2001)[:, None]
+    batch = Road(seed=jnp.array([3.0, 11.0, 3.0]), gd0=jnp.full(3, 256e-6), waviness=jnp.full(3, 2.0),
+                 speed=jnp.array([20.0, 20.0, 10.0]), onset=jnp.full(3, 5.0), fade=jnp.zeros(3))
+    zb = np.asarray(roads.iso_height(batch, roads.iso_coefficients(batch, 16), 16, t))
+    alone = Road(seed=jnp.array([11.0]), gd0=jnp.full(1, 256e-6), waviness=jnp.full(1, 2.0),
+                 speed=jnp.array([20.0]), onset=jnp.full(1, 5.0), fade=jnp.zeros(1))
+    za = np.asarray(roads.iso_height(alone, roads.iso_coefficients(alone, 16), 16, t))
+    assert np.array_equal(zb[:, 1], za[:, 0])
+    x = 20.0 * (np.asarray(t[:, 0]) - 5.0)
+    n, a, ph = lines(3)
+    direct = np.sin(2 * np.pi * (np.outer(x, n) + ph)) @ a
+    assert np.max(np.abs(zb[:, 0] - direct)) < 1e-14
+    slow = np.asarray(roads.iso_height(batch, roads.iso_coefficients(batch, 16), 16, 5.0 + (t - 5.0) * 2))[:, 2]
+    assert np.max(np.abs(slow - zb[:, 0])) < 1e-14  # seed 3 at 10 m/s over twice the time: the same road
+
+
+@functools.lru_cache(maxsize=None)
+def _wk_gains():
+    """aw of the Wk states alone, fed a unit sine at each tabulated frequency, after 10 s settling."""
+    freqs = jnp.asarray(list(ride.TABLE))
+
+    def f(t, y, fr):
+        u = jnp.sin(2 * jnp.pi * fr * t)
+        d, aw = ride.derivatives(y[:8] / ride.SCALE, u)
+        return jnp.stack([ride.SCALE * v for v in d] + [jnp.where(t >= 10.0, aw**2, 0.0)])
+
+    y0 = jnp.zeros((9, freqs.size))
+    sol = dopri.solve(f, y0, freqs, grid=dopri.Grid(30.0, 30000, 0, 5), observe=lambda t, y, dy, a: y[:1],
+                      breakpoints=jnp.full((1, freqs.size), 10.0), rtol=1e-8, atol=1e-12,
+                      error_mask=(True,) * 8 + (False,), max_steps=400_000)
+    return np.sqrt(np.asarray(sol.y[8]) / 20.0) * np.sqrt(2)
+
+
+def test_wk_weighting_matches_the_standard_table():
+    gains = _wk_gains()
+    table = np.array(list(ride.TABLE.values()))
+    assert np.max(np.abs(gains / table - 1)) < 0.01, gains / table
+    # and the exact cascade formula, closer than the table's 3 digits
+    assert np.max(np.abs(gains / np.abs(ride.response(list(ride.TABLE))) - 1)) < 1e-4
+
+
+@functools.lru_cache(maxsize=None)
+def ride_run(controller, **over):
+    return afcjax.simulate(controller, road="iso8608", t_end=float(over.pop("t_end", 16.0)),
+                           overrides={"disturbance.harmonic.on": 0.0, **over}).metrics
+
+
+def test_aw_doubles_per_class_for_a_linear_loop():
+    m = ride_run("passive", **{"disturbance.road.gd0": (class_gd0(0), class_gd0(1))})
+    for k in ("aw", "ride_accel_rms", "ride_tyre_load_rms"):
+        assert abs(m[k][1] / m[k][0] - 2) < 1e-5, (k, m[k][1] / m[k][0])
+
+
+def test_liftoff_share_from_smooth_to_rough_roads():
+    gd0 = tuple(class_gd0(k) for k in (0, 3, 4, 7))  # A, D, E, H
+    m = ride_run("passive", **{"disturbance.road.gd0": gd0, "disturbance.road.speed": (10.0, 30.0, 30.0, 30.0),
+                               "tyre.unilateral": 1.0})
+    assert m.liftoff_share[0] == 0.0 and m.status[0] == "ok"
+    assert m.liftoff_share[1] > 0 and m.liftoff_share[2] > m.liftoff_share[1]
+    assert m.status[3] == "diverged" and np.isnan(m.aw[3])
+
+
+def _against_reference(controller, unilateral, gd0, speed, t_end=10.0):
+    over = {**TIGHT, "disturbance.road.gd0": gd0, "disturbance.road.speed": speed, "tyre.unilateral": float(unilateral)}
+    r = afcjax.simulate(controller, road="iso8608", t_end=t_end, overrides=over, trajectory_dt=0.01, max_steps=400_000)
+    ref, g = reference.run(controller, t_end=t_end, rtol=1e-10, atol=1e-12, road="iso", lines=lines(gd0=gd0),
+                           v=speed, unilateral=unilateral, ride=True)
+    return r, ref, g
+
+
+# Measured 2026-12-15 at rtol 1e-9 (the test allows 100x): max |dz_s| 9.8e-13 m (bilateral,
+# class C, 20 m/s) and 1.9e-9 m (unilateral, class E, 30 m/s, 9.4% lift-off: afcjax steps over
+# the kinks that the reference locates as events); ride metrics within 5.1e-10 and 1.6e-8 relative.
+@pytest.mark.parametrize("unilateral,gd0,speed,zs_err,rel", [(False, 256e-6, 20.0, 1e-12, 5.1e-10),
+                                                             (True, 4096e-6, 30.0, 1.9e-9, 1.6e-8)])
+def test_passive_on_an_iso_road_matches_scipy(unilateral, gd0, speed, zs_err, rel):
+    r, ref, g = _against_reference("passive", unilateral, gd0, speed)
+    m = r.metrics.iloc[0]
+    assert m.status == "ok"
+    assert np.max(np.abs(r.traj["zs"][0] - g["zs"][::10])) <= 100 * zs_err
+    assert (m.liftoff_share > 0) == unilateral
+    for k in ("aw", "vdv", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_max", "tyre_load_rms"):
+        assert abs(m[k] - ref[k]) <= 100 * rel * abs(ref[k]), (k, m[k], ref[k])
+    # a time integral of a step function: afcjax's quadrature sees each switch within a step
+    # (measured 9.0e-5 off the event-located reference, of 0.094)
+    assert abs(m.liftoff_share - ref["liftoff_share"]) <= 3e-4
+
+
+def test_bump_stops_limit_the_travel():
+    """300 kg payload + 3500 N: the spring alone sags 0.34 m; with a 0.1 m gap and a 200 kN/m stop
+    the static balance 18812 d + 2e5 (d - 0.1) = 6443 N gives d = 0.1208 m, which the bump exceeds."""
+    over = {"vehicle.payload": 300.0, "stops.gap": (np.inf, 0.1)}
+    m = afcjax.simulate("passive", overrides=over).metrics
+    static = (300.0 * 9.81 + 3500.0 + 2e5 * 0.1) / (18812.0 + 2e5)
+    assert m.travel_max[0] > 0.34 and static < m.travel_max[1] < m.travel_max[0] / 2
