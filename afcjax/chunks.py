@@ -38,7 +38,8 @@ def chunk_frame(out, ctrl, cols, lo, hi):
     n = hi - lo
     df = pd.DataFrame({"scenario": np.arange(lo, hi)})
     for k, v in cols.items():
-        df[k] = np.asarray(v)[:n]
+        v = np.asarray(v)[:n]
+        df[k] = np.asarray(P.LABELS[k], object)[v.astype(int)] if k in P.LABELS else v
     df["controller"] = ctrl.label
     for k in M.METRICS:
         if k in out.metrics:

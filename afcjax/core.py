@@ -38,7 +38,8 @@ def solve_one(static: P.Static, p: P.Params) -> dopri.Solution:
     return dopri.solve(
         model.vector_field(static), model.initial_state(p, dtype, static), p,
         grid=grid, observe=model.observe(static), extremes=model.extremes(static),
-        breakpoints=breakpoints(static.road, p.disturbance, static.t_end),
+        breakpoints=breakpoints(static.road, p.disturbance, static.t_end,
+                                (model.ride_start(p),) if lay.ride is not None else ()),
         rtol=p.solver.rtol, atol=p.solver.atol, h_min=p.solver.h_min, h_max=p.solver.h_max,
         period=p.afc.Ts if sampled else jnp.inf,
         update=model.sample_update(static) if sampled else None,

@@ -174,6 +174,14 @@ def number(doc: Doc, key, x, *, integer=False, finite=True):
     return x
 
 
+def label_index(doc, key, path, value):
+    """A label axis value (an ISO road class letter) -> its index, as the scenarios store it."""
+    labels = P.LABELS[path]
+    if not isinstance(value, str) or value.upper() not in labels:
+        raise doc.error(key, f"{path} must be one of {', '.join(labels)}; got {value!r}")
+    return labels.index(value.upper())
+
+
 def flatten(doc: Doc, mapping, prefix, key_prefix) -> dict:
     """Nested or dotted parameter mapping -> {path: value}, with unknown paths reported."""
     out = {}
@@ -188,6 +196,8 @@ def flatten(doc: Doc, mapping, prefix, key_prefix) -> dict:
             out.update(flatten(doc, v, path, key))
         elif path in P.PATHS:
             out[path] = (number(doc, key, v, finite=False), key)
+        elif path in P.LABELS:  # a road class letter, stored as its index
+            out[path] = (float(label_index(doc, key, path, v)), key)
         else:
             hint = P.closest(path, P.PATHS)
             raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))

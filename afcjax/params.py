@@ -341,7 +341,8 @@ def applies(where, static: Static) -> bool:
     a tuple of such dicts applies if any of them does."""
     if isinstance(where, tuple):
         return any(applies(w, static) for w in where)
-    return all(getattr(static, k) in v for k, v in where.items())
+    field_of = lambda k: ride_on(static) if k == "ride" else getattr(static, k)  # ride: the automatic choice too
+    return all(field_of(k) in v for k, v in where.items())
 
 
 def ride_on(static: Static) -> bool:
@@ -377,8 +378,6 @@ USES = {
 def uses(static: Static, path: str) -> bool:
     """Does this configuration read parameter `path` (a derived path: the one it sets)?"""
     path = DERIVED[path][0] if path in DERIVED else path
-    if static.ride is None:  # the automatic choice, made explicit for the table
-        static = dataclasses.replace(static, ride=ride_on(static))
     while path:
         if path in USES:
             return applies(USES[path], static)
@@ -439,7 +438,7 @@ UNITS = {
     "bounds.body_travel": "m", "bounds.suspension_travel": "m", "bounds.tyre_deflection": "m",
     "afc.mass0_ratio": "1", "disturbance.road.gd0": "m^3", "disturbance.road.waviness": "1",
     "disturbance.road.speed": "m/s", "disturbance.road.seed": "1", "disturbance.road.fade": "s",
-    "disturbance.road.class": "ISO 8608", "tyre.unilateral": "1", "stops.gap": "m", "stops.k": "N/m",
+    "disturbance.road.class": "", "tyre.unilateral": "1", "stops.gap": "m", "stops.k": "N/m",
     "ride.delay": "s",
 }
 

@@ -73,7 +73,10 @@ def heatmap_figure(spec, df, metric):
 
     from .metrics import UNITS
 
+    from .params import LABELS
+
     x, y, red = spec.plot["x"], spec.plot["y"], spec.plot["reduce"]
+    df = df.assign(**{a: df[a].map(LABELS[a].index) for a in (x, y) if a in LABELS})  # letters -> positions
     labels = [c.label for c in spec.controllers]
     cells = {lab: cell_table(df[df.controller == lab], x, y, metric, red) for lab in labels}
     finite = np.concatenate([c[2][np.isfinite(c[2])].ravel() for c in cells.values()] + [np.array([])])
@@ -99,6 +102,9 @@ def heatmap_figure(spec, df, metric):
                 ax.contour(tx, ty, tv, levels=[thr[1]], colors="white", linewidths=1.6, linestyles="--")
         ax.set_title(lab)
         ax.set_xlabel(axis_label(x))
+        for a, ticks, setter in ((x, xs, ax.set_xticks), (y, ys, ax.set_yticks)):
+            if a in LABELS:
+                setter(ticks, [LABELS[a][int(i)] for i in ticks])
     axes[0][0].set_ylabel(axis_label(y))
     unit = UNITS.get(metric, "")
     cb = fig.colorbar(mesh, ax=axes[0].tolist(), shrink=0.9)

@@ -143,8 +143,9 @@ def external_force(dist: Disturbance, t):
     return fc + fh
 
 
-def breakpoints(kind: str, dist: Disturbance, t_end: float):
-    """Per-lane breakpoints: force onsets, road kinks and the start of the e_ss window."""
-    bps = [dist.constant.onset, dist.harmonic.onset, *road_breakpoints(kind, dist.road)]
+def breakpoints(kind: str, dist: Disturbance, t_end: float, extra=()):
+    """Per-lane breakpoints: force onsets, road kinks, the start of the e_ss window and `extra`
+    (the ride window's start: a windowed integrand switches on there)."""
+    bps = [dist.constant.onset, dist.harmonic.onset, *road_breakpoints(kind, dist.road), *extra]
     bps.append(jnp.full_like(dist.road.onset, max(t_end - 2.0, 0.0)))
     return jnp.stack([jnp.asarray(b, dtype=jnp.result_type(dist.road.onset)) for b in bps])

@@ -198,7 +198,7 @@ def save_trajectories(spec, df, out):
         r = core.simulate(ctrl.controller, loop=ctrl.loop, mass=ctrl.mass, road=spec.model["road"],
                           t_end=spec.model["t_end"], dt_save=spec.model["dt_save"], overrides=over,
                           trajectory_dt=round(0.01 / spec.model["dt_save"]) * spec.model["dt_save"],
-                          dtype=spec.model["dtype"])
+                          dtype=spec.model["dtype"], ride=spec.model["ride"], road_lines=spec.model["road_lines"])
         for row, i in enumerate(idx):
             frames.append(pd.DataFrame({"scenario": i, "controller": ctrl.label, "t": r.t,
                                         **{k: v[row] for k, v in r.traj.items()}}))

@@ -8,12 +8,12 @@ from pathlib import Path
 import numpy as np
 
 from . import checks, metrics as M, params as P
-from .io import Doc, check_keys, flatten, number, type_name
+from .io import Doc, check_keys, flatten, label_index, number, type_name
 from .scenarios import Space
 
 TOP = ("name", "description", "base", "model", "controllers", "axes", "samples", "metrics", "plot",
        "chunk_size", "trajectories")
-MODEL_KEYS = ("road", "t_end", "dt_save", "dtype", "max_steps")
+MODEL_KEYS = ("road", "t_end", "dt_save", "dtype", "max_steps", "ride", "road_lines")
 CTRL_KEYS = ("label", "controller", "loop", "mass", "base_file", "base")
 REDUCE = ("max", "mean", "min")
 AXIS_PATHS = P.PATHS + tuple(P.DERIVED)
@@ -90,7 +90,11 @@ def _axis(doc, key, path, spec):
     (kind, v), = spec.items()
     if not isinstance(v, list):
         raise doc.error(f"{key}.{kind}", f"must be a list; got {type_name(v)}")
-    if kind == "values":
+    if path in P.LABELS and kind != "values":
+        raise doc.error(f"{key}.{kind}", f"{path} takes labels ({', '.join(P.LABELS[path])}); list them under values:")
+    if path in P.LABELS:
+        vals = np.array([label_index(doc, f"{key}.values[{i}]", path, x) for i, x in enumerate(v)], float)
+    elif kind == "values":
         vals = np.array([number(doc, f"{key}.values", x, finite=False) for x in v], float)
     else:
         if len(v) != 3:
@@ -170,6 +174,9 @@ def _samples(doc, s):
         if path not in AXIS_PATHS:
             hint = P.closest(path, AXIS_PATHS)
             raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))
+        if path in P.LABELS:
+            raise doc.error(key, f"{path} takes labels ({', '.join(P.LABELS[path])}), which cannot be drawn from a "
+                            "range; sweep it under axes: with values:")
         if not isinstance(r, list) or len(r) != 2:
             raise doc.error(key, "must be [low, high]")
         lo, hi = (number(doc, key, x) for x in r)
@@ -195,7 +202,27 @@ def _model(doc, m):
                         f"got {out['dt_save']}")
     if not 0 <= out["max_steps"] <= MAX_STEPS:
         raise doc.error("model.max_steps", f"must be 0 (automatic) to {MAX_STEPS:,}; got {out['max_steps']}")
+    ride = m.get("ride")
+    if ride is not None and not isinstance(ride, bool):
+        raise doc.error("model.ride", f"must be true or false (default: on for road iso8608); got {ride!r}")
+    out["ride"] = ride
+    out["road_lines"] = number(doc, "model.road_lines", m.get("road_lines", P.Static.road_lines), integer=True)
+    if not 1 <= out["road_lines"] <= 256:
+        raise doc.error("model.road_lines", f"must be 1 to 256 sinusoids per octave band; got {out['road_lines']}")
+    if out["road_lines"] != P.Static.road_lines and out["road"] != "iso8608":
+        raise doc.error("model.road_lines", f"is read by road iso8608 only; model.road is {out['road']!r}")
     return out
+
+
+def _ride_checks(doc, d, model, mets, paths):
+    """Ride metrics need the ride states; a road class and gd0 cannot both be given."""
+    ride = P.ride_on(P.Static(road=model["road"], ride=model["ride"]))
+    for i, m in enumerate(mets):
+        if m in M.RIDE_METRICS and not ride:
+            raise doc.error(f"metrics[{i}]", f"{m} is a ride metric: use model.road: iso8608, or set model.ride: true")
+    if "disturbance.road.class" in paths and "disturbance.road.gd0" in paths:
+        raise doc.error(paths["disturbance.road.class"], "give the road class or disturbance.road.gd0, not both "
+                        "(the class sets gd0 to its geometric mean)")
 
 
 def _plot(doc, p, axis_names, metric_names):
@@ -279,6 +306,10 @@ def load(path, *, force=False) -> SweepSpec:
         raise doc.error("chunk_size", f"must be >= 1; got {chunk}")
     model = _model(doc, d.get("model"))
     controllers, included = _controllers(doc, d.get("controllers"))
+    where = {**{p: k for p, (_, k) in base.items()}, **{p: f"axes.{p}" for p in axes},
+             **{p: f"samples.ranges.{p}" for p in (samples or {}).get("ranges", {})},
+             **{p: f"controllers[{i}].base.{p}" for i, c in enumerate(controllers) for p in c.base}}
+    _ride_checks(doc, d, model, mets, where)
     _check_size(doc, space, len(controllers), force)
     spec = SweepSpec(
         name=name, file=str(path), hash=hashlib.sha256("\0".join([doc.text, *included]).encode()).hexdigest(),
@@ -301,7 +332,7 @@ def static_of(spec, ctrl) -> P.Static:
     """The configuration a controller runs under (before the automatic settings)."""
     m = spec.model
     return P.Static(ctrl.controller, ctrl.loop, ctrl.mass, m["road"], m["t_end"], m["dt_save"],
-                    max_steps=m["max_steps"], dtype=m["dtype"])
+                    max_steps=m["max_steps"], dtype=m["dtype"], ride=m["ride"], road_lines=m["road_lines"])
 
 
 def _check_size(doc, space, n_ctrl, force):

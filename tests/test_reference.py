@@ -26,17 +26,22 @@ EXTREME = (1e-6, 1e-12)
 RATE_FORCE = (1e-5, 1e-9)
 INTEGRAL = (2e-5, 1e-12)
 TOL = {**dict.fromkeys(["zs_min", "zs_max", "zs_final", "e_max_after_2s", "travel_max", "mhat_min", "mhat_max",
-                        "mhat_final"], EXTREME),
+                        "mhat_final", "ride_travel_max"], EXTREME),
        **dict.fromkeys(["accel_peak", "fa_peak"], RATE_FORCE),
-       **dict.fromkeys(["e_rms", "e_ss", "itae", "accel_rms", "fa_rms", "tyre_load_rms"], INTEGRAL)}
+       **dict.fromkeys(["e_rms", "e_ss", "itae", "accel_rms", "fa_rms", "tyre_load_rms", "aw", "vdv", "ride_accel_rms",
+                        "ride_tyre_load_rms", "power_mean"], INTEGRAL),
+       "liftoff_share": (0.0, 0.0)}  # no lift-off on the paper's road: exactly 0 on both sides
+RIDE_CASES = [("afc", "filtered", "ilc"), ("pd", "filtered", "ilc")]  # the ride metrics on the paper's road
 
 
 @functools.lru_cache(maxsize=None)
-def both(controller, loop, mass):
+def both(controller, loop, mass, ride=False):
     over, ref_over = {"solver.rtol": 1e-9, "solver.atol": 1e-12}, {}
     if loop == "sampled":
         over["afc.Ts"], ref_over["Ts"] = 0.002, 0.002
-    r = afcjax.simulate(controller, loop=loop, mass=mass, overrides=over, trajectory_dt=0.01)
+    if ride:
+        ref_over["ride"] = True
+    r = afcjax.simulate(controller, loop=loop, mass=mass, overrides=over, trajectory_dt=0.01, ride=ride or None)
     return r, reference.run_cached(controller, loop, mass, **ref_over)
 
 
@@ -52,11 +57,14 @@ def test_trajectory_matches_scipy_dop853(controller, loop, mass):
     assert err <= 100 * ZS_ERR[controller if controller != "afc" else f"afc-{loop}"], err
 
 
-@pytest.mark.parametrize("controller,loop,mass", CASES)
-def test_metrics_match_the_reference(controller, loop, mass):
-    r, (ref, _) = both(controller, loop, mass)
+@pytest.mark.parametrize("controller,loop,mass,ride", [c + (False,) for c in CASES] + [c + (True,) for c in RIDE_CASES])
+def test_metrics_match_the_reference(controller, loop, mass, ride):
+    r, (ref, _) = both(controller, loop, mass, ride)
     m = r.metrics.iloc[0]
+    assert set(ref) == set(TOL) if ride else set(ref) == set(TOL) - set(afcjax.metrics.RIDE_METRICS)
     for k, (rel, floor) in TOL.items():
+        if k not in ref:
+            continue
         if k.startswith("mhat") and controller != "afc":
             assert np.isnan(m[k]), k
             continue

@@ -154,3 +154,16 @@ def test_bump_stops_limit_the_travel():
     m = afcjax.simulate("passive", overrides=over).metrics
     static = (300.0 * 9.81 + 3500.0 + 2e5 * 0.1) / (18812.0 + 2e5)
     assert m.travel_max[0] > 0.34 and static < m.travel_max[1] < m.travel_max[0] / 2
+
+
+def test_road_parameters_unread_by_the_bump_road_are_warned(tmp_path):
+    from afcjax import sweepfile
+
+    f = tmp_path / "s.yaml"
+    f.write_text("name: s\ncontrollers: [pd]\naxes:\n  disturbance.road.speed: [10, 20]\n  ride.delay: [0, 1]\n")
+    w = sweepfile.load(f).warnings
+    assert any("disturbance.road.speed is swept" in m for m in w) and any("ride.delay is swept" in m for m in w)
+    f.write_text("name: s\nmodel: {road: iso8608}\ncontrollers: [pd]\naxes:\n  disturbance.road.class: [A, B]\n"
+                 "  disturbance.road.duration: [1, 2]\n")
+    w = sweepfile.load(f).warnings
+    assert len(w) == 1 and "disturbance.road.duration is swept" in w[0]

@@ -86,3 +86,17 @@ infinite_sample_range.yaml: {expect: ["samples.ranges.afc.mass_min", "finite", "
 base_file_missing.yaml: {expect: ["no_such_gains.yaml", "no such file"]}
 base_file_bad_content.yaml: {expect: ["included_gains_bad.yaml.txt", "base.gains.kx", "unknown parameter"]}
 included_gains_bad.yaml.txt: {expect: ["included_gains_bad.yaml.txt", "name: must be a non-empty string"]}  # read alone: no name
+road_class_unknown.yaml: {expect: ["axes.disturbance.road.class.values[1]", "one of a, b, c", "'q'"]}
+road_class_linspace.yaml: {expect: ["axes.disturbance.road.class.linspace", "labels", "values:"]}
+road_class_and_gd0.yaml: {expect: ["axes.disturbance.road.class", "not both"]}
+road_class_drawn.yaml: {expect: ["samples.ranges.disturbance.road.class", "cannot be drawn"]}
+road_seed_fraction.yaml: {expect: ["axes.disturbance.road.seed", "an integer from 0 to 16,777,215", "1.5"]}
+road_seed_too_big.yaml: {expect: ["base.disturbance.road.seed", "16,777,215", "2e+07"]}
+road_speed_zero.yaml: {expect: ["axes.disturbance.road.speed", "> 0", "got 0"]}
+road_negative_gd0.yaml: {expect: ["base.disturbance.road.gd0", ">= 0"]}
+ride_metric_on_bump.yaml: {expect: ["metrics[0]", "aw is a ride metric", "iso8608", "model.ride"]}
+ride_window_after_end.yaml: {expect: ["ride window", "before t_end"]}
+ride_flag_not_bool.yaml: {expect: ["model.ride", "true or false", "'yes'"]}
+road_lines_on_bump.yaml: {expect: ["model.road_lines", "iso8608 only"]}
+tyre_unilateral_two.yaml: {expect: ["base.tyre.unilateral", "0 or 1"]}
+stops_negative_gap.yaml: {expect: ["axes.stops.gap", "> 0", "-0.1"]}

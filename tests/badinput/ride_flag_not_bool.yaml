@@ -1,0 +1,3 @@
+name: x
+model: {road: iso8608, ride: "yes"}
+controllers: [passive]

@@ -1,0 +1,5 @@
+name: x
+model: {road: iso8608}
+controllers: [passive]
+axes:
+  disturbance.road.class: [A, Q]

@@ -1,0 +1,4 @@
+name: x
+controllers: [passive]
+axes:
+  stops.gap: [-0.1, 0.1]
