@@ -15,10 +15,9 @@ from .trig import cos2pi, sin2pi
 # ISO 8608 realisation (docs/MODEL.md section 8.1). The band [N_MAX / 2**BANDS, N_MAX] cycles/m
 # is cut into BANDS octaves. Octave b has M = Static.road_lines equally spaced lines
 # n = (M + i + delta) * D_b, i = 0..M-1, spacing D_b = D_0 * 2**b, and one jitter delta in [0, 1)
-# per seed. Equal spacing within an octave lets a stage evaluate the M sinusoids of all bands as
-# one complex Horner polynomial in exp(2 pi i D_b x), and the octave structure gives every band's
-# exp(2 pi i D_b x) by squaring band 0's: two sine evaluations per stage instead of 2 N
-# (NOTES.md).
+# per seed: the same relative density in every octave, where the 3%-damped wheel hop needs it
+# at any speed (NOTES.md: convergence), and equal spacing within an octave, which lets a call
+# sum the octave by Clenshaw's recurrence (iso_height).
 N0 = 0.1  # reference spatial frequency, cycles/m
 N_MAX = 2.83  # cycles/m
 BANDS = 8  # octaves: N_MAX / 2**8 = 0.01105 cycles/m, the standard's 0.011
@@ -63,47 +62,53 @@ def iso_lines(road, m: int):
 
 
 def iso_coefficients(road, m: int):
-    """Per-lane Horner coefficients: (re, im) of a e^{2 pi i phase}, each (m, BANDS, lanes), and
-    f0 = (m + delta) D_0 (lanes,), band 0's first line."""
+    """Per-lane Clenshaw coefficients, computed once per solve: (A, B, f0) with A[k][b], B[k][b]
+    = a cos(2 pi phase), a sin(2 pi phase) of line k of octave b, each its own lane array (in the
+    solver loop, one array per line ran 3x faster than slices of one (m, BANDS, lanes) array),
+    and f0 = (m + delta) D_0, octave 0's first line."""
     n, a, phase = iso_lines(road, m)
-    shape = (m, BANDS) + jnp.shape(road.seed)  # scalar parameters: one lane, no lane axis
-    return (a * cos2pi(phase)).reshape(shape), (a * sin2pi(phase)).reshape(shape), n[0, 0].reshape(shape[2:])
-
-
-def _cmul(ar, ai, br, bi):
-    return ar * br - ai * bi, ar * bi + ai * br
+    shape = jnp.shape(road.seed)  # scalar parameters: one lane, no lane axis
+    ca, sa = a * cos2pi(phase), a * sin2pi(phase)
+    rows = lambda c: tuple(tuple(c[k, b].reshape(shape) for b in range(BANDS)) for k in range(m))
+    return rows(ca), rows(sa), n[0, 0].reshape(shape)
 
 
 def _octaves(s):
-    """exp(2 pi i 2**b s) for b = 0..BANDS-1, by squaring exp(2 pi i s): (BANDS, lanes) each."""
-    re, im = cos2pi(s), sin2pi(s)
-    rs, ims = [re], [im]
+    """[(cos, sin) of 2 pi 2**b s] for b = 0..BANDS-1, by squaring exp(2 pi i s)."""
+    out = [(cos2pi(s), sin2pi(s))]
     for _ in range(BANDS - 1):
-        re, im = _cmul(re, im, re, im)
-        rs.append(re)
-        ims.append(im)
-    return jnp.stack(rs), jnp.stack(ims)
+        c, si = out[-1]
+        out.append((c * c - si * si, 2 * c * si))
+    return out
 
 
 def iso_height(road, coeffs, m: int, t):
-    """Sum over all lines of a sin(2 pi n x + phase), x = speed (t - onset), times the fade-in."""
-    cr, ci, f0 = coeffs
-    t = jnp.asarray(t)
-    lane_dims = cr.ndim - 2
-    grid = (1,) * (t.ndim - lane_dims)  # t may carry grid axes before the lanes (K, lanes)
-    cr = cr.reshape(cr.shape[:2] + grid + cr.shape[2:])
-    ci = ci.reshape(cr.shape)
+    """Sum over all lines of a sin(2 pi n x + phase), x = speed (t - onset), times the fade-in.
+
+    Octave b's lines are k theta + psi + phase_k, theta = 2 pi D_b x, psi = 2 pi (m + delta) D_b x:
+    its sum is Im(e^{i psi} sum_k c_k e^{i k theta}), c_k = A_k + i B_k, and the two real series
+    sum_k A_k e^{i k theta}, sum_k B_k e^{i k theta} come from Clenshaw's recurrence
+    b_k = A_k + 2 cos(theta) b_{k+1} - b_{k+2}: 4 flops a line, and two sine-cosine pairs per
+    call (every octave's by squaring octave 0's). Of the forms measured in the solver loop this
+    ran fastest (NOTES.md: direct sines, complex Horner, barriers)."""
+    ca, sa, f0 = coeffs
     x = road.speed * jnp.maximum(t - road.onset, 0.0)
-    wr, wi = _octaves(iso_spacing(m) * x)  # exp(2 pi i D_b x), the step between lines
-    br, bi = _octaves(f0 * x)  # exp(2 pi i (m + delta) D_b x), each band's first line
-    pr, pi = cr[m - 1], ci[m - 1]
-    for k in range(m - 2, -1, -1):  # Horner: sum_i c_i w^i
-        pr, pi = _cmul(pr, pi, wr, wi)
-        pr, pi = pr + cr[k], pi + ci[k]
-    _, zi = _cmul(pr, pi, br, bi)
-    z = functools.reduce(jnp.add, list(zi))  # over bands, as adds (see dopri.error_norm)
-    s = jnp.where(road.fade > 0, (t - road.onset) / jnp.where(road.fade > 0, road.fade, 1.0), 1.0)
-    fade = jnp.where(s >= 1, 1.0, 0.5 * (1 - cos2pi(0.5 * jnp.clip(s, 0.0, 1.0))))
+    step = _octaves(iso_spacing(m) * x)  # theta_b
+    first = _octaves(f0 * x)  # psi_b
+    z = 0.0
+    for b in range(BANDS):
+        c, s = step[b]
+        c2 = 2 * c
+        a1 = a2 = b1 = b2 = 0.0  # b_{k+1}, b_{k+2} of the A and B series
+        for k in range(m - 1, -1, -1):
+            a1, a2 = ca[k][b] + c2 * a1 - a2, a1
+            b1, b2 = sa[k][b] + c2 * b1 - b2, b1
+        re = (a1 - a2 * c) - b2 * s  # sum A cos - B sin
+        im = a2 * s + (b1 - b2 * c)  # sum A sin + B cos
+        pc, ps = first[b]
+        z = z + ps * re + pc * im
+    u = jnp.where(road.fade > 0, (t - road.onset) / jnp.where(road.fade > 0, road.fade, 1.0), 1.0)
+    fade = jnp.where(u >= 1, 1.0, 0.5 * (1 - cos2pi(0.5 * jnp.clip(u, 0.0, 1.0))))
     return jnp.where(t >= road.onset, fade * z, 0.0)
 
 

@@ -1,0 +1,142 @@
+"""The ride figures a vehicle-dynamics engineer expects (docs/MODEL.md 8.1-8.2):
+
+- road_psd.png: the generated road's displacement PSD on log-log axes over the ISO 8608 classes;
+- comfort_vs_holding.png: aw against the windowed tyre-load RMS, one point per scenario of a ride sweep;
+- trace_class_c.png: z_r, z_s, z_u and F_a on a class C road at 20 m/s;
+- response_psd.png: PSDs of the body acceleration and the tyre load for passive, PD and AFC.
+
+    python -m afcjax.ride_report [--sweep results/ride] [--out results/ride]
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.signal import welch
+
+from . import params as P, plots, roads
+from .core import simulate
+
+plt = plots.plt
+CONTROLLERS = ("passive", "pd", "afc")
+TRACE = {"disturbance.harmonic.on": 0.0, "tyre.unilateral": 1.0, "disturbance.road.speed": 20.0}
+
+
+def road_profile(seed=0, gd0=256e-6, length=5000.0, dx=0.05):
+    """z(x) of one seed's road in numpy, from its lines (the sum written out)."""
+    import jax.numpy as jnp
+
+    road = P.Road(seed=jnp.float64(seed), gd0=jnp.float64(gd0), waviness=jnp.float64(2.0))
+    n, a, ph = (np.asarray(v).ravel() for v in roads.iso_lines(road, P.Static.road_lines))
+    x = np.arange(0.0, length, dx)
+    return x, np.sin(2 * np.pi * (np.outer(x, n) + ph)) @ a
+
+
+def road_psd_figure():
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    n = np.geomspace(roads.N_MAX / 2**roads.BANDS, roads.N_MAX, 200)
+    for k, letter in enumerate(P.ROAD_CLASSES[:6]):
+        lo, hi = P.class_gd0(k) / 2, P.class_gd0(k) * 2  # class limits: half and twice the geometric mean
+        ax.fill_between(n, lo * (n / 0.1) ** -2, hi * (n / 0.1) ** -2, color=f"C{k}", alpha=0.12, lw=0)
+        ax.text(n[0] * 1.1, P.class_gd0(k) * (n[0] * 1.1 / 0.1) ** -2, letter, fontsize=9, va="center")
+    x, z = road_profile(length=20_000.0)
+    f, pxx = welch(z, fs=1 / (x[1] - x[0]), nperseg=2**15)
+    sel = (f >= n[0]) & (f <= n[-1])
+    ax.loglog(f[sel], pxx[sel] / 2, color="k", lw=1, label="generated class C road, seed 0 (20 km, Welch)")
+    ax.loglog(n, 256e-6 * (n / 0.1) ** -2, "w--", lw=1.2, label="$G_d(n)$, class C geometric mean")
+    ax.set_xlabel("spatial frequency n (cycles/m)")
+    ax.set_ylabel("$G_d(n)$ (m$^3$), one-sided")
+    ax.set_title("ISO 8608 road: generated PSD over the class bands A-F")
+    ax.legend(fontsize=8, loc="lower left", facecolor="0.85")
+    ax.grid(alpha=0.3, which="both")
+    return fig
+
+
+def comfort_vs_holding_figure(df: pd.DataFrame):
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
+    ok = df[df.status == "ok"]
+    for label, g in ok.groupby("controller", sort=False):
+        style = dict(plots.STYLE.get(label, {"label": label}))
+        ax.scatter(g.ride_tyre_load_rms, g.aw, s=10, alpha=0.6, color=style.get("color"), label=style["label"])
+    ax.set_xlabel("tyre-load RMS / static wheel load (window)")
+    ax.set_ylabel("$a_w$, ISO 2631-1 Wk-weighted RMS (m/s$^2$)")
+    ax.set_title("Comfort against road holding, one point per scenario\n(class C, 10-40 m/s, payload 0-500 kg)")
+    ax.axvline(1.0, color="0.4", ls=":", lw=1)
+    ax.text(1.01, ax.get_ylim()[0], "RMS = static load", fontsize=7, color="0.3", rotation=90, va="bottom")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def traces(t_end=36.0, dt=0.002):
+    """Trajectories on the class C road at 20 m/s, seed 0, for each controller."""
+    return {c: simulate(c, road="iso8608", t_end=t_end, overrides=TRACE, trajectory_dt=dt) for c in CONTROLLERS}
+
+
+def trace_figure(runs, window=(6.0, 10.0)):
+    fig, axes = plt.subplots(4, 1, figsize=(7.2, 7.0), sharex=True, layout="constrained")
+    for c, r in runs.items():
+        sel = (r.t >= window[0]) & (r.t <= window[1])
+        for ax, key in zip(axes, ("zr", "zs", "zu", "fa")):
+            if key == "zr" and c != "passive":
+                continue
+            style = plots.STYLE[c] if key != "zr" else dict(color="k", label="road")
+            ax.plot(r.t[sel], r.traj[key][0][sel], lw=0.9, **style)
+    for ax, lab in zip(axes, ("road $z_r$ (m)", "body $z_s$ (m)", "wheel $z_u$ (m)", "actuator $F_a$ (N)")):
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=8, ncols=3)
+    axes[-1].set_xlabel("time t (s)")
+    fig.suptitle("Class C road at 20 m/s (unilateral tyre, 3500 N constant force, reference 0.04 m)")
+    return fig
+
+
+def response_psd_figure(runs, t_w=6.0):
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.0), layout="constrained")
+    v = P.Vehicle()
+    for c, r in runs.items():
+        sel = r.t >= t_w
+        fs = 1 / (r.t[1] - r.t[0])
+        tyre = v.kt * (r.traj["zr"][0] - r.traj["zu"][0]) / ((v.ms0 + v.mu) * v.g)
+        for ax, sig in zip(axes, (r.traj["accel"][0][sel], tyre[sel])):
+            f, pxx = welch(sig - sig.mean(), fs=fs, nperseg=4096)
+            ax.loglog(f[1:], pxx[1:], lw=1, **plots.STYLE[c])
+    axes[0].set_ylabel("PSD of $\\ddot z_s$ ((m/s$^2$)$^2$/Hz)")
+    axes[1].set_ylabel("PSD of dynamic tyre load / static load (1/Hz)")
+    for ax, title in zip(axes, ("body acceleration", "tyre load")):
+        ax.set_xlabel("frequency (Hz)")
+        ax.set_xlim(0.3, 100)
+        ax.set_title(title)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    fig.suptitle("Class C road at 20 m/s, window [6, 36] s")
+    return fig
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="Write the ride figures (road PSD, comfort vs road holding, "
+                                 "a class C trace, response PSDs).")
+    ap.add_argument("--sweep", type=Path, default=Path("results/ride"),
+                    help="a finished ride sweep's folder, for comfort_vs_holding.png (default results/ride)")
+    ap.add_argument("--out", type=Path, default=Path("results/ride"), help="where the PNGs go (default results/ride)")
+    a = ap.parse_args(argv)
+    a.out.mkdir(parents=True, exist_ok=True)
+    figs = {"road_psd": road_psd_figure()}
+    table = a.sweep / "results.parquet"
+    if table.exists():
+        figs["comfort_vs_holding"] = comfort_vs_holding_figure(pd.read_parquet(table))
+    else:
+        print(f"no {table}: run `python -m afcjax.sweep sweeps/ride.yaml` first for comfort_vs_holding.png")
+    runs = traces()
+    figs["trace_class_c"] = trace_figure(runs)
+    figs["response_psd"] = response_psd_figure(runs)
+    for name, fig in figs.items():
+        fig.savefig(a.out / f"{name}.png", dpi=110)
+        plt.close(fig)
+        print(a.out / f"{name}.png")
+
+
+if __name__ == "__main__":
+    main()
