@@ -58,7 +58,7 @@ def layout(static: Static) -> Layout:
 @_pytree
 class Prepared(Params):
     """Params plus what a solve computes once per lane, before the loop: the iso8608 road's
-    Horner coefficients (roads.iso_coefficients), or None."""
+    Clenshaw coefficients (roads.iso_coefficients), or None."""
     lines: object = None
 
 

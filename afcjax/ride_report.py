@@ -34,21 +34,32 @@ def road_profile(seed=0, gd0=256e-6, length=5000.0, dx=0.05):
     return x, np.sin(2 * np.pi * (np.outer(x, n) + ph)) @ a
 
 
+def third_octaves(f, pxx, lo, hi):
+    """(centres, mean PSD in each one-third-octave band) of a one-sided PSD: a line spectrum
+    (a sum of sinusoids) read as a smooth one, the way ISO 8608 classifies a measured road."""
+    centres = 2 ** (np.arange(np.ceil(3 * np.log2(lo)), np.floor(3 * np.log2(hi)) + 1) / 3)
+    out = []
+    for c in centres:
+        sel = (f >= c * 2 ** (-1 / 6)) & (f < c * 2 ** (1 / 6))
+        out.append(np.trapezoid(pxx[sel], f[sel]) / (c * (2 ** (1 / 6) - 2 ** (-1 / 6))) if sel.sum() > 1 else np.nan)
+    return centres, np.array(out)
+
+
 def road_psd_figure():
-    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
     n = np.geomspace(roads.N_MAX / 2**roads.BANDS, roads.N_MAX, 200)
-    for k, letter in enumerate(P.ROAD_CLASSES[:6]):
-        lo, hi = P.class_gd0(k) / 2, P.class_gd0(k) * 2  # class limits: half and twice the geometric mean
-        ax.fill_between(n, lo * (n / 0.1) ** -2, hi * (n / 0.1) ** -2, color=f"C{k}", alpha=0.12, lw=0)
-        ax.text(n[0] * 1.1, P.class_gd0(k) * (n[0] * 1.1 / 0.1) ** -2, letter, fontsize=9, va="center")
+    for k in range(7):  # class limits A/B ... F/G: twice a class's geometric mean
+        ax.loglog(n, 2 * P.class_gd0(k) * (n / 0.1) ** -2, color="0.6", lw=0.7)
+    for k, letter in enumerate(P.ROAD_CLASSES[:7]):
+        ax.text(1.5, P.class_gd0(k) * (1.5 / 0.1) ** -2, letter, fontsize=9, va="center", ha="center", color="0.3")
     x, z = road_profile(length=20_000.0)
-    f, pxx = welch(z, fs=1 / (x[1] - x[0]), nperseg=2**15)
-    sel = (f >= n[0]) & (f <= n[-1])
-    ax.loglog(f[sel], pxx[sel] / 2, color="k", lw=1, label="generated class C road, seed 0 (20 km, Welch)")
-    ax.loglog(n, 256e-6 * (n / 0.1) ** -2, "w--", lw=1.2, label="$G_d(n)$, class C geometric mean")
+    f, pxx = welch(z, fs=1 / (x[1] - x[0]), nperseg=2**16)
+    c, band = third_octaves(f, pxx, n[0] * 1.2, n[-1] / 1.2)
+    ax.loglog(c, band, "ko-", ms=3, lw=1, label="generated class C road, seed 0\n(20 km, one-third-octave bands)")
+    ax.loglog(n, 256e-6 * (n / 0.1) ** -2, "C3--", lw=1.2, label="$G_d(n_0) (n/n_0)^{-2}$, class C mean")
     ax.set_xlabel("spatial frequency n (cycles/m)")
     ax.set_ylabel("$G_d(n)$ (m$^3$), one-sided")
-    ax.set_title("ISO 8608 road: generated PSD over the class bands A-F")
+    ax.set_title("ISO 8608 road: generated PSD over the classes A-G")
     ax.legend(fontsize=8, loc="lower left", facecolor="0.85")
     ax.grid(alpha=0.3, which="both")
     return fig
@@ -101,8 +112,8 @@ def response_psd_figure(runs, t_w=6.0):
         fs = 1 / (r.t[1] - r.t[0])
         tyre = v.kt * (r.traj["zr"][0] - r.traj["zu"][0]) / ((v.ms0 + v.mu) * v.g)
         for ax, sig in zip(axes, (r.traj["accel"][0][sel], tyre[sel])):
-            f, pxx = welch(sig - sig.mean(), fs=fs, nperseg=4096)
-            ax.loglog(f[1:], pxx[1:], lw=1, **plots.STYLE[c])
+            f, pxx = welch(sig - sig.mean(), fs=fs, nperseg=8192)
+            ax.loglog(*third_octaves(f, pxx, 0.4, 80.0), marker="o", ms=3, lw=1.2, **plots.STYLE[c])
     axes[0].set_ylabel("PSD of $\\ddot z_s$ ((m/s$^2$)$^2$/Hz)")
     axes[1].set_ylabel("PSD of dynamic tyre load / static load (1/Hz)")
     for ax, title in zip(axes, ("body acceleration", "tyre load")):
@@ -111,7 +122,7 @@ def response_psd_figure(runs, t_w=6.0):
         ax.set_title(title)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
-    fig.suptitle("Class C road at 20 m/s, window [6, 36] s")
+    fig.suptitle("Class C road at 20 m/s, window [6, 36] s (one-third-octave band averages of Welch PSDs)")
     return fig
 
 

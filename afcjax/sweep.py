@@ -163,6 +163,7 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     )
     io.atomic_json(out / "meta.json", meta)
     write_summary(spec, df, out)
+    write_cells(spec, df, out)
     for metric in spec.metrics:
         plots.save_heatmap(spec, df, metric, out)
     if spec.trajectories["scenarios"] or spec.trajectories["worst"]:
@@ -266,6 +267,20 @@ def write_summary(spec, df, out):
     s = pd.DataFrame(rows)
     io.atomic_write(out / "summary.csv", lambda p: s.to_csv(p, index=False, float_format="%.6g"))
     return s
+
+
+def write_cells(spec, df, out):
+    """cells.csv: what each heatmap cell shows (every metric reduced over the other axes, per
+    controller and (x, y) cell, with `failed` where any scenario of the cell is not ok)."""
+    x, y = spec.plot["x"], spec.plot["y"]
+    if not (x and y and spec.axes):
+        return None
+    keys = ["controller", x, y]
+    g = df.assign(**{m: df[m].where(df.status == "ok") for m in spec.metrics}).groupby(keys, sort=False)
+    cells = getattr(g[spec.metrics], spec.plot["reduce"])().join((df.status != "ok").groupby(
+        [df[k] for k in keys], sort=False).any().rename("failed")).reset_index()
+    io.atomic_write(out / "cells.csv", lambda p: cells.to_csv(p, index=False, float_format="%.6g"))
+    return cells
 
 
 def load_results(folder) -> tuple[pd.DataFrame, dict]:

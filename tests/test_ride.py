@@ -21,7 +21,7 @@ def lines(seed=0, gd0=256e-6, waviness=2.0, m=16):
 
 
 def realise(seed, waviness=2.0, length=20_000.0, dx=0.05):
-    """z(x) over `length` m in numpy: the sum of sines written out (not afcjax's Horner form)."""
+    """z(x) over `length` m in numpy: the sum of sines written out (not afcjax's Clenshaw form)."""
     n, a, ph = lines(seed, waviness=waviness)
     x = np.arange(0.0, length, dx)
     z = np.zeros_like(x)
@@ -57,7 +57,7 @@ def test_two_seeds_are_uncorrelated_over_20_km():
 
 
 def test_afcjax_road_is_the_sum_of_its_lines_at_any_batch():
-    """The Horner evaluation equals the written-out sum, and a lane's road does not depend on
+    """The Clenshaw evaluation equals the written-out sum, and a lane's road does not depend on
     the other lanes of its batch (chunking, devices) or on its speed (one seed, one spatial road)."""
     t = jnp.linspace(5.0, 60.0, 2001)[:, None]
     batch = Road(seed=jnp.array([3.0, 11.0, 3.0]), gd0=jnp.full(3, 256e-6), waviness=jnp.full(3, 2.0),
