@@ -1,4 +1,4 @@
-"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE."""
+"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride."""
 from __future__ import annotations
 
 import sys
@@ -7,6 +7,7 @@ COMMANDS = {
     "sweep": ("afcjax.sweep", "run a sweep file: robustness maps over scenarios x controllers"),
     "paper": ("afcjax.paper", "reproduce the paper's figures 10-14 (PD vs AFC)"),
     "tune": ("afcjax.tune", "tune gains by gradient descent over a scenario batch"),
+    "ride": ("afcjax.ride_report", "ride figures: road PSD, comfort vs road holding, trace, response PSDs"),
 }
 
 

@@ -29,10 +29,13 @@ def iso_spacing(m: int):
 
 
 def _draws(seed, m: int, dtype):
-    """(phases (m, BANDS) in cycles, jitter delta) for one lane; a function of the seed alone."""
+    """(phases (m, BANDS) in cycles, jitter delta) for one lane; a function of the seed alone.
+    Drawn as 32-bit integers, so float32 and float64 runs of a seed build the same road."""
     key = jax.random.PRNGKey(seed.astype(jnp.uint32))
-    k1, k2 = jax.random.split(key)
-    return jax.random.uniform(k1, (m, BANDS), dtype), jax.random.uniform(k2, (), dtype)
+    bits = jax.random.bits(key, (m * BANDS + 1,), jnp.uint32)
+    u = (bits.astype(jnp.float64 if dtype == jnp.float64 else jnp.float32) + 0.5) / 2.0**32
+    u = u.astype(dtype)
+    return u[:-1].reshape(m, BANDS), u[-1]
 
 
 def bin_power(gd0, w, lo, hi):

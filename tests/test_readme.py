@@ -25,6 +25,9 @@ def test_tuning_table_matches_the_committed_csvs(name, label):
     assert row in README, row
 
 
+FLAT = " ".join(README.split())  # the README's prose with line breaks as spaces
+
+
 def _cells(name):
     return pd.read_csv(ROOT / f"results/{name}/cells.csv")
 
@@ -35,18 +38,21 @@ def test_ride_paragraph_matches_the_committed_cells():
     at = lambda ctrl, v, m, k: c[(c.controller == ctrl) & (c["disturbance.road.speed"] == v)
                                  & (c["vehicle.payload"] == m)][k].iloc[0]
     ratio = c[c.controller == "afc"].aw.to_numpy() / c[c.controller == "passive"].aw.to_numpy()
-    assert f"`aw` is {round((ratio.min() - 1) * 100)}–{round((ratio.max() - 1) * 100)}% above passive's" in README
-    quote = (f"{at('afc', 10, 0, 'aw'):.2f} against\n{at('passive', 10, 0, 'aw'):.2f} m/s² at 10 m/s, "
+    assert f"`aw` is within {round((ratio.min() - 1) * 100)}% to +{round((ratio.max() - 1) * 100)}% of passive's" in FLAT
+    assert f"It is higher in {(ratio > 1).sum()} of the {ratio.size} cells" in FLAT
+    assert f"off the road for {at('afc', 40, 0, 'liftoff_share'):.0%} of the window" in FLAT
+    assert c[c.controller != "afc"].liftoff_share.max() == 0  # "never for passive or PD"
+    quote = (f"{at('afc', 10, 0, 'aw'):.2f} against {at('passive', 10, 0, 'aw'):.2f} m/s² at 10 m/s, "
              f"{at('afc', 40, 0, 'aw'):.2f} against {at('passive', 40, 0, 'aw'):.2f} at 40 m/s")
-    assert quote in README, quote
+    assert quote in FLAT, quote
     empty = c[c["vehicle.payload"] == 0]
     lo_hi = lambda ctrl: (empty[empty.controller == ctrl].ride_tyre_load_rms.min(),
                           empty[empty.controller == ctrl].ride_tyre_load_rms.max())
-    assert "{:.2f} to {:.2f} of the static wheel load".format(*lo_hi("afc")) in README
-    assert "against {:.2f} to {:.2f} for passive".format(*lo_hi("passive")) in README
+    assert "{:.2f} to {:.2f} of the static wheel load".format(*lo_hi("afc")) in FLAT
+    assert "against {:.2f} to {:.2f} for passive".format(*lo_hi("passive")) in FLAT
     k = _cells("ride_class")
     at = lambda ctrl, cls, v, m: k[(k.controller == ctrl) & (k["disturbance.road.class"] == cls)
                                    & (k["disturbance.road.speed"] == v)][m].iloc[0]
-    assert f"({at('afc', 'E', 40, 'aw'):.1f} against {at('passive', 'E', 40, 'aw'):.1f} m/s²)" in README
-    assert f"{at('afc', 'E', 40, 'aw') / at('passive', 'E', 40, 'aw'):.2f} of passive's on class E" in README
-    assert f"{at('afc', 'C', 25, 'liftoff_share'):.0%} of the window on class C at 25 m/s" in README
+    assert f"({at('afc', 'E', 40, 'aw'):.1f} against {at('passive', 'E', 40, 'aw'):.1f} m/s²)" in FLAT
+    assert f"{at('afc', 'E', 40, 'aw') / at('passive', 'E', 40, 'aw'):.2f} of passive's on class E" in FLAT
+    assert f"{at('afc', 'C', 25, 'liftoff_share'):.0%} of the window on class C at 25 m/s" in FLAT

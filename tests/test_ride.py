@@ -130,10 +130,10 @@ def _against_reference(controller, unilateral, gd0, speed, t_end=10.0):
 
 
 # Measured 2026-12-15 at rtol 1e-9 (the test allows 100x): max |dz_s| 9.8e-13 m (bilateral,
-# class C, 20 m/s) and 1.9e-9 m (unilateral, class E, 30 m/s, 9.4% lift-off: afcjax steps over
-# the kinks that the reference locates as events); ride metrics within 5.1e-10 and 1.6e-8 relative.
-@pytest.mark.parametrize("unilateral,gd0,speed,zs_err,rel", [(False, 256e-6, 20.0, 1e-12, 5.1e-10),
-                                                             (True, 4096e-6, 30.0, 1.9e-9, 1.6e-8)])
+# class C, 20 m/s) and 4.1e-9 m (unilateral, class E, 30 m/s, 11.8% lift-off: afcjax steps over
+# the kinks that the reference locates as events); ride metrics within 3.9e-10 and 1.9e-8 relative.
+@pytest.mark.parametrize("unilateral,gd0,speed,zs_err,rel", [(False, 256e-6, 20.0, 1e-12, 3.9e-10),
+                                                             (True, 4096e-6, 30.0, 4.1e-9, 1.9e-8)])
 def test_passive_on_an_iso_road_matches_scipy(unilateral, gd0, speed, zs_err, rel):
     r, ref, g = _against_reference("passive", unilateral, gd0, speed)
     m = r.metrics.iloc[0]
@@ -143,7 +143,7 @@ def test_passive_on_an_iso_road_matches_scipy(unilateral, gd0, speed, zs_err, re
     for k in ("aw", "vdv", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_max", "tyre_load_rms"):
         assert abs(m[k] - ref[k]) <= 100 * rel * abs(ref[k]), (k, m[k], ref[k])
     # a time integral of a step function: afcjax's quadrature sees each switch within a step
-    # (measured 9.0e-5 off the event-located reference, of 0.094)
+    # (measured 2.5e-6 and, with earlier draws of the road, 9.0e-5 off the event-located reference)
     assert abs(m.liftoff_share - ref["liftoff_share"]) <= 3e-4
 
 
@@ -167,3 +167,31 @@ def test_road_parameters_unread_by_the_bump_road_are_warned(tmp_path):
                  "  disturbance.road.duration: [1, 2]\n")
     w = sweepfile.load(f).warnings
     assert len(w) == 1 and "disturbance.road.duration is swept" in w[0]
+
+
+def test_float32_keeps_the_largest_seed_exact():
+    """Seeds up to 2**24 - 1 are exact in float32: the same phases as in float64."""
+    big = float(2**24 - 1)
+    p32 = roads.iso_lines(Road(seed=jnp.float32(big), gd0=jnp.float32(256e-6), waviness=jnp.float32(2.0)), 16)[2]
+    p64 = roads.iso_lines(Road(seed=jnp.float64(big), gd0=jnp.float64(256e-6), waviness=jnp.float64(2.0)), 16)[2]
+    other = roads.iso_lines(Road(seed=jnp.float64(big - 1), gd0=jnp.float64(256e-6), waviness=jnp.float64(2.0)), 16)[2]
+    assert np.max(np.abs(np.asarray(p32, float) - np.asarray(p64))) < 1e-6
+    assert np.max(np.abs(np.asarray(other) - np.asarray(p64))) > 0.1
+
+
+def test_a_seeds_metrics_do_not_depend_on_its_batch():
+    """Chunking: seeds 0-3 in one batch, or 2 and 3 in a batch of their own, give the same rows."""
+    over = {"disturbance.harmonic.on": 0.0}
+    whole = afcjax.simulate("afc", road="iso8608", t_end=8.0, overrides={**over, "disturbance.road.seed": [0, 1, 2, 3]})
+    part = afcjax.simulate("afc", road="iso8608", t_end=8.0, overrides={**over, "disturbance.road.seed": [2, 3]})
+    for k in ("aw", "ride_tyre_load_rms", "zs_final", "steps"):
+        np.testing.assert_allclose(whole.metrics[k][2:].to_numpy(), part.metrics[k].to_numpy(), rtol=1e-12)
+
+
+def test_one_third_octave_averages_of_a_known_psd():
+    from afcjax.ride_report import third_octaves
+
+    f = np.linspace(0.0, 100.0, 100_001)
+    c, band = third_octaves(f, 3.0 * f**-2.0, 1.0, 50.0)  # G = 3 n^-2: band mean = 3 / (lo hi)
+    lo, hi = c * 2 ** (-1 / 6), c * 2 ** (1 / 6)
+    np.testing.assert_allclose(band, 3.0 / (lo * hi), rtol=1e-3)
