@@ -250,7 +250,7 @@ _NONNEGATIVE = {
     "disturbance.road.onset", "disturbance.road.gd0", "disturbance.road.fade", "stops.k", "ride.delay",
 }
 SEED_LIMIT = 2**24  # seeds are exact integers in float32 below this
-_INTEGER = {"disturbance.road.seed": (0, SEED_LIMIT - 1), "disturbance.road.class": (0, len(ROAD_CLASSES) - 1)}
+_INTEGER = {"disturbance.road.seed": (0, SEED_LIMIT - 1)}
 MAY_BE_INFINITE = {"afc.mass_min", "afc.mass_max", "actuator.f_max", "solver.h_max", "bounds.body_travel",
                    "bounds.suspension_travel", "bounds.tyre_deflection", "stops.gap"}
 _SWITCH = {"vehicle.payload_weight", "disturbance.constant.on", "disturbance.harmonic.on", "tyre.unilateral"}
@@ -263,8 +263,6 @@ def allowed(path: str) -> str:
         return "a number >= 0"
     if path in _SWITCH:
         return "0 or 1"
-    if path == "disturbance.road.class":
-        return f"an ISO 8608 road class, one of {', '.join(ROAD_CLASSES)}"
     if path in _INTEGER:
         return "an integer from {} to {:,}".format(*_INTEGER[path])
     return "a finite number"
@@ -298,8 +296,6 @@ def check_value(path: str, value) -> None:
         x = a[bad].flat[0]
         what = "it is NaN" if np.isnan(x) else "it is infinite" if np.isinf(x) else (
             "got values other than 0 and 1" if path in _SWITCH else f"got {x:g}")
-        if path == "disturbance.road.class":
-            what = "got something else"
         raise ValueError(f"parameter {path!r} must be {allowed(path)}; {what}")
 
 
