@@ -40,8 +40,8 @@ def third_octaves(f, pxx, lo, hi):
     centres = 2 ** (np.arange(np.ceil(3 * np.log2(lo)), np.floor(3 * np.log2(hi)) + 1) / 3)
     out = []
     for c in centres:
-        sel = (f >= c * 2 ** (-1 / 6)) & (f < c * 2 ** (1 / 6))
-        out.append(np.trapezoid(pxx[sel], f[sel]) / (c * (2 ** (1 / 6) - 2 ** (-1 / 6))) if sel.sum() > 1 else np.nan)
+        sel = (f >= c * 2 ** (-1 / 6)) & (f < c * 2 ** (1 / 6))  # the PSD's bins in the band, evenly spaced
+        out.append(pxx[sel].mean() if sel.sum() > 1 else np.nan)
     return centres, np.array(out)
 
 

@@ -191,7 +191,7 @@ def test_a_seeds_metrics_do_not_depend_on_its_batch():
 def test_one_third_octave_averages_of_a_known_psd():
     from afcjax.ride_report import third_octaves
 
-    f = np.linspace(0.0, 100.0, 100_001)
+    f = np.linspace(0.001, 100.0, 100_000)
     c, band = third_octaves(f, 3.0 * f**-2.0, 1.0, 50.0)  # G = 3 n^-2: band mean = 3 / (lo hi)
     lo, hi = c * 2 ** (-1 / 6), c * 2 ** (1 / 6)
     np.testing.assert_allclose(band, 3.0 / (lo * hi), rtol=1e-3)
