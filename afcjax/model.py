@@ -17,7 +17,6 @@ With ride metrics on (params.ride_on), the layout() grows to four blocks of 8:
 """
 from __future__ import annotations
 
-from dataclasses import field
 from typing import NamedTuple
 
 import jax.numpy as jnp
