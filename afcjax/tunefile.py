@@ -131,7 +131,8 @@ def load(path) -> TuneSpec:
     model = _model(doc, d.get("model"))
     tuned = _tune(doc, d.get("tune"), controller, mass)
     static = P.Static(controller, loop, mass, model["road"], model["t_end"], model["dt_save"],
-                      max_steps=model["max_steps"], dtype=model["dtype"])
+                      max_steps=model["max_steps"], dtype=model["dtype"], ride=model["ride"],
+                      road_lines=model["road_lines"])
     case = checks.Case(controller, static, {k: v for k, (v, _) in base.items()}, "controller")
     broken = checks.first_broken(space, case, "batch.samples.ranges" if samples else "batch.axes")
     if broken:
