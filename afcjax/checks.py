@@ -108,6 +108,7 @@ def unused(space: Space, cases) -> list[str]:
     for case in cases:
         st = case.static
         config = f"{st.controller}" + (f", loop {st.loop}, mass {st.mass}" if st.controller == "afc" else "")
+        config += f", outer {st.outer}" if st.controller == "afc" and st.outer != "pd" else ""
         for a in space.names:
             if not P.uses(st, a):
                 out.append(f"{a} is swept but controller {case.label!r} ({config}, road {st.road}) does not "

@@ -35,7 +35,7 @@ def solve_one(static: P.Static, p: P.Params) -> dopri.Solution:
     grid = dopri.Grid(static.t_end, static.n_grid, static.save_stride, static.points_per_step)
     lay = model.layout(static)
     p = model.prepare(static, p)
-    return dopri.solve(
+    sol = dopri.solve(
         model.vector_field(static), model.initial_state(p, dtype, static), p,
         grid=grid, observe=model.observe(static), extremes=model.extremes(static),
         breakpoints=breakpoints(static.road, p.disturbance, static.t_end,
@@ -46,6 +46,9 @@ def solve_one(static: P.Static, p: P.Params) -> dopri.Solution:
         diverged=model.diverged(static), error_mask=lay.error_mask, max_steps=static.max_steps,
         dynamic_rows=lay.n_dynamic,
     )
+    if p.lqi_ok is not None:
+        sol = sol._replace(status=jnp.where(p.lqi_ok, sol.status, metrics.RICCATI_FAILED).astype(sol.status.dtype))
+    return sol
 
 
 class BatchOut(NamedTuple):
@@ -104,17 +107,30 @@ def resolve_auto(static: P.Static, value) -> P.Static:
     fastest with 11 points (h < 10.9 ms); AFC's 10 Hz wheel ring bounds its steps by accuracy,
     and it runs fastest with 5 (h < 4.95 ms), where the recording costs less.
     """
+    if not (static.controller == "afc" and static.loop == "sampled"):
+        static = dataclasses.replace(static, delay=False)  # only the sampled AFC loop has it
+    if static.law is None:
+        static = dataclasses.replace(static, lag=False, saturation=False, slew=False, sensors=False)
     if static.points_per_step == 0:
         static = dataclasses.replace(static, points_per_step=5 if static.controller == "afc" else 11)
     if static.max_steps == 0:
         ts_min = float(np.min(np.asarray(value("afc.Ts"))))
         speed = float(np.max(np.asarray(value("disturbance.road.speed"))))
         static = dataclasses.replace(static, max_steps=default_max_steps(static, ts_min, speed))
-    auto = {"lag": ("actuator.tau", lambda a: a > 0), "saturation": ("actuator.f_max", np.isfinite),
-            "unilateral": ("tyre.unilateral", lambda a: a > 0), "stops": ("stops.gap", np.isfinite)}
-    for name, (path, on) in auto.items():
+    nonzero = lambda a: a != 0
+    auto = {"lag": (("actuator.tau",), lambda a: a > 0), "saturation": (("actuator.f_max",), np.isfinite),
+            "unilateral": (("tyre.unilateral",), lambda a: a > 0), "stops": (("stops.gap",), np.isfinite),
+            "sensors": (P.SENSOR_PATHS, nonzero), "delay": (("afc.delay",), nonzero),
+            "slew": (("actuator.slew",), np.isfinite)}
+    for name, (paths, on) in auto.items():
         if getattr(static, name) is None:
-            static = dataclasses.replace(static, **{name: bool(np.any(on(np.asarray(value(path), float))))})
+            hit = any(np.any(on(np.asarray(value(path), float))) for path in paths)
+            static = dataclasses.replace(static, **{name: bool(hit)})
+    if static.noise is None:
+        from .sensors import CHANNELS, RMS_PATHS
+
+        static = dataclasses.replace(static, noise=tuple(
+            c for c, path in zip(CHANNELS, RMS_PATHS) if np.any(np.asarray(value(path), float) != 0)))
     if static.ride is None:
         static = dataclasses.replace(static, ride=P.ride_on(static))
     return static
@@ -158,6 +174,7 @@ def simulate(
     max_steps: int = 0,
     ride: bool | None = None,
     road_lines: int = P.Static.road_lines,
+    outer: str = "pd",
     **kw,
 ) -> Result:
     """Simulate one scenario or a batch.
@@ -170,6 +187,7 @@ def simulate(
         (a multiple of dt_save), or None for metrics only.
     ride: compute the ride metrics (Wk states, windowed quadratures); None: on the iso8608 road.
     road_lines: iso8608 sinusoids per octave band (8 bands).
+    outer: under controller 'afc', the outer law its estimate is added to: pd, pid or lqi.
     """
     overrides = dict(overrides or {})
     overrides.update({k.replace("__", "."): v for k, v in kw.items()})
@@ -177,7 +195,7 @@ def simulate(
     if trajectory_dt is not None and (stride < 1 or abs(stride * dt_save - trajectory_dt) > 1e-9):
         raise ValueError(f"trajectory_dt must be a positive multiple of dt_save={dt_save}; got {trajectory_dt}")
     static = P.Static(controller, loop, mass, road, float(t_end), float(dt_save), stride, max_steps=max_steps,
-                      dtype=dtype, ride=ride, road_lines=int(road_lines))
+                      dtype=dtype, ride=ride, road_lines=int(road_lines), outer=outer)
     P.check_static(static)
     p, n = batch_params(overrides, dtype=dtype)
     P.check_params(p, static)

@@ -6,7 +6,7 @@ import numpy as np
 
 from . import dopri
 from . import model as Mo
-from .model import MH, ZS, extreme_names, sprung_mass
+from .model import ZS, extreme_names, sprung_mass
 
 UNITS = {
     "zs_min": "m", "zs_max": "m", "zs_final": "m", "e_rms": "m", "e_max_after_2s": "m", "e_ss": "m",
@@ -34,10 +34,10 @@ def compute(sol: dopri.Solution, params, static) -> dict:
     y = sol.y
     names = extreme_names(static)
     hi = {name: sol.obs_max[..., i] for i, name in enumerate(names)}
-    no_mhat = static.controller != "afc"
-    if no_mhat:  # not recorded; NaN below
-        hi["mhat"] = hi["mhat_neg"] = jnp.zeros_like(y[..., MH])
     lay = Mo.layout(static)
+    no_mhat = not lay.has("mhat")
+    if no_mhat:  # not recorded; NaN below
+        hi["mhat"] = hi["mhat_neg"] = jnp.zeros_like(y[..., ZS])
     q = lambda k: y[..., lay.quad + k]
     v = params.vehicle
     wheel_load = (sprung_mass(params) + v.mu) * v.g
@@ -57,7 +57,7 @@ def compute(sol: dopri.Solution, params, static) -> dict:
         "fa_rms": jnp.sqrt(q(Mo.F2) / T),
         "mhat_min": -hi["mhat_neg"],
         "mhat_max": hi["mhat"],
-        "mhat_final": y[..., MH],
+        "mhat_final": y[..., lay.row("mhat")] if not no_mhat else jnp.zeros_like(y[..., ZS]),
     }
     if lay.ride is not None:
         w = lambda k: y[..., lay.ride + k]
@@ -76,5 +76,10 @@ def compute(sol: dopri.Solution, params, static) -> dict:
     return out
 
 
+# The integrator's statuses, then those a solve sets itself.
+STATUS_NAMES = dopri.STATUS_NAMES + ("riccati_failed",)
+RICCATI_FAILED = STATUS_NAMES.index("riccati_failed")  # LQI: no stabilising gain for this lane's weights
+
+
 def status_names(status) -> np.ndarray:
-    return np.asarray(dopri.STATUS_NAMES, dtype=object)[np.asarray(status)]
+    return np.asarray(STATUS_NAMES, dtype=object)[np.asarray(status)]

@@ -1,19 +1,22 @@
-"""The quarter-car vector field and its controllers (MODEL.md sections 1-4).
+"""The quarter-car vector field and its controllers (MODEL.md sections 1-4, 8.3-8.4).
 
-State vector (one lane), all from static equilibrium:
-  0 zs, 1 vs      body displacement (m) and velocity (m/s)
-  2 zu, 3 vu      wheel displacement (m) and velocity (m/s)
-  4 q             `filtered` loop: low-pass estimate of the disturbance, N
-  5 mhat          estimated mass M^, kg
-  6 fa_lag        actuator output when a lag is on, N
-  7 hold          `sampled` loop: held force command F_a[k], N
-  8.. quadratures of the metrics (left out of the error norm):
-  8 int e^2, 9 int t|e|, 10 int accel^2, 11 int fa^2, 12 int Ft, 13 int Ft^2, 14 int |e| over the last 2 s
-  15 spare (always 0): two blocks of 8 rows, see vector_field
-With ride metrics on (params.ride_on), the layout() grows to four blocks of 8:
-  8..15 the Wk filter states (ride.py; in the error norm), then the quadratures at 16..23, and
-  24.. windowed ride quadratures over [t_w, t_end]: 24 int a_w^2, 25 int a_w^4, 26 int accel^2,
-  27 int Ft, 28 int Ft^2, 29 liftoff time, 30 int |F_a (vs - vu)|, 31 spare
+State vector (one lane), all from static equilibrium. The rows are per configuration
+(layout()): a state exists only where the configuration has its dynamics, so a new controller's
+states cost the others nothing.
+  dynamic rows, always first: zs, vs (body, m and m/s), zu, vu (wheel), then as configured:
+    q        `filtered` AFC: low-pass estimate of the disturbance, N
+    hold     `sampled` AFC: held force command F_a[k], N; `pending`: F_a[k+1] under a one-sample delay
+    mhat     AFC: estimated mass M^, kg
+    fa       actuator output when a lag is compiled in, N
+    integ    outer laws with integral action (controllers.LAWS): int e dt, m s
+  padded with zero rows to a multiple of 8 (XLA CPU fuses a concatenate of at most 8 operands
+  with the arithmetic that feeds it: +18% throughput over one-row stacks, benchmarks/NOTES.md);
+  with ride metrics on (params.ride_on), 8 Wk filter states (ride.py), in the error norm;
+  then the quadratures of the metrics (left out of the error norm): int e^2, int t|e|, int accel^2,
+  int fa^2, int Ft, int Ft^2, int |e| over the last 2 s, spare;
+  with ride metrics, windowed ride quadratures over [t_w, t_end]: int a_w^2, int a_w^4, int accel^2,
+  int Ft, int Ft^2, liftoff time, int |F_a (vs - vu)|, spare.
+The paper's configuration (AFC, filtered, ILC) has the rows zs vs zu vu q mhat and 16 in all.
 """
 from __future__ import annotations
 
@@ -21,17 +24,15 @@ from typing import NamedTuple
 
 import jax.numpy as jnp
 
-from . import ride
+from . import lqi, ride, sensors
+from .controllers import LAWS, Measured
 from .params import Params, Static, _pytree, ride_on
 from .roads import external_force, iso_coefficients, road_height
 
-ZS, VS, ZU, VU, Q, MH, FA, HOLD = range(8)
+ZS, VS, ZU, VU = range(4)  # the same rows in every configuration
 E2, TE, A2, F2, FT, FT2, ESS = range(7)  # quadrature rows, from Layout.quad
 W_A2, W_A4, W_ACC2, W_FT, W_FT2, W_LIFT, W_POWER = range(7)  # ride quadratures, from Layout.ride
 BLOCK = 8
-N_STATE = 16  # without ride metrics
-N_DYNAMIC = 8  # rows 0..7: what observe() needs; the quadratures (and the spare row) follow
-ERROR_MASK = tuple([True] * 8 + [False] * 8)
 OBS = ("zs", "zu", "zr", "e", "accel", "fa", "mhat", "e_abs_after_2s", "travel_abs", "fhat")
 
 
@@ -41,35 +42,92 @@ class Layout(NamedTuple):
     wk: int | None  # first Wk row
     quad: int  # first quadrature row
     ride: int | None  # first windowed ride quadrature row
+    names: tuple  # the dynamic rows' names, in order (then zero padding)
 
     @property
     def error_mask(self):
         return tuple([True] * self.n_dynamic + [False] * (self.n_state - self.n_dynamic))
 
+    def has(self, name: str) -> bool:
+        return name in self.names
 
-def layout(static: Static) -> Layout:
+    def row(self, name: str) -> int:
+        return self.names.index(name)
+
+    def view(self, y) -> dict:
+        """{name: y[row]} of the dynamic rows."""
+        return {n: y[i] for i, n in enumerate(self.names)}
+
+
+_AFC_LOOP_STATES = {"filtered": ("q",), "ideal": (), "sampled": ("hold",)}
+
+
+def dynamic_names(static: Static) -> tuple:
+    """The configuration's dynamic state rows. Unresolved automatic flags (None) compile in."""
+    names = ["zs", "vs", "zu", "vu"]
+    if static.controller == "afc":
+        names += _AFC_LOOP_STATES[static.loop]
+        names += ["pending"] if static.loop == "sampled" and static.delay is not False else []
+        names.append("mhat")
+    if static.law is not None:
+        names += ["fa"] if static.lag is not False else []
+        names += list(LAWS[static.law].states)
+    return tuple(names)
+
+
+def layout(static: Static | None = None) -> Layout:
     """The state rows of a configuration: the ride blocks cost nothing where they are off."""
+    static = Static() if static is None else static
+    names = dynamic_names(static)
+    nd = -(-len(names) // BLOCK) * BLOCK
     if ride_on(static):
-        return Layout(4 * BLOCK, 2 * BLOCK, BLOCK, 2 * BLOCK, 3 * BLOCK)
-    return Layout(N_STATE, N_DYNAMIC, None, BLOCK, None)
+        return Layout(nd + 3 * BLOCK, nd + BLOCK, nd, nd + BLOCK, nd + 2 * BLOCK, names)  # Wk rows: dynamic
+    return Layout(nd + BLOCK, nd, None, nd, None, names)
+
+
+N_STATE = layout().n_state  # the paper's configuration (AFC, filtered, ILC): 16
+ERROR_MASK = layout().error_mask
 
 
 @_pytree
 class Prepared(Params):
     """Params plus what a solve computes once per lane, before the loop: the iso8608 road's
-    Clenshaw coefficients (roads.iso_coefficients), or None."""
+    Clenshaw coefficients (roads.iso_coefficients), the sensor noise's (sensors.coefficients),
+    and the LQI gain with its solve's success (lqi.gain); None where unused."""
     lines: object = None
+    noise: object = None
+    lqi_k: object = None
+    lqi_ok: object = None
 
 
 def prepare(static: Static, p: Params) -> Prepared:
+    dtype = jnp.result_type(p.vehicle.ms0)
     lines = iso_coefficients(p.disturbance.road, static.road_lines) if static.road == "iso8608" else None
-    return Prepared(**{k: getattr(p, k) for k in Params.__dataclass_fields__}, lines=lines)
+    channels = noise_channels(static)
+    sampled = static.controller == "afc" and static.loop == "sampled"
+    noise = sensors.coefficients(p.sensors, dtype, channels) if channels and not sampled else None
+    k, ok = lqi.gain(p, dtype) if static.law == "lqi" else (None, None)
+    return Prepared(**{f: getattr(p, f) for f in Params.__dataclass_fields__}, lines=lines, noise=noise,
+                    lqi_k=k, lqi_ok=ok)
+
+
+def noise_channels(static: Static) -> tuple:
+    """The sensor channels whose noise is compiled in: those the configuration reads and
+    Static.noise names (the channels with a nonzero RMS somewhere in the batch; None: all)."""
+    if static.sensors is False or static.law is None:
+        return ()
+    read = sensors.CHANNELS if static.controller == "afc" else ("position", "velocity")
+    return tuple(c for c in read if static.noise is None or c in static.noise)
+
+
+def _prepared(static: Static, p: Params) -> Prepared:
+    """A vector field called directly with plain Params prepares them itself."""
+    return p if isinstance(p, Prepared) else prepare(static, p)
 
 
 def road(static: Static, p: Params, t):
-    """z_r(t). Plain Params (a vector field called directly) compute the road's lines here."""
-    lines = p.lines if isinstance(p, Prepared) else prepare(static, p).lines
-    return road_height(static.road, p.disturbance.road, t, lines, static.road_lines)
+    """z_r(t)."""
+    return road_height(static.road, p.disturbance.road, t, _prepared(static, p).lines, static.road_lines)
 
 
 def ride_start(p: Params):
@@ -80,9 +138,9 @@ def ride_start(p: Params):
 
 def initial_state(p: Params, dtype, static: Static | None = None) -> jnp.ndarray:
     """Zero state (static equilibrium) with M^ = M^_0; shape (n_state,) + shape of the parameters."""
-    n = N_STATE if static is None else layout(static).n_state
-    y = jnp.zeros((n,) + jnp.shape(p.afc.mass0), dtype)
-    return y.at[MH].set(p.afc.mass0)
+    lay = layout(static)
+    y = jnp.zeros((lay.n_state,) + jnp.shape(p.afc.mass0), dtype)
+    return y.at[lay.row("mhat")].set(p.afc.mass0) if lay.has("mhat") else y
 
 
 def sprung_mass(p: Params):
@@ -90,9 +148,9 @@ def sprung_mass(p: Params):
 
 
 def body_forces(static: Static, p: Params, t, y):
-    """S: every force on the body except the actuator's, N (upward positive)."""
+    """S: every force on the body except the actuator's, N (upward positive). y: the state's view (Layout.view)."""
     v = p.vehicle
-    s = v.ks * (y[ZU] - y[ZS]) + v.c * (y[VU] - y[VS])
+    s = v.ks * (y["zu"] - y["zs"]) + v.c * (y["vu"] - y["vs"])
     if static.stops is not False:  # None (not resolved from a batch): compiled in, as lag
         s = s + stop_force(p, y)
     return s - external_force(p.disturbance, t) - v.payload_weight * v.payload * v.g
@@ -100,7 +158,7 @@ def body_forces(static: Static, p: Params, t, y):
 
 def stop_force(p: Params, y):
     """Bump stops: a stiff spring beyond |z_s - z_u| > gap, on the body (upward positive)."""
-    d = y[ZS] - y[ZU]
+    d = y["zs"] - y["zu"]
     gap = p.stops.gap
     return -p.stops.k * (d - jnp.clip(d, -gap, gap))
 
@@ -115,129 +173,187 @@ def tyre_force(static: Static, p: Params, y, zr):
     """(k_t (z_u - z_r) as the wheel feels it, the unfloored value): the tyre's force on the
     wheel is minus the first. A unilateral tyre cannot pull: the contact force
     F0 - k_t (z_u - z_r) is floored at 0."""
-    ft = p.vehicle.kt * (y[ZU] - zr)
+    ft = p.vehicle.kt * (y["zu"] - zr)
     if static.unilateral is False:
         return ft, ft
     return jnp.where(p.tyre.unilateral > 0, jnp.minimum(ft, static_wheel_load(p)), ft), ft
 
 
-def pd_force(p: Params, y):
-    e = p.reference.height - y[ZS]
-    return p.gains.ka * (p.gains.kp * e - p.gains.kd * y[VS])
-
-
-# Static.lag / Static.saturation False: no scenario of the batch has a lag (tau > 0) or a finite
-# f_max, so those branches are left out of the program. Same results; +7% measured, mostly
-# because the recorded F_a then needs no interpolated lag state (benchmarks/NOTES.md).
+# Static.lag / saturation / sensors / slew False: no scenario of the batch uses them, so those
+# branches are left out of the program. Same results; the lag alone measured +7%, mostly because
+# the recorded F_a then needs no interpolated lag state (benchmarks/NOTES.md).
 def _saturate(static: Static, p: Params, u):
     return u if static.saturation is False else jnp.clip(u, -p.actuator.f_max, p.actuator.f_max)
 
 
-def _lagged(static: Static, p: Params, u, y):
-    """Measured actuator output: the lag state if tau > 0, else the (saturated) command."""
-    if static.lag is False:
-        return _saturate(static, p, u)
-    return jnp.where(p.actuator.tau > 0, y[FA], _saturate(static, p, u))
+def _noise(static: Static, p: Params, t):
+    """Continuous-loop sensor noise at t, or None (no sensor errors compiled, or the sampled loop,
+    whose noise is drawn per sample in sample_update)."""
+    p = _prepared(static, p)
+    return None if p.noise is None else sensors.continuous(p.noise, t)
 
 
-def command(static: Static, p: Params, y):
+def measure(static: Static, p: Params, st: dict, noise) -> Measured:
+    """The outer law's inputs: z_s and z_s' with the position and velocity sensor errors."""
+    zs, vs = st["zs"], st["vs"]
+    if static.sensors is not False:
+        s = p.sensors
+        noise = noise or {}
+        zs = zs + s.position_bias + noise.get("position", 0.0)
+        vs = vs + s.velocity_bias + noise.get("velocity", 0.0)
+    return Measured(p.reference.height - zs, -vs, st["zu"], st["vu"], st.get("integ", 0.0))
+
+
+def estimate(static: Static, p: Params, fa, a_s, mhat, noise):
+    """AFC's raw disturbance estimate F_m - M^ a_m (paper Eq. 1) from the sensor readings."""
+    if static.sensors is False:
+        return fa - mhat * a_s
+    s, noise = p.sensors, noise or {}
+    f_m = (1 + s.force_scale) * fa + s.force_bias + noise.get("force", 0.0)
+    a_m = (1 + s.accel_scale) * a_s + s.accel_bias + noise.get("accel", 0.0)
+    return f_m - mhat * a_m
+
+
+def outer(static: Static, p: Params, st: dict, noise):
+    """The outer law's force; 0 for the passive car."""
+    if static.law is None:
+        return jnp.zeros_like(st["zs"])
+    return LAWS[static.law].force(_prepared(static, p), measure(static, p, st, noise))
+
+
+def command(static: Static, p: Params, st: dict, noise):
     """The force command of every controller but the `ideal` AFC loop (which needs S)."""
-    if static.controller == "passive":
-        return jnp.zeros_like(y[ZS])
-    if static.controller == "pd":
-        return pd_force(p, y)
+    if static.controller != "afc":
+        return outer(static, p, st, noise)
     if static.loop == "filtered":
-        return pd_force(p, y) + y[Q]
-    return y[HOLD]  # sampled: the held command
+        return outer(static, p, st, noise) + st["q"]
+    return st["hold"]  # sampled: the held command
 
 
-def actuator(static: Static, p: Params, t, y):
-    """(F_a measured, command into the lag, body force sum S)."""
-    S = body_forces(static, p, t, y)
-    if static.controller == "afc" and static.loop == "ideal":  # solve the algebraic loop: M^ zs'' = Ka PD
-        return (sprung_mass(p) / y[MH]) * pd_force(p, y) - S, jnp.zeros_like(S), S
-    u = command(static, p, y)
-    return _lagged(static, p, u, y), _saturate(static, p, u), S
+def actuator(static: Static, p: Params, t, st: dict, noise):
+    """(F_a measured, saturated command into the lag, unsaturated command, body force sum S)."""
+    S = body_forces(static, p, t, st)
+    if static.controller == "afc" and static.loop == "ideal":  # solve the algebraic loop: M^ zs'' = F_outer
+        fa = (sprung_mass(p) / st["mhat"]) * outer(static, p, st, noise) - S
+        return fa, jnp.zeros_like(S), fa, S
+    u = command(static, p, st, noise)
+    usat = _saturate(static, p, u)
+    fa = jnp.where(p.actuator.tau > 0, st["fa"], usat) if "fa" in st else usat
+    return fa, usat, u, S
+
+
+def _lag_rate(static: Static, p: Params, usat, fa):
+    tau = jnp.where(p.actuator.tau > 0, p.actuator.tau, 1.0)
+    rate = (usat - fa) / tau
+    if static.slew is not False:
+        rate = jnp.clip(rate, -p.actuator.slew, p.actuator.slew)
+    return jnp.where(p.actuator.tau > 0, rate, 0.0)
+
+
+def _integral_rate(static: Static, p: Params, m: Measured, u):
+    """d/dt int e = e, stopped while the command is clipped and e would drive it further (anti-windup)."""
+    if static.saturation is False:
+        return m.e
+    push = LAWS[static.law].integral_gain(_prepared(static, p)) * m.e * u > 0
+    return jnp.where((p.gains.antiwindup > 0) & (jnp.abs(u) > p.actuator.f_max) & push, 0.0, m.e)
+
+
+def _mass_rate(p: Params, m: Measured, mhat):
+    dm = p.gains.A * m.e + p.gains.B * m.de
+    dm = jnp.where((mhat <= p.afc.mass_min) & (dm < 0), 0.0, dm)
+    return jnp.where((mhat >= p.afc.mass_max) & (dm > 0), 0.0, dm)
 
 
 def vector_field(static: Static):
+    lay = layout(static)
+
     def f(t, y, p: Params):
         v = p.vehicle
+        st = lay.view(y)
         m_s = sprung_mass(p)
-        fa, u, S = actuator(static, p, t, y)
+        noise = _noise(static, p, t)
+        fa, usat, u, S = actuator(static, p, t, st, noise)
         zr = road(static, p, t)
-        ft, ft_free = tyre_force(static, p, y, zr)
+        ft, ft_free = tyre_force(static, p, st, zr)
         a_s = (S + fa) / m_s
         wheel = -ft - v.ks * (y[ZU] - y[ZS]) - v.c * (y[VU] - y[VS]) - fa
-        a_u = (wheel if static.stops is False else wheel - stop_force(p, y)) / v.mu
+        a_u = (wheel if static.stops is False else wheel - stop_force(p, st)) / v.mu
         e = p.reference.height - y[ZS]
+        d = {"zs": y[VS], "vs": a_s, "zu": y[VU], "vu": a_u}
+        if lay.has("q"):
+            d["q"] = (estimate(static, p, fa, a_s, st["mhat"], noise) - st["q"]) / p.afc.tau_f
+        m = measure(static, p, st, noise) if (lay.has("integ") or static.mass == "ilc") else None
+        if lay.has("mhat") and static.mass == "ilc":
+            d["mhat"] = _mass_rate(p, m, st["mhat"])
+        if lay.has("fa"):
+            d["fa"] = _lag_rate(static, p, usat, st["fa"])
+        if lay.has("integ"):
+            d["integ"] = _integral_rate(static, p, m, u)
         zero = jnp.zeros_like(a_s)
-        dq = (fa - y[MH] * a_s - y[Q]) / p.afc.tau_f if (static.controller == "afc" and static.loop == "filtered") else zero
-        if static.controller == "afc" and static.mass == "ilc":
-            dm = p.gains.A * e - p.gains.B * y[VS]
-            dm = jnp.where((y[MH] <= p.afc.mass_min) & (dm < 0), 0.0, dm)
-            dm = jnp.where((y[MH] >= p.afc.mass_max) & (dm > 0), 0.0, dm)
-        else:
-            dm = zero
-        if static.lag is False:
-            dfa = zero
-        else:
-            tau = jnp.where(p.actuator.tau > 0, p.actuator.tau, 1.0)
-            dfa = jnp.where(p.actuator.tau > 0, (u - y[FA]) / tau, 0.0)
+        nd = lay.wk if lay.wk is not None else lay.n_dynamic  # the state rows before the Wk block
+        rows = [d.get(n, zero) for n in lay.names] + [zero] * (nd - len(lay.names))
+        blocks = [jnp.stack(rows[i:i + BLOCK]) for i in range(0, nd, BLOCK)]
         in_window = t >= static.t_end - 2.0
-        # Two stacks of 8 rows, not one of 15: XLA CPU fuses a concatenate of at most 8
-        # operands with the arithmetic that feeds it, so a stage is ~5 fusions instead of
-        # ~20 one-row ones (+18% throughput, compile 3.1 -> 2.3 s; benchmarks/NOTES.md).
-        dynamic = jnp.stack([y[VS], a_s, y[VU], a_u, dq, dm, dfa, zero])
-        quadratures = jnp.stack([
+        blocks.append(jnp.stack([
             e**2, t * jnp.abs(e), a_s**2, fa**2, ft, ft**2, jnp.where(in_window, jnp.abs(e), 0.0), zero,
-        ])
-        if not ride_on(static):
-            return jnp.stack([dynamic, quadratures]).reshape((N_STATE,) + a_s.shape)
-        dwk, aw = ride.derivatives(y[BLOCK:2 * BLOCK] / ride.SCALE, a_s)
-        dwk = [ride.SCALE * d for d in dwk]
-        w = t >= ride_start(p)
-        win = lambda x: jnp.where(w, x, 0.0)
-        aw2 = aw * aw
-        windowed = jnp.stack([
-            win(aw2), win(aw2 * aw2), win(a_s**2), win(ft), win(ft**2),
-            win((ft_free > static_wheel_load(p)).astype(a_s.dtype)), win(jnp.abs(fa * (y[VS] - y[VU]))), zero,
-        ])
-        n = layout(static).n_state
-        return jnp.stack([dynamic, jnp.stack(dwk), quadratures, windowed]).reshape((n,) + a_s.shape)
+        ]))
+        if ride_on(static):
+            dwk, aw = ride.derivatives(y[lay.wk:lay.wk + BLOCK] / ride.SCALE, a_s)
+            w = t >= ride_start(p)
+            win = lambda x: jnp.where(w, x, 0.0)
+            aw2 = aw * aw
+            blocks[-1:-1] = [jnp.stack([ride.SCALE * x for x in dwk])]
+            blocks.append(jnp.stack([
+                win(aw2), win(aw2 * aw2), win(a_s**2), win(ft), win(ft**2),
+                win((ft_free > static_wheel_load(p)).astype(a_s.dtype)), win(jnp.abs(fa * (y[VS] - y[VU]))), zero,
+            ]))
+        return jnp.stack(blocks).reshape((lay.n_state,) + a_s.shape)
 
     return f
 
 
 def sample_update(static: Static):
-    """Zero-order-hold AFC: F^_d[k] = F_a[k-1] - M^ zs''(t_k), F_a[k] = Ka PD(t_k) + F^_d[k]."""
+    """Zero-order-hold AFC: F^_d[k] = F_m[k-1] - M^ a_m(t_k), F_a[k] = F_outer(t_k) + F^_d[k], held
+    from t_k, or from t_{k+1} under a one-sample delay (afc.delay = 1)."""
+    lay = layout(static)
 
     def update(t, y, p: Params):
-        fa, _, S = actuator(static, p, t, y)
+        st = lay.view(y)
+        noise = None
+        if noise_channels(static):
+            noise = sensors.sampled(p.sensors, jnp.round(t / p.afc.Ts), noise_channels(static))
+        fa, _, _, S = actuator(static, p, t, st, None)
         a_s = (S + fa) / sprung_mass(p)
-        fhat = fa - y[MH] * a_s
-        return y.at[HOLD].set(pd_force(p, y) + fhat)
+        new = outer(static, p, st, noise) + estimate(static, p, fa, a_s, st["mhat"], noise)
+        if not lay.has("pending"):
+            return y.at[lay.row("hold")].set(new)
+        held = jnp.where(p.afc.delay > 0, st["pending"], new)
+        return y.at[lay.row("hold")].set(held).at[lay.row("pending")].set(new)
 
     return update
 
 
 def _outputs(static: Static, t, y, dy, p: Params) -> dict:
     """Every per-grid-point output by name (OBS). zs'' comes from the interpolant's derivative."""
+    lay = layout(static)
+    st = lay.view(y)
     a_s = dy[VS]
     if static.controller == "afc" and static.loop == "ideal":
-        fa = actuator(static, p, t, y)[0]
+        fa = actuator(static, p, t, st, _noise(static, p, t))[0]
     else:  # the measured force, without the external-force terms that only `ideal` needs
-        fa = _lagged(static, p, command(static, p, y), y)
+        u = _saturate(static, p, command(static, p, st, _noise(static, p, t)))
+        fa = jnp.where(p.actuator.tau > 0, st["fa"], u) if "fa" in st else u
     e = p.reference.height - y[ZS]
-    out = dict(zs=y[ZS], zu=y[ZU], e=e, accel=a_s, fa=fa, mhat=y[MH],
+    mhat = st["mhat"] if lay.has("mhat") else jnp.broadcast_to(p.afc.mass0, jnp.shape(a_s)).astype(a_s.dtype)
+    out = dict(zs=y[ZS], zu=y[ZU], e=e, accel=a_s, fa=fa, mhat=mhat,
                e_abs_after_2s=jnp.where(t >= 2.0, jnp.abs(e), 0.0), travel_abs=jnp.abs(y[ZS] - y[ZU]))
     # Running extremes are maxima only: a minimum as the max of -x, a peak as the max of |x|.
-    out.update(zs_neg=-y[ZS], accel_abs=jnp.abs(a_s), fa_abs=jnp.abs(fa), mhat_neg=-y[MH])
+    out.update(zs_neg=-y[ZS], accel_abs=jnp.abs(a_s), fa_abs=jnp.abs(fa), mhat_neg=-mhat)
     out["zr"] = road(static, p, t)  # traced, and dropped by XLA where unused
     if ride_on(static):
         out["ride_travel_abs"] = jnp.where(t >= ride_start(p), out["travel_abs"], 0.0)
     # The estimate the controller uses: the filter output, or the raw Eq. (1) value.
-    out["fhat"] = y[Q] if static.loop == "filtered" else fa - y[MH] * a_s
+    out["fhat"] = st["q"] if lay.has("q") else fa - mhat * a_s
     return out
 
 

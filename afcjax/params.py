@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 import jax
 import numpy as np
 
-CONTROLLERS = ("passive", "pd", "afc")
+CONTROLLERS = ("passive", "pd", "pid", "lqi", "afc")
+OUTERS = ("pd", "pid", "lqi")  # the law AFC adds its estimate to (Static.outer); pd, pid, lqi alone are these laws
 LOOPS = ("filtered", "ideal", "sampled")
 MASS_LAWS = ("fixed", "ilc")
 ROADS = ("bump_hole", "step", "half_cosine", "flat", "iso8608")
@@ -80,6 +81,16 @@ class Gains:
     ka: float = 29500.0  # actuator gain, N/m
     A: float = 600.0  # ILC proportional constant, kg/(m s)
     B: float = 550.0  # ILC derivative constant, kg/m
+    ki: float = 0.5  # PID integral gain, 1/s (F = ka (kp e + ki int e + kd e'))
+    # LQI weights Q = diag(q1..q5) on x = (zs - r, zs', zu, zu', int e) and R = ru (docs/MODEL.md 8.4);
+    # K is invariant when Q and R scale together, so ru stays fixed and the q's are tuned.
+    q1: float = 1.0e4  # 1/m^2
+    q2: float = 100.0  # s^2/m^2
+    q3: float = 100.0  # 1/m^2
+    q4: float = 1.0  # s^2/m^2
+    q5: float = 1.0e5  # 1/(m s)^2
+    ru: float = 1.0e-6  # 1/N^2
+    antiwindup: float = 1.0  # PID, LQI: 1 stops the integrator while the clipped command would drive it further
 
 
 @_pytree
@@ -89,12 +100,34 @@ class AFC:
     Ts: float = 0.001  # `sampled` loop sample period, s
     mass_min: float = -math.inf  # ILC clamp, kg (off by default)
     mass_max: float = math.inf  # ILC clamp, kg (off by default)
+    delay: float = 0.0  # `sampled` loop: 1 = F_a[k] acts from t_{k+1} (a one-sample computation delay)
 
 
 @_pytree
 class Actuator:
     tau: float = 0.0  # first-order lag, s; 0 means no lag
     f_max: float = math.inf  # saturation |F_a| <= f_max, N; inf means none
+    slew: float = math.inf  # slew-rate limit |dF_a/dt| of the lag state, N/s; inf means none (needs tau > 0)
+
+
+@_pytree
+class Sensors:
+    """Measurement errors (docs/MODEL.md 8.3): a_m = (1 + accel_scale) zs'' + accel_bias + n_a(t) and
+    F_m = (1 + force_scale) F_a + force_bias + n_f(t) in AFC's estimate; position and velocity
+    errors on the outer controller's z_s and z_s'. Noise: Gaussian with the given RMS, from `seed`;
+    band-limited to `bandwidth` in continuous loops, one draw per sample in the `sampled` loop."""
+    accel_scale: float = 0.0  # 1
+    accel_bias: float = 0.0  # m/s^2
+    accel_noise: float = 0.0  # RMS, m/s^2
+    force_scale: float = 0.0  # 1
+    force_bias: float = 0.0  # N
+    force_noise: float = 0.0  # RMS, N
+    position_bias: float = 0.0  # m
+    position_noise: float = 0.0  # RMS, m
+    velocity_bias: float = 0.0  # m/s
+    velocity_noise: float = 0.0  # RMS, m/s
+    bandwidth: float = 50.0  # continuous-loop noise bandwidth, Hz (at most 200)
+    seed: float = 0.0  # integer 0 .. 2**24 - 1
 
 
 @_pytree
@@ -152,6 +185,7 @@ class Params:
     tyre: Tyre = field(default_factory=Tyre)
     stops: Stops = field(default_factory=Stops)
     ride: Ride = field(default_factory=Ride)
+    sensors: Sensors = field(default_factory=Sensors)
 
 
 @dataclass(frozen=True)
@@ -176,6 +210,17 @@ class Static:
     # Ride metrics (Wk filter states and windowed quadratures); None: on for the iso8608 road.
     ride: bool | None = None
     road_lines: int = 16  # iso8608: sinusoids per octave band, 8 bands: N = 128 (NOTES.md: convergence)
+    outer: str = "pd"  # afc: the outer law its estimate is added to (OUTERS)
+    # Compiled in only if some scenario uses them (None: decided from the batch, as lag):
+    sensors: bool | None = None  # any nonzero sensor error
+    noise: tuple | None = None  # the sensor channels with noise somewhere (sensors.CHANNELS); None: all
+    delay: bool | None = None  # afc.delay = 1 somewhere (sampled loop)
+    slew: bool | None = None  # a finite actuator.slew somewhere
+
+    @property
+    def law(self) -> str | None:
+        """The outer control law: the controller's own, AFC's `outer`, or None (passive)."""
+        return self.outer if self.controller == "afc" else None if self.controller == "passive" else self.controller
 
     @property
     def n_grid(self) -> int:
@@ -243,17 +288,26 @@ _POSITIVE = {
     "afc.mass0", "actuator.f_max", "solver.h_max",
     "bounds.body_travel", "bounds.suspension_travel", "bounds.tyre_deflection",
     "disturbance.road.speed", "disturbance.road.waviness", "stops.gap",
+    "gains.q5", "gains.ru", "actuator.slew",
+    "actuator.bandwidth", "afc.mass0_ratio",  # derived axes with their own rule
 }
 _NONNEGATIVE = {
     "vehicle.payload", "vehicle.c", "gains.ka", "actuator.tau", "disturbance.harmonic.freq",
     "solver.h_min", "disturbance.constant.onset", "disturbance.harmonic.onset",
     "disturbance.road.onset", "disturbance.road.gd0", "disturbance.road.fade", "stops.k", "ride.delay",
+    "gains.ki", "gains.q1", "gains.q2", "gains.q3", "gains.q4",
+    "sensors.accel_noise", "sensors.force_noise", "sensors.position_noise", "sensors.velocity_noise",
 }
 SEED_LIMIT = 2**24  # seeds are exact integers in float32 below this
-_INTEGER = {"disturbance.road.seed": (0, SEED_LIMIT - 1)}
+_INTEGER = {"disturbance.road.seed": (0, SEED_LIMIT - 1), "sensors.seed": (0, SEED_LIMIT - 1)}
 MAY_BE_INFINITE = {"afc.mass_min", "afc.mass_max", "actuator.f_max", "solver.h_max", "bounds.body_travel",
-                   "bounds.suspension_travel", "bounds.tyre_deflection", "stops.gap"}
-_SWITCH = {"vehicle.payload_weight", "disturbance.constant.on", "disturbance.harmonic.on", "tyre.unilateral"}
+                   "bounds.suspension_travel", "bounds.tyre_deflection", "stops.gap", "actuator.slew"}
+_SWITCH = {"vehicle.payload_weight", "disturbance.constant.on", "disturbance.harmonic.on", "tyre.unilateral",
+           "afc.delay", "gains.antiwindup"}
+# (low, high): low < value <= high. Noise above 200 Hz would set the step size alone; a scale
+# error of -1 or below would make the sensor read zero or flip its sign.
+_RANGE = {"sensors.bandwidth": (0.0, 200.0), "sensors.accel_scale": (-1.0, math.inf),
+          "sensors.force_scale": (-1.0, math.inf)}
 
 
 def allowed(path: str) -> str:
@@ -265,6 +319,9 @@ def allowed(path: str) -> str:
         return "0 or 1"
     if path in _INTEGER:
         return "an integer from {} to {:,}".format(*_INTEGER[path])
+    if path in _RANGE:
+        lo, hi = _RANGE[path]
+        return f"a number > {lo:g}" + (f" and <= {hi:g}" if np.isfinite(hi) else "")
     return "a finite number"
 
 
@@ -281,6 +338,9 @@ def unphysical(path: str, value) -> np.ndarray:
     elif path in _INTEGER:
         lo, hi = _INTEGER[path]
         bad |= (a != np.round(a)) | (a < lo) | (a > hi)
+    elif path in _RANGE:
+        lo, hi = _RANGE[path]
+        bad |= (a <= lo) | (a > hi)
     if path not in MAY_BE_INFINITE:
         bad |= np.isinf(a)
     return bad
@@ -300,7 +360,8 @@ def check_value(path: str, value) -> None:
 
 
 def check_static(static: Static) -> None:
-    for name, options in (("controller", CONTROLLERS), ("loop", LOOPS), ("mass", MASS_LAWS), ("road", ROADS)):
+    for name, options in (("controller", CONTROLLERS), ("loop", LOOPS), ("mass", MASS_LAWS), ("road", ROADS),
+                          ("outer", OUTERS)):
         value = getattr(static, name)
         if value not in options:
             raise ValueError(f"unknown {name} {value!r}; choose one of {', '.join(options)}")
@@ -337,7 +398,8 @@ def applies(where, static: Static) -> bool:
     a tuple of such dicts applies if any of them does."""
     if isinstance(where, tuple):
         return any(applies(w, static) for w in where)
-    field_of = lambda k: ride_on(static) if k == "ride" else getattr(static, k)  # ride: the automatic choice too
+    special = {"ride": lambda: ride_on(static), "law": lambda: static.law}  # ride: the automatic choice too
+    field_of = lambda k: special[k]() if k in special else getattr(static, k)
     return all(field_of(k) in v for k, v in where.items())
 
 
@@ -346,20 +408,30 @@ def ride_on(static: Static) -> bool:
     return static.road == "iso8608" if static.ride is None else bool(static.ride)
 
 
-_DRIVEN = {"controller": ("pd", "afc")}  # an actuator and a tracking law
+_DRIVEN = {"controller": ("pd", "pid", "lqi", "afc")}  # an actuator and a tracking law
 _AFC = {"controller": ("afc",)}
 _ILC = {"controller": ("afc",), "mass": ("ilc",)}
+_SAMPLED = {"controller": ("afc",), "loop": ("sampled",)}
+_CONTINUOUS = ({"controller": ("pd", "pid", "lqi")}, {"controller": ("afc",), "loop": ("filtered",)})
+_LQI = {"law": ("lqi",)}
 # Which configurations read each parameter: a path or a group, most specific entry first;
 # a parameter under no entry is read by every configuration. A swept parameter that a
 # controller does not read gets a warning (its rows would only repeat), not an error: several
 # controllers share a sweep. New controllers, loops, mass laws and roads extend this table.
+# "law" is the outer control law (Static.law): a controller's own, or AFC's `outer`.
 USES = {
-    "gains.kp": _DRIVEN, "gains.kd": _DRIVEN, "gains.ka": _DRIVEN,
+    "gains.kp": {"law": ("pd", "pid")}, "gains.kd": {"law": ("pd", "pid")}, "gains.ka": {"law": ("pd", "pid")},
+    "gains.ki": {"law": ("pid",)}, "gains.antiwindup": {"law": ("pid", "lqi")},
+    **{f"gains.{q}": _LQI for q in ("q1", "q2", "q3", "q4", "q5", "ru")},
     "gains.A": _ILC, "gains.B": _ILC, "afc.mass_min": _ILC, "afc.mass_max": _ILC,
     "afc.mass0": _AFC,
     "afc.tau_f": {**_AFC, "loop": ("filtered",)},
-    "afc.Ts": {**_AFC, "loop": ("sampled",)},
+    "afc.Ts": _SAMPLED, "afc.delay": _SAMPLED,
     "actuator": _DRIVEN,
+    "sensors": _DRIVEN,  # position and velocity errors, seed
+    "sensors.accel_scale": _AFC, "sensors.accel_bias": _AFC, "sensors.accel_noise": _AFC,
+    "sensors.force_scale": _AFC, "sensors.force_bias": _AFC, "sensors.force_noise": _AFC,
+    "sensors.bandwidth": _CONTINUOUS,  # the sampled loop draws white noise per sample instead
     "disturbance.road.duration": {"road": ("bump_hole", "half_cosine")},
     "disturbance.road.height": {"road": ("bump_hole", "half_cosine", "step")},
     "disturbance.road.onset": ({"road": ("bump_hole", "half_cosine", "step", "iso8608")}, {"ride": (True,)}),
@@ -401,6 +473,9 @@ class Constraint:
 
 
 _IDEAL_AFC = {"controller": ("afc",), "loop": ("ideal",)}
+SENSOR_PATHS = tuple(f"sensors.{f.name}" for f in dataclasses.fields(Sensors)
+                     if f.name not in ("bandwidth", "seed"))  # the errors: all 0 means perfect sensors
+SENSOR_ERRORS = tuple(f"sensors.{q}_{e}" for q in ("accel", "force") for e in ("scale", "bias", "noise"))
 CONSTRAINTS = (
     Constraint(("actuator.tau",), lambda v, s: v["actuator.tau"] > 0,
                "afc loop 'ideal' solves the algebraic loop exactly and cannot honour an actuator lag; "
@@ -410,6 +485,11 @@ CONSTRAINTS = (
                "set actuator.f_max = inf, or use loop 'filtered' or 'sampled'", _IDEAL_AFC),
     Constraint(("afc.mass_min", "afc.mass_max"), lambda v, s: v["afc.mass_min"] >= v["afc.mass_max"],
                "afc.mass_min must be below afc.mass_max", _ILC),
+    Constraint(SENSOR_ERRORS, lambda v, s: np.any([v[p] != 0 for p in SENSOR_ERRORS], axis=0),
+               "afc loop 'ideal' solves the algebraic loop with perfect sensors and cannot honour an "
+               "accelerometer or force-sensor error; set them to 0, or use loop 'filtered' or 'sampled'", _IDEAL_AFC),
+    Constraint(("actuator.slew", "actuator.tau"), lambda v, s: np.isfinite(v["actuator.slew"]) & (v["actuator.tau"] <= 0),
+               "actuator.slew limits the rate of the actuator's lag state and needs actuator.tau > 0", _DRIVEN),
     Constraint(("solver.h_min", "solver.h_max"), lambda v, s: v["solver.h_min"] > v["solver.h_max"],
                "solver.h_min must not exceed solver.h_max"),
     Constraint(("disturbance.road.onset", "disturbance.road.fade", "ride.delay"),
@@ -435,12 +515,18 @@ UNITS = {
     "afc.mass0_ratio": "1", "disturbance.road.gd0": "m^3", "disturbance.road.waviness": "1",
     "disturbance.road.speed": "m/s", "disturbance.road.seed": "1", "disturbance.road.fade": "s",
     "disturbance.road.class": "", "tyre.unilateral": "1", "stops.gap": "m", "stops.k": "N/m",
-    "ride.delay": "s",
+    "ride.delay": "s", "gains.ki": "1/s", "gains.q1": "1/m^2", "gains.q2": "s^2/m^2", "gains.q3": "1/m^2",
+    "gains.q4": "s^2/m^2", "gains.q5": "1/(m s)^2", "gains.ru": "1/N^2", "gains.antiwindup": "1", "afc.delay": "1", "actuator.slew": "N/s",
+    "actuator.bandwidth": "Hz", "sensors.accel_scale": "1", "sensors.accel_bias": "m/s^2",
+    "sensors.accel_noise": "m/s^2", "sensors.force_scale": "1", "sensors.force_bias": "N", "sensors.force_noise": "N",
+    "sensors.position_bias": "m", "sensors.position_noise": "m", "sensors.velocity_bias": "m/s",
+    "sensors.velocity_noise": "m/s", "sensors.bandwidth": "Hz", "sensors.seed": "1",
 }
 
 # name -> (target path, description, the other parameters it reads). Computed per scenario.
 DERIVED = {"afc.mass0_ratio": ("afc.mass0", "M^_0 / m_s, with m_s = ms0 + payload", ("vehicle.ms0", "vehicle.payload")),
-           "disturbance.road.class": ("disturbance.road.gd0", "ISO 8608 road class, G_d(n0) its geometric mean", ())}
+           "disturbance.road.class": ("disturbance.road.gd0", "ISO 8608 road class, G_d(n0) its geometric mean", ()),
+           "actuator.bandwidth": ("actuator.tau", "actuator bandwidth 1 / (2 pi tau_a)", ())}
 # Derived axes whose values are labels: stored as their index, shown as the label.
 LABELS = {"disturbance.road.class": tuple(ROAD_CLASSES)}
 
@@ -457,6 +543,9 @@ def resolve_derived(overrides: dict) -> dict:
         ratio = np.asarray(out.pop("afc.mass0_ratio"), dtype=float)
         ms = np.asarray(out.get("vehicle.ms0", Vehicle.ms0), float) + np.asarray(out.get("vehicle.payload", 0.0), float)
         out["afc.mass0"] = ratio * ms
+    if "actuator.bandwidth" in out:
+        with np.errstate(divide="ignore"):
+            out["actuator.tau"] = 1.0 / (2 * np.pi * np.asarray(out.pop("actuator.bandwidth"), float))
     if "disturbance.road.class" in out:
         out["disturbance.road.gd0"] = class_gd0(out.pop("disturbance.road.class"))
     return out

@@ -51,12 +51,48 @@ def paper_figure(name, key, ylabel, window, t, trajs: dict, reference=None, road
 FAILED_COLOR = "#d9d9d9"
 
 
+# Human names of the usual axes; others read as their last path component (or the derived
+# axis's description). The paths themselves appear once, in the figure's caption.
+HUMAN = {
+    "vehicle.payload": "payload", "disturbance.constant.force": "constant force",
+    "disturbance.harmonic.amplitude": "harmonic force amplitude", "disturbance.harmonic.freq": "harmonic frequency",
+    "disturbance.road.speed": "speed", "disturbance.road.class": "ISO 8608 road class", "afc.mass0_ratio": "M^_0 / m_s",
+    "afc.mass0": "M^_0", "afc.Ts": "sample period T_s", "afc.tau_f": "filter time constant tau_f",
+    "actuator.f_max": "saturation F_max", "actuator.tau": "actuator lag tau_a", "actuator.bandwidth": "actuator bandwidth",
+    "sensors.accel_bias": "accelerometer bias", "sensors.accel_noise": "accelerometer noise (RMS)",
+    "sensors.force_bias": "force-sensor bias", "sensors.force_noise": "force-sensor noise (RMS)",
+    "gains.kp": "K_p", "gains.kd": "K_d", "gains.ka": "K_a", "gains.ki": "K_i", "gains.A": "ILC A", "gains.B": "ILC B",
+}
+
+
 def axis_label(path: str) -> str:
+    """'payload (kg)': a human name with the unit."""
     from .params import DERIVED, UNITS
 
-    name = DERIVED[path][1].split(",")[0] if path in DERIVED else path
+    name = HUMAN.get(path) or (DERIVED[path][1].split(",")[0] if path in DERIVED else path.rpartition(".")[2].replace("_", " "))
     unit = UNITS.get(path, "")
     return f"{name} ({unit})" if unit and unit != "1" else name
+
+
+def capacity_force(base: dict, payload):
+    """The constant force beyond which no controller holds the reference (docs/MODEL.md 8.4):
+    F* = (F_c + m_p g)(1 + k_s/k_t) + k_s r = F_max, solved for F_c."""
+    from .params import Params, get_path
+
+    v = lambda path: float(base.get(path, get_path(Params(), path)))
+    ks, kt, g = v("vehicle.ks"), v("vehicle.kt"), v("vehicle.g")
+    return (v("actuator.f_max") - ks * v("reference.height")) / (1 + ks / kt) - v("vehicle.payload_weight") * np.asarray(payload) * g
+
+
+def _norm(values, clip, log_ok=True):
+    import matplotlib.colors as mcolors
+
+    finite = values[np.isfinite(values)]
+    lo, hi = (finite.min(), finite.max()) if finite.size else (0.0, 1.0)
+    if clip is not None and finite.size:
+        hi = float(np.percentile(finite, clip))
+    use_log = log_ok and finite.size and lo > 0 and hi / lo > 100
+    return mcolors.LogNorm(lo, hi) if use_log else mcolors.Normalize(lo, hi if hi > lo else lo + 1)
 
 
 def cell_table(df, x, y, metric, reduce):
@@ -79,15 +115,17 @@ def heatmap_figure(spec, df, metric):
     df = df.assign(**{a: df[a].map(LABELS[a].index) for a in (x, y) if a in LABELS})  # letters -> positions
     labels = [c.label for c in spec.controllers]
     cells = {lab: cell_table(df[df.controller == lab], x, y, metric, red) for lab in labels}
-    finite = np.concatenate([c[2][np.isfinite(c[2])].ravel() for c in cells.values()] + [np.array([])])
-    lo, hi = (finite.min(), finite.max()) if finite.size else (0.0, 1.0)
-    use_log = finite.size and lo > 0 and hi / lo > 100
-    norm = mcolors.LogNorm(lo, hi) if use_log else mcolors.Normalize(lo, hi if hi > lo else lo + 1)
-    fig, axes = plt.subplots(1, len(labels), figsize=(4.6 * len(labels) + 1.2, 4.2), squeeze=False,
-                             sharey=True, layout="constrained")
+    clip, per_panel = spec.plot.get("clip"), spec.plot.get("scale") == "panel"
+    shared = _norm(np.concatenate([np.where(c[3], np.nan, c[2]).ravel() for c in cells.values()]), clip)
+    fig, axes = plt.subplots(1, len(labels), figsize=(4.6 * len(labels) + 1.2 + 0.8 * per_panel * len(labels), 4.4),
+                             squeeze=False, sharey=True, layout="constrained")
     mesh = None
+    unit = UNITS.get(metric, "")
+    scale_note = ("own scale per panel" if per_panel else "one scale for all panels") + (
+        f", clipped at the {clip:g}th percentile" if clip is not None else "")
     for ax, lab in zip(axes[0], labels):
         xs, ys, val, bad = cells[lab]
+        norm = _norm(np.where(bad, np.nan, val), clip) if per_panel else shared
         ax.set_facecolor("white")
         mesh = ax.pcolormesh(xs, ys, np.ma.masked_invalid(np.where(bad, np.nan, val)), norm=norm,
                              cmap="viridis", shading="nearest")
@@ -100,22 +138,38 @@ def heatmap_figure(spec, df, metric):
             tv = np.where(tb, np.nanmax(tv[np.isfinite(tv)], initial=thr[1]) * 10 + 1, tv)
             if np.nanmin(tv) < thr[1] < np.nanmax(tv):
                 ax.contour(tx, ty, tv, levels=[thr[1]], colors="white", linewidths=1.6, linestyles="--")
+        if spec.plot.get("capacity"):
+            base = {**spec.base, **next(c.base for c in spec.controllers if c.label == lab)}
+            px = xs if x == "vehicle.payload" else ys
+            fc = capacity_force(base, px)
+            ax.plot(*((px, fc) if x == "vehicle.payload" else (fc, px)), color="#ff7f0e", lw=1.8)
+            ax.set_xlim(xs.min() - 0.5 * np.ptp(xs) / max(len(xs) - 1, 1), xs.max() + 0.5 * np.ptp(xs) / max(len(xs) - 1, 1))
+            ax.set_ylim(ys.min() - 0.5 * np.ptp(ys) / max(len(ys) - 1, 1), ys.max() + 0.5 * np.ptp(ys) / max(len(ys) - 1, 1))
+        if per_panel:
+            cb = fig.colorbar(mesh, ax=ax, shrink=0.9, extend="max" if clip is not None else "neither")
+            cb.set_label(f"{metric} ({unit})", fontsize=8)
         ax.set_title(lab)
         ax.set_xlabel(axis_label(x))
         for a, ticks, setter in ((x, xs, ax.set_xticks), (y, ys, ax.set_yticks)):
             if a in LABELS:
                 setter(ticks, [LABELS[a][int(i)] for i in ticks])
     axes[0][0].set_ylabel(axis_label(y))
-    unit = UNITS.get(metric, "")
-    cb = fig.colorbar(mesh, ax=axes[0].tolist(), shrink=0.9)
-    cb.set_label(f"{metric} ({unit})" + (f", {red} over other axes" if len(df.columns) and _n_axes(spec) > 2 else ""))
+    if not per_panel:
+        cb = fig.colorbar(mesh, ax=axes[0].tolist(), shrink=0.9, extend="max" if clip is not None else "neither")
+        cb.set_label(f"{metric} ({unit})" + (f", {red} over other axes" if len(df.columns) and _n_axes(spec) > 2 else "")
+                     + ("" if clip is None else f"\n{scale_note}"))
     handles = [Patch(facecolor=FAILED_COLOR, hatch="xx", edgecolor="0.45", label="failed (diverged or max_steps)")]
     if spec.plot["threshold"]:
         from matplotlib.lines import Line2D
 
         m, v = spec.plot["threshold"]
         handles.append(Line2D([], [], color="white", ls="--", lw=1.6, label=f"{m} = {v:g}"))
-    leg = fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=8, facecolor="0.8")
+    if spec.plot.get("capacity"):
+        from matplotlib.lines import Line2D
+
+        handles.append(Line2D([], [], color="#ff7f0e", lw=1.8, label="actuator capacity F* = F_max"))
+    leg = fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=8, facecolor="0.8",
+                     title=f"x: {x}, y: {y}; colour: {scale_note}", title_fontsize=7)
     leg.get_frame().set_edgecolor("0.5")
     fig.suptitle(f"{spec.name}: {metric}")
     return fig

@@ -10,7 +10,7 @@ import jax
 import jax.numpy as jnp
 
 from .params import Disturbance
-from .trig import cos2pi, sin2pi
+from .trig import cos2pi, line_sum, sin2pi
 
 # ISO 8608 realisation (docs/MODEL.md section 8.1). The band [N_MAX / 2**BANDS, N_MAX] cycles/m
 # is cut into BANDS octaves. Octave b has M = Static.road_lines equally spaced lines
@@ -91,8 +91,8 @@ def iso_height(road, coeffs, m: int, t):
     Octave b's lines are k theta + psi + phase_k, theta = 2 pi D_b x, psi = 2 pi (m + delta) D_b x:
     its sum is Im(e^{i psi} sum_k c_k e^{i k theta}), c_k = A_k + i B_k, and the two real series
     sum_k A_k e^{i k theta}, sum_k B_k e^{i k theta} come from Clenshaw's recurrence
-    b_k = A_k + 2 cos(theta) b_{k+1} - b_{k+2}: 4 flops a line, and two sine-cosine pairs per
-    call (every octave's by squaring octave 0's). Of the forms measured in the solver loop this
+    b_k = A_k + 2 cos(theta) b_{k+1} - b_{k+2} (trig.line_sum): 4 flops a line, and two
+    sine-cosine pairs per call (every octave's by squaring octave 0's). Of the forms measured in the solver loop this
     ran fastest (NOTES.md: direct sines, complex Horner, barriers)."""
     ca, sa, f0 = coeffs
     x = road.speed * jnp.maximum(t - road.onset, 0.0)
@@ -100,16 +100,7 @@ def iso_height(road, coeffs, m: int, t):
     first = _octaves(f0 * x)  # psi_b
     z = 0.0
     for b in range(BANDS):
-        c, s = step[b]
-        c2 = 2 * c
-        a1 = a2 = b1 = b2 = 0.0  # b_{k+1}, b_{k+2} of the A and B series
-        for k in range(m - 1, -1, -1):
-            a1, a2 = ca[k][b] + c2 * a1 - a2, a1
-            b1, b2 = sa[k][b] + c2 * b1 - b2, b1
-        re = (a1 - a2 * c) - b2 * s  # sum A cos - B sin
-        im = a2 * s + (b1 - b2 * c)  # sum A sin + B cos
-        pc, ps = first[b]
-        z = z + ps * re + pc * im
+        z = z + line_sum([ca[k][b] for k in range(m)], [sa[k][b] for k in range(m)], step[b], first[b])
     u = jnp.where(road.fade > 0, (t - road.onset) / jnp.where(road.fade > 0, road.fade, 1.0), 1.0)
     fade = jnp.where(u >= 1, 1.0, 0.5 * (1 - cos2pi(0.5 * jnp.clip(u, 0.0, 1.0))))
     return jnp.where(t >= road.onset, fade * z, 0.0)

@@ -196,7 +196,7 @@ def save_trajectories(spec, df, out):
         if not idx:
             continue
         over = P.resolve_derived({**spec.base, **ctrl.base, **spec.space.at(idx)})
-        r = core.simulate(ctrl.controller, loop=ctrl.loop, mass=ctrl.mass, road=spec.model["road"],
+        r = core.simulate(ctrl.controller, loop=ctrl.loop, mass=ctrl.mass, outer=ctrl.outer, road=spec.model["road"],
                           t_end=spec.model["t_end"], dt_save=spec.model["dt_save"], overrides=over,
                           trajectory_dt=round(0.01 / spec.model["dt_save"]) * spec.model["dt_save"],
                           dtype=spec.model["dtype"], ride=spec.model["ride"], road_lines=spec.model["road_lines"])

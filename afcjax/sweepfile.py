@@ -14,7 +14,7 @@ from .scenarios import Space
 TOP = ("name", "description", "base", "model", "controllers", "axes", "samples", "metrics", "plot",
        "chunk_size", "trajectories")
 MODEL_KEYS = ("road", "t_end", "dt_save", "dtype", "max_steps", "ride", "road_lines")
-CTRL_KEYS = ("label", "controller", "loop", "mass", "base_file", "base")
+CTRL_KEYS = ("label", "controller", "loop", "mass", "outer", "base_file", "base")
 REDUCE = ("max", "mean", "min")
 AXIS_PATHS = P.PATHS + tuple(P.DERIVED)
 # Rows (scenarios x controllers) a sweep may have without --force: about 2 h at the measured
@@ -31,6 +31,7 @@ class Controller:
     loop: str = "filtered"
     mass: str = "ilc"
     base: dict = field(default_factory=dict)  # path -> value
+    outer: str = "pd"  # afc: the outer law (P.OUTERS)
 
 
 @dataclass
@@ -71,7 +72,9 @@ def _choice(doc, key, value, options):
 
 
 def _check_values(doc, key, path, values):
-    target = P.DERIVED[path][0] if path in P.DERIVED else path
+    """A derived axis is checked by its own rule where it has one (bandwidth > 0), else by its target's."""
+    own = P.allowed(path) != "a finite number"
+    target = P.DERIVED[path][0] if path in P.DERIVED and not own else path
     try:
         P.check_value(target, values)
     except ValueError as e:
@@ -140,6 +143,10 @@ def _controllers(doc, raw):
         kind = _choice(doc, f"{key}.controller", c.get("controller"), P.CONTROLLERS)
         loop = _choice(doc, f"{key}.loop", c.get("loop", "filtered"), P.LOOPS)
         mass = _choice(doc, f"{key}.mass", c.get("mass", "ilc"), P.MASS_LAWS)
+        outer = _choice(doc, f"{key}.outer", c.get("outer", "pd"), P.OUTERS)
+        if outer != "pd" and kind != "afc":
+            raise doc.error(f"{key}.outer", f"is the outer law under AFC; controller {kind!r} is its own law "
+                            f"(use controller: {outer} for {outer} alone, or controller: afc with outer: {outer})")
         base = {}
         if "base_file" in c:
             base, text = _base_file(doc, f"{key}.base_file", c["base_file"])
@@ -148,8 +155,10 @@ def _controllers(doc, raw):
         for path, (v, k) in own.items():
             _check_values(doc, k, path, v)
         base.update(own)
-        label = str(c.get("label", kind if kind != "afc" or loop == "filtered" else f"afc_{loop}"))
-        out.append(Controller(label, kind, loop, mass, {p: v for p, (v, _) in base.items()}))
+        default = kind if kind != "afc" else "afc" + ("" if loop == "filtered" else f"_{loop}") + (
+            "" if outer == "pd" else f"_{outer}")
+        label = str(c.get("label", default))
+        out.append(Controller(label, kind, loop, mass, {p: v for p, (v, _) in base.items()}, outer))
     labels = [c.label for c in out]
     if len(set(labels)) != len(labels):
         raise doc.error("controllers", f"labels must be unique; got {labels} (add label: to tell them apart)")
@@ -227,13 +236,25 @@ def _ride_checks(doc, d, model, mets, paths):
 
 def _plot(doc, p, axis_names, metric_names):
     p = p or {}
-    check_keys(doc, p, ("x", "y", "reduce", "threshold"), "plot")
+    check_keys(doc, p, ("x", "y", "reduce", "threshold", "scale", "clip", "capacity"), "plot")
     x = p.get("x", axis_names[0] if axis_names else None)
     y = p.get("y", axis_names[1] if len(axis_names) > 1 else None)
     for k, v in (("x", x), ("y", y)):
         if v is not None and v not in axis_names:
             raise doc.error(f"plot.{k}", f"must be one of the swept parameters {axis_names}; got {v!r}")
-    out = dict(x=x, y=y, reduce=_choice(doc, "plot.reduce", p.get("reduce", "max"), REDUCE), threshold=None)
+    out = dict(x=x, y=y, reduce=_choice(doc, "plot.reduce", p.get("reduce", "max"), REDUCE), threshold=None,
+               scale=_choice(doc, "plot.scale", p.get("scale", "shared"), ("shared", "panel")), clip=None,
+               capacity=p.get("capacity", False))
+    if p.get("clip") is not None:
+        clip = float(number(doc, "plot.clip", p["clip"]))
+        if not 50 <= clip < 100:
+            raise doc.error("plot.clip", f"is the percentile the colour scale is clipped at: 50 to 100 (below 100); got {clip:g}")
+        out["clip"] = clip
+    if not isinstance(out["capacity"], bool):
+        raise doc.error("plot.capacity", f"must be true or false; got {out['capacity']!r}")
+    if out["capacity"] and {x, y} != {"vehicle.payload", "disturbance.constant.force"}:
+        raise doc.error("plot.capacity", "draws F* = F_max on payload x constant-force maps: plot.x and plot.y must be "
+                        f"vehicle.payload and disturbance.constant.force; got {x} and {y}")
     t = p.get("threshold")
     if t is not None:
         check_keys(doc, t, ("metric", "value"), "plot.threshold")
@@ -332,7 +353,8 @@ def static_of(spec, ctrl) -> P.Static:
     """The configuration a controller runs under (before the automatic settings)."""
     m = spec.model
     return P.Static(ctrl.controller, ctrl.loop, ctrl.mass, m["road"], m["t_end"], m["dt_save"],
-                    max_steps=m["max_steps"], dtype=m["dtype"], ride=m["ride"], road_lines=m["road_lines"])
+                    max_steps=m["max_steps"], dtype=m["dtype"], ride=m["ride"], road_lines=m["road_lines"],
+                    outer=ctrl.outer)
 
 
 def _check_size(doc, space, n_ctrl, force):

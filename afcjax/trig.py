@@ -32,3 +32,21 @@ def cos2pi(s):
     """cos(2 pi s) = sin(2 pi (r + 1/4)), r = s - round(s) (reduced first, so that adding
     1/4 rounds at the size of r, not of s)."""
     return sin2pi((s - jnp.round(s)) + 0.25)
+
+
+def line_sum(ca, sa, step, first):
+    """sum_k a_k sin(k theta + psi + phase_k) for equally spaced lines, by Clenshaw's recurrence.
+
+    ca[k], sa[k] = a_k cos(2 pi phase_k), a_k sin(2 pi phase_k); step = (cos, sin) of theta,
+    first = (cos, sin) of psi. The two real series sum_k A_k e^{i k theta}, sum_k B_k e^{i k theta}
+    come from b_k = A_k + 2 cos(theta) b_{k+1} - b_{k+2}: 4 flops a line and no sine per line."""
+    c, s = step
+    c2 = 2 * c
+    a1 = a2 = b1 = b2 = 0.0  # b_{k+1}, b_{k+2} of the A and B series
+    for k in range(len(ca) - 1, -1, -1):
+        a1, a2 = ca[k] + c2 * a1 - a2, a1
+        b1, b2 = sa[k] + c2 * b1 - b2, b1
+    re = (a1 - a2 * c) - b2 * s  # sum A cos - B sin
+    im = a2 * s + (b1 - b2 * c)  # sum A sin + B cos
+    pc, ps = first
+    return ps * re + pc * im

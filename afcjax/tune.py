@@ -99,7 +99,8 @@ def write_outputs(spec, hist, gains, info, out: Path):
     runs = {}
     for label, g in (("paper", {n: spec.tune[n][0] for n in names}), ("tuned", gains)):
         over = {**nominal, **{f"gains.{k}": v for k, v in g.items()}}
-        runs[label] = core.simulate(spec.controller, loop=spec.loop, mass=spec.mass, road=spec.model["road"],
+        runs[label] = core.simulate(spec.controller, loop=spec.loop, mass=spec.mass, outer=spec.outer,
+                                    road=spec.model["road"],
                                     t_end=spec.model["t_end"], overrides=over, trajectory_dt=0.01,
                                     ride=spec.model["ride"], road_lines=spec.model["road_lines"])
     rows = []

@@ -9,7 +9,7 @@ from .objective import AGGREGATES, GAINS, WEIGHTABLE
 from .scenarios import Space
 from .sweepfile import _axis, _choice, _model, _samples, header
 
-TOP = ("name", "description", "controller", "loop", "mass", "base", "model", "tune", "objective", "batch",
+TOP = ("name", "description", "controller", "loop", "mass", "outer", "base", "model", "tune", "objective", "batch",
        "optimizer")
 OPTIMIZERS = ("adam", "lbfgs")
 
@@ -23,6 +23,7 @@ class TuneSpec:
     controller: str
     loop: str
     mass: str
+    outer: str
     base: dict
     model: dict
     tune: dict  # gain -> (init, lo, hi)
@@ -41,8 +42,9 @@ class TuneSpec:
         return Space(self.axes, self.samples).all()
 
 
-def _tune(doc, t, controller, mass):
-    allowed = GAINS if (controller == "afc" and mass == "ilc") else GAINS[:3]
+def _tune(doc, t, static):
+    controller, mass = static.controller, static.mass
+    allowed = tuple(g for g in GAINS if P.uses(static, f"gains.{g}"))
     if not isinstance(t, dict) or not t:
         raise doc.error("tune", f"must map gains to tune ({', '.join(allowed)}) to {{init:, bounds: [lo, hi]}}")
     out = {}
@@ -51,7 +53,8 @@ def _tune(doc, t, controller, mass):
         if g not in allowed:
             hint = P.closest(str(g), allowed)
             raise doc.error(key, f"cannot tune {g!r} for {controller}"
-                            + (f"/{mass}" if controller == "afc" else "") + f"; allowed: {', '.join(allowed)}"
+                            + (f"/{mass}/outer {static.outer}" if controller == "afc" else "")
+                            + f"; allowed: {', '.join(allowed)}"
                             + (f" (did you mean {hint!r}?)" if hint and hint != g else ""))
         spec = spec or {}
         check_keys(doc, spec, ("init", "bounds"), key)
@@ -115,9 +118,12 @@ def _optimizer(doc, o):
 
 def load(path) -> TuneSpec:
     doc, d, name, base = header(path, TOP)
-    controller = _choice(doc, "controller", d.get("controller"), ("pd", "afc"))
+    controller = _choice(doc, "controller", d.get("controller"), tuple(c for c in P.CONTROLLERS if c != "passive"))
     loop = _choice(doc, "loop", d.get("loop", "filtered"), P.LOOPS)
     mass = _choice(doc, "mass", d.get("mass", "ilc"), P.MASS_LAWS)
+    outer = _choice(doc, "outer", d.get("outer", "pd"), P.OUTERS)
+    if outer != "pd" and controller != "afc":
+        raise doc.error("outer", f"is the outer law under AFC; controller {controller!r} is its own law")
     batch = d.get("batch") or {}
     check_keys(doc, batch, ("axes", "samples"), "batch")
     axes = {str(k): _axis(doc, f"batch.axes.{k}", str(k), v) for k, v in (batch.get("axes") or {}).items()}
@@ -129,10 +135,10 @@ def load(path) -> TuneSpec:
     if space.n > 4096:
         raise doc.error("batch", f"{space.n} scenarios; at most 4096 per tuning batch (each step simulates all of them)")
     model = _model(doc, d.get("model"))
-    tuned = _tune(doc, d.get("tune"), controller, mass)
     static = P.Static(controller, loop, mass, model["road"], model["t_end"], model["dt_save"],
                       max_steps=model["max_steps"], dtype=model["dtype"], ride=model["ride"],
-                      road_lines=model["road_lines"])
+                      road_lines=model["road_lines"], outer=outer)
+    tuned = _tune(doc, d.get("tune"), static)
     case = checks.Case(controller, static, {k: v for k, (v, _) in base.items()}, "controller")
     broken = checks.first_broken(space, case, "batch.samples.ranges" if samples else "batch.axes")
     if broken:
@@ -141,7 +147,7 @@ def load(path) -> TuneSpec:
     warnings += [f"base.{p} is set but controller {controller!r} does not read it" for p in case.base
                  if not P.uses(static, p)]
     spec = TuneSpec(name=name, file=str(path), hash=doc.hash, parsed=d, controller=controller, loop=loop, mass=mass,
-                    base=case.base, model=model, tune=tuned, weights=weights, limits=limits,
+                    outer=outer, base=case.base, model=model, tune=tuned, weights=weights, limits=limits,
                     penalty=penalty, aggregate=how, aggregate_param=param, axes=axes, samples=samples,
                     optimizer=_optimizer(doc, d.get("optimizer")), warnings=warnings, static=static)
     return spec

@@ -15,7 +15,39 @@ PAPER = dict(ms0=290.0, payload=0.0, mu=59.0, ks=18812.0, c=3000.0, kt=250000.0,
              kp=0.3, kd=0.05, ka=29500.0, A=600.0, B=550.0, M0=290.0, tau_f=0.005, Ts=0.001, r=0.04,
              # MODEL.md 8.1-8.2: road "bump" or "iso" (lines: (n cycles/m, amplitude m, phase cycles)
              # flattened), speed v, fade; unilateral tyre; ride metrics over [tb + fade + delay, t_end]
-             road="bump", lines=None, v=20.0, fade=1.0, unilateral=False, ride=False, delay=0.0)
+             road="bump", lines=None, v=20.0, fade=1.0, unilateral=False, ride=False, delay=0.0,
+             # MODEL.md 8.4: the outer law under AFC ("pd", "pid", "lqi"); PID's ki; LQI's weights
+             outer="pd", ki=0.5, Q=(1e4, 100.0, 100.0, 1.0, 1e5), ru=1e-6,
+             # MODEL.md 8.3: accelerometer and force-sensor scale and bias; one-sample delay (sampled)
+             ka_s=0.0, ba=0.0, kf_s=0.0, bf=0.0, cdelay=False)
+
+
+def estimate(p, fa, acc, M):
+    """F_m - M^ a_m with the sensors' scale and bias errors."""
+    return (1 + p["kf_s"]) * fa + p["bf"] - M * ((1 + p["ka_s"]) * acc + p["ba"])
+
+
+def lqi_gain(p):
+    """K of u = -K (zs - r, zs', zu, zu', int e): scipy's CARE on the nominal passive plant."""
+    from scipy.linalg import solve_continuous_are
+
+    ms, mu, ks, c, kt = p["ms0"], p["mu"], p["ks"], p["c"], p["kt"]
+    A = np.array([[0, 1, 0, 0, 0], [-ks / ms, -c / ms, ks / ms, c / ms, 0], [0, 0, 0, 1, 0],
+                  [ks / mu, c / mu, -(ks + kt) / mu, -c / mu, 0], [-1, 0, 0, 0, 0.0]])
+    B = np.array([[0], [1 / ms], [0], [-1 / mu], [0.0]])
+    X = solve_continuous_are(A, B, np.diag(p["Q"]), np.array([[p["ru"]]]))
+    return (B.T @ X)[0] / p["ru"]
+
+
+def outer_force(p, law, x):
+    """The outer law's force from MODEL.md 4 and 8.4; x = (zs, vs, zu, vu, q, M, I, ...)."""
+    zs, vs, zu, vu, I = x[0], x[1], x[2], x[3], x[6]
+    e, de = p["r"] - zs, -vs
+    if law == "pd":
+        return p["ka"] * (p["kp"] * e + p["kd"] * de)
+    if law == "pid":
+        return p["ka"] * (p["kp"] * e + p["ki"] * I + p["kd"] * de)
+    return -float(p["K"] @ np.array([zs - p["r"], vs, zu, vu, I]))
 
 
 def road(p, t):
@@ -75,23 +107,23 @@ def rhs(t, x, p, controller, loop, mass, hold=0.0):
     ms = p["ms0"] + p["payload"]
     S = p["ks"] * (zu - zs) + p["c"] * (vu - vs) - force(p, t) - p["w"] * p["payload"] * p["g"]
     e, de = p["r"] - zs, -vs
-    pd = p["ka"] * (p["kp"] * e + p["kd"] * de)
-    if controller == "passive":
-        fa = 0.0
-    elif controller == "pd":
-        fa = pd
+    law = p["outer"] if controller == "afc" else controller
+    u = 0.0 if controller == "passive" else outer_force(p, law, x)
+    if controller != "afc":
+        fa = u
     elif loop == "filtered":
-        fa = pd + q
+        fa = u + q
     elif loop == "ideal":
-        fa = ms / M * pd - S
+        fa = ms / M * u - S
     else:
         fa = hold
     acc = (S + fa) / ms
     accu = (-contact(p, zu, road(p, t))[0] - p["ks"] * (zu - zs) - p["c"] * (vu - vs) - fa) / p["mu"]
-    dq = (fa - M * acc - q) / p["tau_f"] if (controller == "afc" and loop == "filtered") else 0.0
+    dq = (estimate(p, fa, acc, M) - q) / p["tau_f"] if (controller == "afc" and loop == "filtered") else 0.0
     dM = p["A"] * e + p["B"] * de if (controller == "afc" and mass == "ilc") else 0.0
-    out = np.array([vs, acc, vu, accu, dq, dM])
-    return np.concatenate([out, wk(x[6:], acc)[0]]) if p["ride"] else out
+    dI = e if law in ("pid", "lqi") else 0.0
+    out = np.array([vs, acc, vu, accu, dq, dM, dI])
+    return np.concatenate([out, wk(x[7:], acc)[0]]) if p["ride"] else out
 
 
 def _lift_event(p):
@@ -105,7 +137,8 @@ def _lift_event(p):
 def _pieces(controller, loop, mass, t_end, rtol, atol, p):
     """(a, b, dense solution, held command) for each piece between breakpoints, in order; a
     unilateral tyre also ends a piece at each lift-off and touch-down (scipy event location)."""
-    x = np.zeros(14 if p["ride"] else 6)
+    p["K"] = lqi_gain(p)  # once per run; read by outer_force under LQI
+    x = np.zeros(15 if p["ride"] else 7)
     x[5] = p["M0"]
     ends = (p["tb"], p["tb"] + p["fade"]) if p["road"] == "iso" else (p["tb"], p["tb"] + p["Tb"])
     bps = {0.0, t_end, p["tc"], p["th"], *ends, max(t_end - 2.0, 0.0)}
@@ -116,12 +149,15 @@ def _pieces(controller, loop, mass, t_end, rtol, atol, p):
         n = int(round(t_end / p["Ts"]))
         bps |= {k * p["Ts"] for k in range(n + 1)}
     edges = sorted(b for b in bps if 0 <= b <= t_end)
-    hold = 0.0
+    hold = pending = 0.0
     for a, b in zip(edges[:-1], edges[1:]):
         if sampled:  # F^_d[k] = F_a[k-1] - M^ zs''(t_k) under the held force, then hold the new command
             acc = rhs(a, x, p, controller, loop, mass, hold)[1]
-            e, de = p["r"] - x[0], -x[1]
-            hold = p["ka"] * (p["kp"] * e + p["kd"] * de) + hold - x[5] * acc
+            new = outer_force(p, p["outer"], x) + estimate(p, hold, acc, x[5])
+            if p["cdelay"]:  # computed at t_k, applied from t_{k+1}
+                hold, pending = pending, new
+            else:
+                hold = new
         while a < b:
             sol = solve_ivp(rhs, (a, b), x, method="DOP853", rtol=rtol, atol=atol, dense_output=True,
                             args=(p, controller, loop, mass, hold), events=_lift_event(p) if p["unilateral"] else None)
@@ -164,7 +200,7 @@ def outputs(p, t, X, controller, loop, mass, hold):
         row = dict(zs=zs, zu=zu, zr=zr, M=M, e=p["r"] - zs, acc=d[1], fa=fa, ft=ft, S=S,
                    lift=float(free > (p["ms0"] + p["mu"]) * p["g"]), power=abs(fa * (vs - vu)))
         if p["ride"]:
-            row["aw"] = wk(x[6:], d[1])[1]
+            row["aw"] = wk(x[7:], d[1])[1]
         for k, v in row.items():
             out.setdefault(k, np.empty(len(t)))[i] = v
     return out

@@ -186,8 +186,9 @@ def test_heatmap_figure_objects(tiny_run):
     fig = plots.heatmap_figure(spec, df, "e_max_after_2s")
     panels = [a for a in fig.axes if a.get_title() in ("pd", "afc")]
     assert [a.get_title() for a in panels] == ["pd", "afc"]
-    assert panels[0].get_xlabel() == "vehicle.payload (kg)"
-    assert panels[0].get_ylabel() == "disturbance.constant.force (N)"
+    assert panels[0].get_xlabel() == "payload (kg)"
+    assert panels[0].get_ylabel() == "constant force (N)"
+    assert "x: vehicle.payload, y: disturbance.constant.force" in fig.legends[0].get_title().get_text()
     cbar = [a for a in fig.axes if a not in panels]
     assert len(cbar) == 1 and "e_max_after_2s (m)" in cbar[0].get_ylabel()
     assert any("failed" in t.get_text() for t in fig.legends[0].get_texts())
@@ -366,3 +367,25 @@ def test_resume_with_another_chunk_size_is_refused(tmp_path, tiny_run, monkeypat
     monkeypatch.delenv("AFCJAX_STOP_AFTER_CHUNKS")
     with pytest.raises(sweep.Refused, match="--chunk-size 4"):
         sweep.run(spec, tmp_path / "out", quiet=True, chunk_size=2)
+
+
+def test_heatmap_scale_options_and_capacity_line(tiny_run):
+    """Per-panel colour scales and percentile clipping are options the colour bars name; the
+    capacity line sits where the steady force F* of docs/MODEL.md 8.4 equals F_max."""
+    import dataclasses
+
+    from afcjax import plots
+
+    spec, df, _ = tiny_run
+    spec = dataclasses.replace(spec, plot={**spec.plot, "scale": "panel", "clip": 90.0, "capacity": True},
+                               base={**spec.base, "actuator.f_max": 6000.0})
+    fig = plots.heatmap_figure(spec, df, "e_max_after_2s")
+    panels = [a for a in fig.axes if a.get_title() in ("pd", "afc")]
+    cbars = [a for a in fig.axes if a not in panels]
+    assert len(cbars) == 2  # one per panel
+    assert "own scale per panel, clipped at the 90th percentile" in fig.legends[0].get_title().get_text()
+    line = panels[0].lines[-1]
+    mp, fc = line.get_xdata(), line.get_ydata()
+    v = afcjax.params.Vehicle()
+    f_star = (fc + mp * v.g) * (1 + v.ks / v.kt) + v.ks * 0.04
+    np.testing.assert_allclose(f_star, 6000.0, rtol=1e-12)

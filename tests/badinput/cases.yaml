@@ -100,3 +100,17 @@ ride_flag_not_bool.yaml: {expect: ["model.ride", "true or false", "'yes'"]}
 road_lines_on_bump.yaml: {expect: ["model.road_lines", "iso8608 only"]}
 tyre_unilateral_two.yaml: {expect: ["base.tyre.unilateral", "0 or 1"]}
 stops_negative_gap.yaml: {expect: ["axes.stops.gap", "> 0", "-0.1"]}
+outer_on_pd.yaml: {expect: ["controllers[0].outer", "outer law under afc", "controller: pid"]}
+outer_unknown.yaml: {expect: ["controllers[0].outer", "lqr", "pd, pid, lqi"]}
+ideal_loop_with_accel_bias.yaml: {expect: ["base.sensors.accel_bias", "cannot honour an accelerometer"]}
+slew_without_lag.yaml: {expect: ["axes.actuator.slew", "needs actuator.tau > 0"]}
+sensor_scale_minus_one.yaml: {expect: ["base.sensors.accel_scale", "> -1", "got -1"]}
+sensor_bandwidth_too_high.yaml: {expect: ["axes.sensors.bandwidth", "<= 200", "500"]}
+delay_not_a_switch.yaml: {expect: ["base.afc.delay", "0 or 1"]}
+sensor_seed_fraction.yaml: {expect: ["axes.sensors.seed", "an integer from 0", "2.5"]}
+negative_noise.yaml: {expect: ["axes.sensors.position_noise", ">= 0", "-0.001"]}
+actuator_bandwidth_zero.yaml: {expect: ["axes.actuator.bandwidth", "> 0", "got 0"]}
+lqi_zero_integral_weight.yaml: {expect: ["base.gains.q5", "> 0", "got 0"]}
+tune_ki_for_pd.yaml: {cmd: tune, expect: ["tune.ki", "cannot tune 'ki'", "kp, kd, ka"]}
+tune_ru_for_lqi.yaml: {cmd: tune, expect: ["tune.ru", "cannot tune 'ru'", "q1, q2, q3, q4, q5"]}
+tune_outer_on_pid.yaml: {cmd: tune, expect: ["outer", "outer law under afc"]}

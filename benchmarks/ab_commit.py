@@ -1,0 +1,80 @@
+"""A/B of the working tree's afcjax against a git revision's, in one process.
+
+The revision's package is extracted (git archive) under another name, both are compiled for the
+same configuration and batch, and timed runs alternate, so that the shared VM's drift falls on
+both alike. Prints the median scenarios/s of each and checks that the results agree.
+
+    python benchmarks/ab_commit.py [--rev 451d5b4] [--n 2048] [--reps 6] [--controller afc --loop filtered]
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import io
+import os
+import subprocess
+import sys
+import tarfile
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def load_revision(rev: str, name: str = "afcjax_ab"):
+    """Import `rev`'s afcjax package as module `name` (its imports are relative)."""
+    tmp = Path(tempfile.mkdtemp(prefix="afcjax_ab_"))
+    data = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "afcjax"], check=True, capture_output=True).stdout
+    tarfile.open(fileobj=io.BytesIO(data)).extractall(tmp)
+    (tmp / "afcjax").rename(tmp / name)
+    sys.path.insert(0, str(tmp))
+    return importlib.import_module(name)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rev", default="HEAD", help="the git revision to compare against (default HEAD)")
+    ap.add_argument("--n", type=int, default=2048, help="scenarios per batch")
+    ap.add_argument("--reps", type=int, default=6, help="timed runs of each, alternating")
+    ap.add_argument("--controller", default="afc")
+    ap.add_argument("--loop", default="filtered")
+    ap.add_argument("--mass", default="ilc")
+    args = ap.parse_args(argv)
+    os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=1")
+    import afcjax as new  # noqa: F401  (sets jax's configuration)
+    import jax
+    import numpy as np
+
+    old = load_revision(args.rev)
+    payload = np.random.default_rng(0).uniform(0.0, 300.0, args.n)
+    runs = {}
+    for label, pkg in (("rev " + args.rev, old), ("working tree", new)):
+        static = pkg.params.Static(args.controller, args.loop, args.mass)
+        p, _ = pkg.core.batch_params({"vehicle.payload": payload})
+        static = pkg.core.finalize_static(static, p)
+        fn = pkg.core.compiled(static)
+        t0 = time.perf_counter()
+        out = jax.block_until_ready(fn(p))
+        print(f"{label}: compile + first run {time.perf_counter() - t0:.1f} s", flush=True)
+        runs[label] = (fn, p, out)
+    walls = {k: [] for k in runs}
+    for _ in range(args.reps):
+        for label, (fn, p, _) in runs.items():
+            t0 = time.perf_counter()
+            jax.block_until_ready(fn(p))
+            walls[label].append(time.perf_counter() - t0)
+    (a, (_, _, oa)), (b, (_, _, ob)) = runs.items()
+    for label, w in walls.items():
+        print(f"{label}: {args.n / np.median(w):.0f} scen/s (median of {args.reps}; runs "
+              + ", ".join(f"{args.n / x:.0f}" for x in w) + ")")
+    same_steps = bool(np.array_equal(np.asarray(oa.steps), np.asarray(ob.steps)))
+    rel = max(float(np.nanmax(np.abs(np.asarray(oa.metrics[k]) - np.asarray(ob.metrics[k]))
+                              / np.maximum(np.abs(np.asarray(oa.metrics[k])), 1e-300)))
+              for k in oa.metrics if k in ob.metrics)
+    print(f"same steps: {same_steps}; max relative metric difference: {rel:.2e}")
+    print(f"ratio working tree / rev: {np.median(walls[a]) / np.median(walls[b]):.3f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,4 @@
+name: x
+controllers: [{controller: afc, loop: sampled}]
+base:
+  afc: {delay: 2}

@@ -1,0 +1,4 @@
+name: x
+controllers: [lqi]
+base:
+  gains: {q5: 0}

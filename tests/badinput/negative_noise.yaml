@@ -1,0 +1,4 @@
+name: x
+controllers: [pid]
+axes:
+  sensors.position_noise: [0, -0.001]

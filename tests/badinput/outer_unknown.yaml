@@ -1,0 +1,2 @@
+name: x
+controllers: [{controller: afc, outer: lqr}]

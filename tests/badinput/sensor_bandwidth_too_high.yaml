@@ -1,0 +1,4 @@
+name: x
+controllers: [afc]
+axes:
+  sensors.bandwidth: [50, 500]

@@ -1,0 +1,4 @@
+name: x
+controllers: [afc]
+base:
+  sensors: {accel_scale: -1}

@@ -1,0 +1,4 @@
+name: x
+controllers: [afc]
+axes:
+  sensors.seed: [1, 2.5]

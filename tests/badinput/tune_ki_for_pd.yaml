@@ -1,0 +1,3 @@
+name: bad
+controller: pd
+tune: {ki: {init: 0.5}}

@@ -1,0 +1,3 @@
+name: bad
+controller: lqi
+tune: {ru: {init: 1.0e-6}}
