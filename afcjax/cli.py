@@ -1,4 +1,4 @@
-"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride."""
+"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare."""
 from __future__ import annotations
 
 import sys
@@ -8,12 +8,13 @@ COMMANDS = {
     "paper": ("afcjax.paper", "reproduce the paper's figures 10-14 (PD vs AFC)"),
     "tune": ("afcjax.tune", "tune gains by gradient descent over a scenario batch"),
     "ride": ("afcjax.ride_report", "ride figures: road PSD, comfort vs road holding, trace, response PSDs"),
+    "compare": ("afcjax.compare", "tuned against tuned: each tune file's gains on the shared batch"),
 }
 
 
 def usage() -> str:
     lines = ["usage: afcjax COMMAND [options]   (afcjax COMMAND --help for each)", "", "commands:"]
-    lines += [f"  {name:<6} {text}" for name, (_, text) in COMMANDS.items()]
+    lines += [f"  {name:<7} {text}" for name, (_, text) in COMMANDS.items()]
     return "\n".join(lines)
 
 

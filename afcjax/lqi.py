@@ -4,7 +4,8 @@ x = (zs - r, zs', zu, zu', int e dt) on the nominal passive plant (ms0, no paylo
 the actuator force. The solve is batched over lanes and differentiable in the weights
 (forward and reverse mode), so `afcjax.tune` can tune q1..q5: the matrix sign function of the
 Hamiltonian gives a stabilising first solution, and Newton-Kleinman steps (one Lyapunov solve
-each) polish it to the accuracy of scipy.linalg.solve_continuous_are.
+each) polish it to the accuracy of scipy.linalg.solve_continuous_are. All linear algebra is
+plain jnp (solve_small): no LAPACK call, so it runs on any device and in sharded sweeps.
 """
 from __future__ import annotations
 
@@ -38,6 +39,28 @@ def _t(m):
     return jnp.swapaxes(m, -1, -2)
 
 
+def solve_small(M, rhs):
+    """(X, det M) with M X = rhs, by Gauss-Jordan with partial pivoting unrolled over the n columns.
+
+    Pure jnp on (..., n, n) and (..., n, m): no LAPACK custom call. XLA CPU runs each device's
+    LAPACK calls on a shared pool, and two devices calling it at once (a sharded sweep) deadlocked."""
+    n = M.shape[-1]
+    A = jnp.concatenate([M, rhs], -1)
+    det = jnp.ones(M.shape[:-2], M.dtype)
+    rows = jnp.arange(n)
+    for k in range(n):
+        p = jnp.argmax(jnp.where(rows >= k, jnp.abs(A[..., :, k]), -1.0), -1)  # pivot row, at or below k
+        row_p = jnp.take_along_axis(A, p[..., None, None], axis=-2)[..., 0, :]
+        row_k = A[..., k, :]
+        A = A + (rows == p[..., None])[..., None] * (row_k - row_p)[..., None, :]  # row p <- row k
+        pivot = row_p[..., k]
+        det = det * jnp.where(p == k, 1.0, -1.0) * pivot
+        row = row_p / pivot[..., None]
+        A = A - A[..., :, k:k + 1] * row[..., None, :]
+        A = A.at[..., k, :].set(row)
+    return A[..., n:], det
+
+
 def _lyapunov(F, W):
     """X with F^T X + X F + W = 0, by the Kronecker form (25 unknowns)."""
     eye = jnp.eye(N)
@@ -45,32 +68,37 @@ def _lyapunov(F, W):
     # (F^T X + X F)_ij = sum_k Ft_ik X_kj + sum_l X_il F_lj = sum_kl [Ft_ik d_jl + d_ik F_lj] X_kl
     L = jnp.einsum("...ik,jl->...ijkl", Ft, eye) + jnp.einsum("ik,...lj->...ijkl", eye, F)
     shape = L.shape[:-4]
-    x = jnp.linalg.solve(L.reshape(shape + (N * N, N * N)), -W.reshape(shape + (N * N, 1)))
+    x = solve_small(L.reshape(shape + (N * N, N * N)), -W.reshape(shape + (N * N, 1)))[0]
     X = x.reshape(shape + (N, N))
     return 0.5 * (X + _t(X))
 
 
 def care(A, B, Q, R):
-    """Stabilising solution X of A^T X + X A - X B R^-1 B^T X + Q = 0; batched over leading axes.
-    R: (...,) scalar weight of the one input."""
+    """(X, sign error): the stabilising solution X of A^T X + X A - X B R^-1 B^T X + Q = 0, batched
+    over leading axes, and |sign(H)^2 - I| (small where the solve is valid). R: (...,), one input."""
     G = B @ _t(B) / R[..., None, None]
     H = jnp.concatenate([jnp.concatenate([A, -G], -1), jnp.concatenate([-Q, -_t(A)], -1)], -2)
 
+    eye2 = jnp.broadcast_to(jnp.eye(2 * N), H.shape)
+
     def newton(_, Z):  # determinant-scaled Newton iteration for sign(H)
-        c = jnp.abs(jnp.linalg.det(Z)) ** (-1.0 / (2 * N))
-        return 0.5 * (c[..., None, None] * Z + jnp.linalg.inv(Z) / c[..., None, None])
+        inv, det = solve_small(Z, eye2)
+        c = jnp.abs(det) ** (-1.0 / (2 * N))
+        return 0.5 * (c[..., None, None] * Z + inv / c[..., None, None])
 
     Z = jax.lax.fori_loop(0, SIGN_STEPS, newton, H)  # a loop, not unrolled: compiles in ~1 s
     eye = jnp.eye(N)
     W11, W12, W21, W22 = Z[..., :N, :N], Z[..., :N, N:], Z[..., N:, :N], Z[..., N:, N:]
     M = jnp.concatenate([W12, W22 + eye], -2)  # M X = -[W11 + I; W21], least squares
     rhs = -jnp.concatenate([W11 + eye, W21], -2)
-    X = jnp.linalg.solve(_t(M) @ M, _t(M) @ rhs)
+    X = solve_small(_t(M) @ M, _t(M) @ rhs)[0]
     X = 0.5 * (X + _t(X))
     for _ in range(KLEINMAN_STEPS):
         K = _t(B) @ X / R[..., None, None]
         X = _lyapunov(A - B @ K, Q + _t(K) @ K * R[..., None, None])
-    return X
+    # sign(H)^2 = I only if H has no imaginary-axis eigenvalues: then X is the stabilising solution.
+    sign_err = jnp.linalg.norm(Z @ Z - eye2, axis=(-2, -1)) / jnp.sqrt(2.0 * N)
+    return X, sign_err
 
 
 def residual(A, B, Q, R, X):
@@ -94,10 +122,8 @@ def gain(p, dtype=jnp.float64):
     Q, R = weights(p.gains)
     shape = jnp.broadcast_shapes(A.shape[:-2], Q.shape[:-2])
     A, B = jnp.broadcast_to(A, shape + A.shape[-2:]), jnp.broadcast_to(B, shape + B.shape[-2:])
-    X = care(A, B, Q, R)
+    X, sign_err = care(A, B, Q, R)
     K = (_t(B) @ X)[..., 0, :] / R[..., None]
-    # The stabilising solution is the symmetric positive semi-definite one (eigvalsh runs on any device).
-    psd = jnp.linalg.eigvalsh(jnp.where(jnp.isfinite(X), X, 0.0))[..., 0] > -1e-9 * jnp.linalg.norm(X, axis=(-2, -1))
-    ok = jnp.all(jnp.isfinite(K), -1) & (residual(A, B, Q, R, X) < 1e-6) & psd
+    ok = jnp.all(jnp.isfinite(K), -1) & (residual(A, B, Q, R, X) < 1e-6) & (sign_err < 1e-6)
     K = jnp.where(ok[..., None], K, 0.0)
     return tuple(K[..., i].astype(dtype) for i in range(N)), ok

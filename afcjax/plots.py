@@ -150,6 +150,9 @@ def heatmap_figure(spec, df, metric):
             cb.set_label(f"{metric} ({unit})", fontsize=8)
         ax.set_title(lab)
         ax.set_xlabel(axis_label(x))
+        for a, v, setscale in ((x, xs, ax.set_xscale), (y, ys, ax.set_yscale)):
+            if a not in LABELS and _geometric(v):  # a logspace axis reads best on a log scale
+                setscale("log")
         for a, ticks, setter in ((x, xs, ax.set_xticks), (y, ys, ax.set_yticks)):
             if a in LABELS:
                 setter(ticks, [LABELS[a][int(i)] for i in ticks])
@@ -173,6 +176,11 @@ def heatmap_figure(spec, df, metric):
     leg.get_frame().set_edgecolor("0.5")
     fig.suptitle(f"{spec.name}: {metric}")
     return fig
+
+
+def _geometric(v) -> bool:
+    v = np.asarray(v, float)
+    return v.size > 2 and bool(np.all(v > 0)) and v[-1] / v[0] >= 10 and np.allclose(np.diff(np.log(v)), np.log(v[1] / v[0]))
 
 
 def _n_axes(spec):

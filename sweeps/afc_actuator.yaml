@@ -6,7 +6,7 @@ name: afc_actuator
 description: Actuator bandwidth x saturation; AFC (filtered, ILC) and PID.
 controllers: [afc, pid]
 axes:
-  actuator.bandwidth: {logspace: [0, 2, 13]}             # Hz: tau_a = 1 / (2 pi f), 159 ms .. 1.6 ms
+  actuator.bandwidth: {logspace: [1, 100, 13]}           # Hz: tau_a = 1 / (2 pi f), 159 ms .. 1.6 ms
   actuator.f_max: {linspace: [2000, 12000, 11]}          # N
 metrics: [e_max_after_2s, e_rms, fa_peak, mhat_final]
 plot:

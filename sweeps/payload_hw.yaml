@@ -27,5 +27,4 @@ plot:
   reduce: max
   threshold: {metric: e_max_after_2s, value: 0.005}      # 5 mm tracking band
   capacity: true
-  clip: 95                                                # PD's 0.2-0.5 m errors would flatten the rest
 chunk_size: 1024

@@ -110,3 +110,10 @@ def test_a_failed_riccati_solve_is_a_status():
     assert m.status.tolist() == ["ok", "riccati_failed"]
     assert np.isnan(m.e_rms[1]) and np.isfinite(m.e_rms[0])
     assert "riccati_failed" in metrics.STATUS_NAMES
+
+
+def test_lqi_solve_calls_no_lapack():
+    """Two CPU devices calling LAPACK at once (a sharded sweep) deadlocked: the solve is plain jnp."""
+    p = P.Params(gains=P.Gains(q1=jnp.ones(4) * 1e4))
+    text = jax.jit(lambda p: lqi.gain(p)).lower(p).as_text()
+    assert "custom_call" not in text

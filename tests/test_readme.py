@@ -56,3 +56,26 @@ def test_ride_paragraph_matches_the_committed_cells():
     assert f"({at('afc', 'E', 40, 'aw'):.1f} against {at('passive', 'E', 40, 'aw'):.1f} m/s²)" in FLAT
     assert f"{at('afc', 'E', 40, 'aw') / at('passive', 'E', 40, 'aw'):.2f} of passive's on class E" in FLAT
     assert f"{at('afc', 'C', 25, 'liftoff_share'):.0%} of the window on class C at 25 m/s" in FLAT
+
+
+def test_headline_paragraph_matches_the_committed_cells():
+    """"Where AFC breaks": the payload_hw numbers against results/payload_hw/cells.csv, the capacity
+    line from docs/MODEL.md 8.4, and the comparison table against results/compare/."""
+    c = _cells("payload_hw")
+    f_star = (c["disturbance.constant.force"] + c["vehicle.payload"] * 9.81) * (1 + 18812 / 250000) + 18812 * 0.04
+    inside = c[f_star <= 10000]
+    by = {k: g for k, g in inside.groupby("controller")}
+    assert f"Inside the line ({len(by['afc'])} of {len(c[c.controller == 'afc'])} cells" in FLAT
+    assert f"`e_ss` at most {by['afc'].e_ss.max() * 1e3:.2f} mm" in FLAT
+    assert f"its median `e_max_after_2s` is {by['afc'].e_max_after_2s.median() * 1e3:.1f} mm" in FLAT
+    band = by["afc"][by["afc"].e_max_after_2s <= 0.005]
+    assert f"only up to {band['vehicle.payload'].max():.0f} kg of payload ({len(band) / len(by['afc']):.0%} of the cells)" in FLAT
+    assert f"(`e_ss` at most {by['pid'].e_ss.max() * 1e3:.1f} mm), but its median error after 2 s is {by['pid'].e_max_after_2s.median() * 1e2:.1f} cm" in FLAT
+    lqi = c.assign(beyond=f_star > 10000)[c.controller == "lqi"]
+    assert (f"fails (`max_steps`) in the {int(lqi[lqi.beyond].failed.sum())} cells beyond the line and in "
+            f"{int(lqi[~lqi.beyond].failed.sum())} cells") in FLAT
+    t = pd.read_csv(ROOT / "results/compare/tuned_vs_tuned.csv").set_index("controller")
+    for ctrl, r in t.iterrows():
+        row = (f"| {ctrl} | {r.objective:.3f} | {1e3 * r.nominal_e_max_after_2s:.1f} / {1e3 * r.worst_e_max_after_2s:.1f} | "
+               f"{r.nominal_fa_peak / 1e3:.1f} / {r.worst_fa_peak / 1e3:.1f} |")
+        assert row in README, row

@@ -389,3 +389,16 @@ def test_heatmap_scale_options_and_capacity_line(tiny_run):
     v = afcjax.params.Vehicle()
     f_star = (fc + mp * v.g) * (1 + v.ks / v.kt) + v.ks * 0.04
     np.testing.assert_allclose(f_star, 6000.0, rtol=1e-12)
+
+
+def test_a_derived_axis_turns_on_what_its_target_needs(tmp_path):
+    """actuator.bandwidth sets actuator.tau: the lag must be compiled in (it was silently left out)."""
+    from afcjax import chunks
+
+    f = tmp_path / "bw.yaml"
+    f.write_text("name: bw\ncontrollers: [pid]\naxes:\n  actuator.bandwidth: {values: [5, 50]}\n")
+    spec = sweepfile.load(f)
+    static = chunks.static_for(spec, spec.controllers[0])
+    assert static.lag is True
+    np.testing.assert_allclose(chunks.possible_values(spec, spec.controllers[0], "actuator.tau"),
+                               1 / (2 * np.pi * np.array([5.0, 50.0])))

@@ -1,0 +1,90 @@
+"""`python -m afcjax.compare TUNE_FILE ...`: tuned against tuned (docs/MODEL.md 8.4).
+
+Each tune file's tuned gains (results/tune-<name>/tuned.yaml, written by `afcjax tune`) are run
+on that file's batch and on its nominal scenario (the file's base: the paper's scenario). The files
+must share one objective and batch, so that the table compares like with like; that is checked.
+Ride metrics (aw, power_mean) are computed on the bump road over [onset + fade, t_end] = [6, 20] s.
+Writes results/compare/tuned_vs_tuned.csv and prints it.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from . import core, io, params as P, tunefile
+from .objective import FAILED_COST, aggregate, scenario_costs
+
+COLUMNS = ("e_max_after_2s", "fa_peak", "power_mean", "aw")
+DEFAULT = ["sweeps/tune_pd_common.yaml", "sweeps/tune_pid.yaml", "sweeps/tune_lqi.yaml", "sweeps/tune_afc.yaml",
+           "sweeps/tune_afc_pid.yaml"]
+
+
+def label(spec) -> str:
+    if spec.controller != "afc":
+        return spec.controller
+    return "afc" + ("" if spec.outer == "pd" else f"+{spec.outer}") + ("" if spec.loop == "filtered" else f" ({spec.loop})")
+
+
+def _same_task(specs):
+    key = lambda s: (s.weights, s.limits, s.penalty, s.aggregate, s.aggregate_param, repr(s.axes), repr(s.samples),
+                     s.base, s.model)
+    first = key(specs[0])
+    for s in specs[1:]:
+        if key(s) != first:
+            raise ValueError(f"{s.file} does not share the objective and batch of {specs[0].file}; "
+                             "tuned against tuned needs one task")
+
+
+def run_one(spec, gains: dict) -> dict:
+    """The row of one tuned controller: objective over the batch, nominal and worst-of-batch metrics."""
+    g = {f"gains.{k}": v for k, v in gains.items()}
+    kw = dict(loop=spec.loop, mass=spec.mass, outer=spec.outer, road=spec.model["road"], t_end=spec.model["t_end"],
+              ride=True)
+    batch = P.resolve_derived({**spec.base, **spec.scenarios(), **g})
+    m = core.simulate(spec.controller, overrides=batch, **kw).metrics
+    nominal = core.simulate(spec.controller, overrides={**spec.base, **g}, **kw).metrics.iloc[0]
+    ok = (m.status == "ok").to_numpy()
+    safe = {k: np.where(ok, m[k].to_numpy(), 0.0) for k in spec.weights.keys() | spec.limits.keys()}
+    costs = np.where(ok, np.asarray(scenario_costs(safe, spec.weights, spec.limits, spec.penalty)), FAILED_COST)
+    row = {"controller": label(spec), "tune_file": spec.file, "objective": float(aggregate(costs, spec.aggregate,
+                                                                                          spec.aggregate_param)),
+           "batch_ok": int(ok.sum()), "batch_n": len(ok)}
+    row.update({f"nominal_{k}": nominal[k] for k in COLUMNS})
+    row.update({f"worst_{k}": float(m[k].max()) if ok.all() else np.nan for k in COLUMNS})
+    row.update({f"gain_{k}": v for k, v in gains.items()})
+    return row
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="afcjax compare", description="Tuned against tuned: run each tune file's tuned "
+                                 "gains on the shared batch and nominal scenario; writes tuned_vs_tuned.csv.")
+    ap.add_argument("files", nargs="*", default=DEFAULT, help=f"tune files (default: {' '.join(DEFAULT)})")
+    ap.add_argument("--out", type=Path, default=Path("results/compare"), help="output folder (default results/compare)")
+    args = ap.parse_args(argv)
+    try:
+        specs = [tunefile.load(f) for f in args.files]
+        _same_task(specs)
+        gains = []
+        for s in specs:
+            path = Path("results") / f"tune-{s.name}" / "tuned.yaml"
+            if not path.is_file():
+                raise ValueError(f"{path} is missing: run `python -m afcjax.tune {s.file}` first")
+            gains.append(yaml.safe_load(path.read_text())["base"]["gains"])
+        io.check_out(args.out)
+    except (io.FileError, ValueError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    table = pd.DataFrame([run_one(s, g) for s, g in zip(specs, gains)])
+    args.out.mkdir(parents=True, exist_ok=True)
+    io.atomic_write(args.out / "tuned_vs_tuned.csv", lambda p: table.to_csv(p, index=False, float_format="%.6g"))
+    print(table.to_string(index=False))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

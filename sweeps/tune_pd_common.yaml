@@ -1,0 +1,19 @@
+# Tune PD (Kp, Kd, Ka) on the objective and batch of tune_afc.yaml, so that the comparison
+# table (afcjax.compare) puts tuned against tuned. (tune_pd.yaml has its own, older objective.)
+name: pd_common
+controller: pd
+tune:
+  kp: {init: 0.3, bounds: [0.03, 30]}
+  kd: {init: 0.05, bounds: [0.005, 5]}
+  ka: {init: 29500, bounds: [3000, 100000]}
+objective:
+  weights: {itae: 10.0, accel_rms: 0.01}
+  limits: {fa_peak: 15000}
+  penalty: 100
+  aggregate: smoothmax
+  temperature: 0.05
+batch:
+  axes:
+    vehicle.payload: {linspace: [0, 500, 3]}
+    disturbance.constant.force: {linspace: [0, 5000, 3]}
+optimizer: {name: adam, learning_rate: 0.1, steps: 30, tol: 1.0e-5}
