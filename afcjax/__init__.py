@@ -52,3 +52,11 @@ try:
     __version__ = _version("afcjax")
 except _NF:  # running from a source tree
     __version__ = "0.0.0"
+
+
+def __getattr__(name):  # afcjax.linear on first use (so that `python -m afcjax.linear` runs it once)
+    if name == "linear":
+        import importlib
+
+        return importlib.import_module(".linear", __name__)
+    raise AttributeError(f"module 'afcjax' has no attribute {name!r}")

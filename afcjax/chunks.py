@@ -1,6 +1,8 @@
 """One chunk of a sweep: its parameters in, its rows out. Used by the local runner and by Dask workers."""
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import pandas as pd
 
@@ -40,6 +42,37 @@ def chunk_params(spec, ctrl, cols, size):
     return p
 
 
+class LinearOut(NamedTuple):
+    """A chunk's linear-analysis outputs in the shape of core.BatchOut (no steps: no integration)."""
+    metrics: dict
+    status: np.ndarray
+    steps: np.ndarray
+    rejected: np.ndarray
+    n_rhs: np.ndarray
+
+
+def linear_only(spec) -> bool:
+    """A sweep that asks only for linear metrics runs no time integration (docs/MODEL.md 8.5)."""
+    return set(spec.metrics) <= set(M.LINEAR_METRICS)
+
+
+def linear_chunk(static, p) -> LinearOut:
+    from . import linear
+
+    lin = linear.linearise(static, p)
+    status = np.array([M.STATUS_NAMES.index(s) for s in lin.status])
+    zero = np.zeros(len(status), int)
+    return LinearOut(linear.metrics(lin), status, zero, zero, zero)
+
+
+def with_linear(spec, static, p, out):
+    """The simulated chunk's metrics plus the linear ones the sweep asks for (NaN where the linear
+    analysis is not ok); the status stays the simulation's."""
+    if not set(spec.metrics) & set(M.LINEAR_METRICS):
+        return out
+    return out._replace(metrics={**out.metrics, **linear_chunk(static, p).metrics})
+
+
 def chunk_frame(out, ctrl, cols, lo, hi):
     """The rows of scenarios [lo, hi) from a batch's outputs (padding dropped)."""
     n = hi - lo
@@ -48,7 +81,7 @@ def chunk_frame(out, ctrl, cols, lo, hi):
         v = np.asarray(v)[:n]
         df[k] = np.asarray(P.LABELS[k], object)[v.astype(int)] if k in P.LABELS else v
     df["controller"] = ctrl.label
-    for k in M.METRICS:
+    for k in M.SWEEP_METRICS:
         if k in out.metrics:
             df[k] = np.asarray(out.metrics[k])[:n]
     df["status"] = M.status_names(np.asarray(out.status)[:n])

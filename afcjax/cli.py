@@ -1,4 +1,4 @@
-"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare."""
+"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare | linear."""
 from __future__ import annotations
 
 import sys
@@ -9,6 +9,7 @@ COMMANDS = {
     "tune": ("afcjax.tune", "tune gains by gradient descent over a scenario batch"),
     "ride": ("afcjax.ride_report", "ride figures: road PSD, comfort vs road holding, trace, response PSDs"),
     "compare": ("afcjax.compare", "tuned against tuned: each tune file's gains on the shared batch"),
+    "linear": ("afcjax.linear_report", "linear analysis: modes, frequency responses, Bode and pole figures, band"),
 }
 
 

@@ -16,7 +16,7 @@ import jax
 import numpy as np
 
 from . import core
-from .chunks import chunk_frame, chunk_params, static_for
+from .chunks import chunk_frame, chunk_params, linear_chunk, linear_only, static_for, with_linear
 
 _EXES: dict = {}  # per worker process: (static, lanes) -> compiled executable
 
@@ -47,6 +47,8 @@ def compute_chunk(spec, ci, lo, hi, size, blocks, static):
     ctrl = spec.controllers[ci]
     cols = spec.columns(lo, hi)
     p = chunk_params(spec, ctrl, cols, size)
+    if linear_only(spec):  # no time integration
+        return chunk_frame(linear_chunk(static, p), ctrl, cols, lo, hi)
     bs = size // blocks
     key = (static, bs)
     outs = []
@@ -56,7 +58,7 @@ def compute_chunk(spec, ci, lo, hi, size, blocks, static):
             _EXES[key] = core.compiled(static).lower(pb).compile()
         outs.append(_EXES[key](pb))
     out = jax.tree_util.tree_map(lambda *x: np.concatenate([np.asarray(v) for v in x]), *outs)
-    return chunk_frame(out, ctrl, cols, lo, hi)
+    return chunk_frame(with_linear(spec, static, p, out), ctrl, cols, lo, hi)
 
 
 def _set_cache(cache_dir):

@@ -204,6 +204,20 @@ def flatten(doc: Doc, mapping, prefix, key_prefix) -> dict:
     return out
 
 
+def run_or_refuse(file, fn):
+    """(fn(), 0); a FileError or ValueError instead prints `error: ...` on stderr and gives (None, 2):
+    the CLIs' bad-input contract (a message, exit code 2, no traceback)."""
+    import sys
+
+    try:
+        return fn(), 0
+    except FileError as e:
+        print(f"error: {e}", file=sys.stderr)
+    except ValueError as e:
+        print(f"error: {file}: {e}", file=sys.stderr)
+    return None, 2
+
+
 def check_out(out: Path):
     """An output folder must be a folder, or a path whose existing part is one; checked before any work."""
     out = Path(out)

@@ -16,9 +16,14 @@ UNITS = {
     # ride metrics over the window [t_w, t_end] (docs/MODEL.md section 8.2)
     "aw": "m/s^2", "vdv": "m/s^1.75", "liftoff_share": "1", "ride_accel_rms": "m/s^2",
     "ride_tyre_load_rms": "1", "ride_travel_max": "m", "power_mean": "W",
+    # linear analysis (afcjax.linear, docs/MODEL.md 8.5): no time integration
+    "max_real_pole": "1/s", "min_damping": "1", "wheel_hop_damping": "1", "spectral_radius": "1",
+    "growth_rate": "1/s",
     "status": "", "steps": "", "rejected": "", "rhs_evals": "",
 }
-METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected", "rhs_evals"))
+LINEAR_METRICS = ("max_real_pole", "min_damping", "wheel_hop_damping", "spectral_radius", "growth_rate")
+METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected", "rhs_evals") + LINEAR_METRICS)
+SWEEP_METRICS = METRICS + LINEAR_METRICS  # what a sweep may ask for
 RIDE_METRICS = ("aw", "vdv", "liftoff_share", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_max", "power_mean")
 
 
@@ -77,7 +82,7 @@ def compute(sol: dopri.Solution, params, static) -> dict:
 
 
 # The integrator's statuses, then those a solve sets itself.
-STATUS_NAMES = dopri.STATUS_NAMES + ("riccati_failed",)
+STATUS_NAMES = dopri.STATUS_NAMES + ("riccati_failed", "saturated", "no_equilibrium")
 RICCATI_FAILED = STATUS_NAMES.index("riccati_failed")  # LQI: no stabilising gain for this lane's weights
 
 

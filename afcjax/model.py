@@ -147,13 +147,18 @@ def sprung_mass(p: Params):
     return p.vehicle.ms0 + p.vehicle.payload
 
 
-def body_forces(static: Static, p: Params, t, y):
+def inputs(static: Static, p: Params, t):
+    """u = (z_r, F_d): the road height and the external force at t, the vector field's inputs."""
+    return road(static, p, t), external_force(p.disturbance, t)
+
+
+def body_forces(static: Static, p: Params, fd, y):
     """S: every force on the body except the actuator's, N (upward positive). y: the state's view (Layout.view)."""
     v = p.vehicle
     s = v.ks * (y["zu"] - y["zs"]) + v.c * (y["vu"] - y["vs"])
     if static.stops is not False:  # None (not resolved from a batch): compiled in, as lag
         s = s + stop_force(p, y)
-    return s - external_force(p.disturbance, t) - v.payload_weight * v.payload * v.g
+    return s - fd - v.payload_weight * v.payload * v.g
 
 
 def stop_force(p: Params, y):
@@ -230,9 +235,9 @@ def command(static: Static, p: Params, st: dict, noise):
     return st["hold"]  # sampled: the held command
 
 
-def actuator(static: Static, p: Params, t, st: dict, noise):
+def actuator(static: Static, p: Params, fd, st: dict, noise):
     """(F_a measured, saturated command into the lag, unsaturated command, body force sum S)."""
-    S = body_forces(static, p, t, st)
+    S = body_forces(static, p, fd, st)
     if static.controller == "afc" and static.loop == "ideal":  # solve the algebraic loop: M^ zs'' = F_outer
         fa = (sprung_mass(p) / st["mhat"]) * outer(static, p, st, noise) - S
         return fa, jnp.zeros_like(S), fa, S
@@ -265,15 +270,24 @@ def _mass_rate(p: Params, m: Measured, mhat):
 
 
 def vector_field(static: Static):
+    """f(t, y, p), the inputs evaluated at t: what the integrator solves."""
+    f_u = vector_field_inputs(static)
+    return lambda t, y, p: f_u(t, y, inputs(static, p, t), p)
+
+
+def vector_field_inputs(static: Static):
+    """f(t, y, u, p) with the inputs u = (z_r, F_d) explicit: the same vector field, which
+    afcjax.linear differentiates in y and u (docs/MODEL.md 8.5). t still sets the noise and the
+    metric windows."""
     lay = layout(static)
 
-    def f(t, y, p: Params):
+    def f(t, y, u_in, p: Params):
+        zr, fd = u_in
         v = p.vehicle
         st = lay.view(y)
         m_s = sprung_mass(p)
         noise = _noise(static, p, t)
-        fa, usat, u, S = actuator(static, p, t, st, noise)
-        zr = road(static, p, t)
+        fa, usat, u, S = actuator(static, p, fd, st, noise)
         ft, ft_free = tyre_force(static, p, st, zr)
         a_s = (S + fa) / m_s
         wheel = -ft - v.ks * (y[ZU] - y[ZS]) - v.c * (y[VU] - y[VS]) - fa
@@ -322,7 +336,7 @@ def sample_update(static: Static):
         noise = None
         if noise_channels(static):
             noise = sensors.sampled(p.sensors, jnp.round(t / p.afc.Ts), noise_channels(static))
-        fa, _, _, S = actuator(static, p, t, st, None)
+        fa, _, _, S = actuator(static, p, external_force(p.disturbance, t), st, None)
         a_s = (S + fa) / sprung_mass(p)
         new = outer(static, p, st, noise) + estimate(static, p, fa, a_s, st["mhat"], noise)
         if not lay.has("pending"):
@@ -339,7 +353,7 @@ def _outputs(static: Static, t, y, dy, p: Params) -> dict:
     st = lay.view(y)
     a_s = dy[VS]
     if static.controller == "afc" and static.loop == "ideal":
-        fa = actuator(static, p, t, st, _noise(static, p, t))[0]
+        fa = actuator(static, p, external_force(p.disturbance, t), st, _noise(static, p, t))[0]
     else:  # the measured force, without the external-force terms that only `ideal` needs
         u = _saturate(static, p, command(static, p, st, _noise(static, p, t)))
         fa = jnp.where(p.actuator.tau > 0, st["fa"], u) if "fa" in st else u

@@ -17,7 +17,7 @@ CONTROLLERS = ("passive", "pd", "pid", "lqi", "afc")
 OUTERS = ("pd", "pid", "lqi")  # the law AFC adds its estimate to (Static.outer); pd, pid, lqi alone are these laws
 LOOPS = ("filtered", "ideal", "sampled")
 MASS_LAWS = ("fixed", "ilc")
-ROADS = ("bump_hole", "step", "half_cosine", "flat", "iso8608")
+ROADS = ("bump_hole", "step", "half_cosine", "flat", "iso8608", "sine")
 ROAD_CLASSES = "ABCDEFGH"  # ISO 8608 classes; G_d(n0) geometric means 16e-6 * 4**k m^3 (FIELD_NOTES.md)
 
 
@@ -65,6 +65,7 @@ class Road:
     speed: float = 20.0  # m/s
     seed: float = 0.0  # integer 0 .. 2**24 - 1 (exact in float32); one seed is one spatial road
     fade: float = 1.0  # raised-cosine fade-in after the onset, s; also starts the ride window
+    freq: float = 1.0  # sine road: z_r = height sin(2 pi freq (t - onset)) from the onset, Hz
 
 
 @_pytree
@@ -287,7 +288,7 @@ _POSITIVE = {
     "afc.tau_f", "afc.Ts", "solver.rtol", "solver.atol", "disturbance.road.duration",
     "afc.mass0", "actuator.f_max", "solver.h_max",
     "bounds.body_travel", "bounds.suspension_travel", "bounds.tyre_deflection",
-    "disturbance.road.speed", "disturbance.road.waviness", "stops.gap",
+    "disturbance.road.speed", "disturbance.road.waviness", "stops.gap", "disturbance.road.freq",
     "gains.q5", "gains.ru", "actuator.slew",
     "actuator.bandwidth", "afc.mass0_ratio",  # derived axes with their own rule
 }
@@ -433,14 +434,22 @@ USES = {
     "sensors.force_scale": _AFC, "sensors.force_bias": _AFC, "sensors.force_noise": _AFC,
     "sensors.bandwidth": _CONTINUOUS,  # the sampled loop draws white noise per sample instead
     "disturbance.road.duration": {"road": ("bump_hole", "half_cosine")},
-    "disturbance.road.height": {"road": ("bump_hole", "half_cosine", "step")},
-    "disturbance.road.onset": ({"road": ("bump_hole", "half_cosine", "step", "iso8608")}, {"ride": (True,)}),
+    "disturbance.road.height": {"road": ("bump_hole", "half_cosine", "step", "sine")},
+    "disturbance.road.freq": {"road": ("sine",)},
+    "disturbance.road.onset": ({"road": ("bump_hole", "half_cosine", "step", "iso8608", "sine")}, {"ride": (True,)}),
     # the fade also starts the ride window (t_w = onset + fade + ride.delay)
     "disturbance.road.fade": ({"road": ("iso8608",)}, {"ride": (True,)}),
     "disturbance.road": {"road": ("iso8608",)},  # gd0, waviness, speed, seed (and class)
     "ride": {"ride": (True,)},
     "stops.k": {"stops": (True, None)},
 }
+
+
+# What the linear analysis (afcjax.linear, docs/MODEL.md 8.5) does not read: it linearises with M^
+# fixed, at z_r = 0 and F_d = F_c, without the harmonic force, sensor errors, stops, unilateral tyre
+# or integrator settings. A sweep of linear metrics only warns for these, as for USES.
+LINEAR_UNREAD = ("gains.A", "gains.B", "afc.mass_min", "afc.mass_max", "disturbance.harmonic", "disturbance.road",
+                 "sensors", "stops", "tyre", "ride", "solver", "bounds", "actuator.slew")
 
 
 def uses(static: Static, path: str) -> bool:
@@ -517,7 +526,7 @@ UNITS = {
     "disturbance.road.class": "", "tyre.unilateral": "1", "stops.gap": "m", "stops.k": "N/m",
     "ride.delay": "s", "gains.ki": "1/s", "gains.q1": "1/m^2", "gains.q2": "s^2/m^2", "gains.q3": "1/m^2",
     "gains.q4": "s^2/m^2", "gains.q5": "1/(m s)^2", "gains.ru": "1/N^2", "gains.antiwindup": "1", "afc.delay": "1", "actuator.slew": "N/s",
-    "actuator.bandwidth": "Hz", "sensors.accel_scale": "1", "sensors.accel_bias": "m/s^2",
+    "actuator.bandwidth": "Hz", "disturbance.road.freq": "Hz", "sensors.accel_scale": "1", "sensors.accel_bias": "m/s^2",
     "sensors.accel_noise": "m/s^2", "sensors.force_scale": "1", "sensors.force_bias": "N", "sensors.force_noise": "N",
     "sensors.position_bias": "m", "sensors.position_noise": "m", "sensors.velocity_bias": "m/s",
     "sensors.velocity_noise": "m/s", "sensors.bandwidth": "Hz", "sensors.seed": "1",

@@ -243,12 +243,18 @@ def convergence_figure(hist, names):
     a1.grid(alpha=0.3)
     for g in names:
         a2.plot(hist.iteration, hist[g] / hist[g].iloc[0], label=g)
-    a2.set_xlabel("iteration")
-    a2.set_ylabel("gain / initial gain")
-    a2.set_title("gains")
-    a2.legend(fontsize=8)
-    a2.grid(alpha=0.3)
+    finish_axes(a2, "iteration", "gain / initial gain", "gains")
     return fig
+
+
+def finish_axes(ax, xlabel, ylabel, title, legend=True):
+    """Labels, title, a light grid and a small legend: the common end of a line figure's axes."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    if legend:
+        ax.legend(fontsize=8)
 
 
 def tune_comparison_figure(runs, cost_paper, cost_tuned, how):

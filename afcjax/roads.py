@@ -118,6 +118,8 @@ def road_height(kind: str, road, t, lines=None, m: int = 0):
         return jnp.where(inside, 0.5 * road.height * (1 - cos2pi(s)), 0.0)
     if kind == "step":
         return jnp.where(t >= road.onset, road.height, 0.0)
+    if kind == "sine":  # for steady-state checks of the frequency responses (afcjax.linear)
+        return jnp.where(t >= road.onset, road.height * sin2pi(road.freq * (t - road.onset)), 0.0)
     if kind == "flat":
         return jnp.zeros_like(t)
     raise ValueError(f"unknown road {kind!r}")
@@ -127,7 +129,7 @@ def road_breakpoints(kind: str, road):
     inf = jnp.full_like(road.onset, jnp.inf)
     if kind in ("bump_hole", "half_cosine"):
         return [road.onset, road.onset + road.duration]
-    if kind == "step":
+    if kind in ("step", "sine"):
         return [road.onset, inf]
     if kind == "iso8608":
         return [road.onset, road.onset + road.fade]

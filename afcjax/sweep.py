@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from . import cluster, core, io, metrics as M, params as P, parallel, plots, sweepfile
-from .chunks import chunk_frame, chunk_params, static_for
+from .chunks import chunk_frame, chunk_params, linear_chunk, linear_only, static_for, with_linear
 
 STATE = ".sweep-state.json"  # what the chunks in this folder were computed from
 
@@ -73,11 +73,15 @@ def run_local(spec, size, todo, done):
             ctrl = spec.controllers[ci]
             cols = spec.columns(lo, hi)
             p = chunk_params(spec, ctrl, cols, size)
-            if ctrl.label not in exes:  # compile once per controller, timed apart from running
-                t0 = time.perf_counter()
-                exes[ctrl.label] = parallel.sharded(static_for(spec, ctrl)).lower(p).compile()
-                compile_s[ctrl.label] = time.perf_counter() - t0
-            launched = (job, cols, exes[ctrl.label](p))  # async dispatch
+            static = static_for(spec, ctrl)
+            if linear_only(spec):  # no time integration
+                launched = (job, cols, linear_chunk(static, p))
+            else:
+                if ctrl.label not in exes:  # compile once per controller, timed apart from running
+                    t0 = time.perf_counter()
+                    exes[ctrl.label] = parallel.sharded(static).lower(p).compile()
+                    compile_s[ctrl.label] = time.perf_counter() - t0
+                launched = (job, cols, with_linear(spec, static, p, exes[ctrl.label](p)))  # async dispatch
         if pending is not None:
             (pci, plo, phi), pcols, pres = pending
             done(pending[0], chunk_frame(pres, spec.controllers[pci], pcols, plo, phi))

@@ -258,7 +258,7 @@ def _plot(doc, p, axis_names, metric_names):
     t = p.get("threshold")
     if t is not None:
         check_keys(doc, t, ("metric", "value"), "plot.threshold")
-        metric = _choice(doc, "plot.threshold.metric", t.get("metric"), M.METRICS)
+        metric = _choice(doc, "plot.threshold.metric", t.get("metric"), M.SWEEP_METRICS)
         value = float(number(doc, "plot.threshold.value", t.get("value")))
         if not np.isfinite(value):
             raise doc.error("plot.threshold.value", f"must be a finite number; got {value}")
@@ -321,7 +321,7 @@ def load(path, *, force=False) -> SweepSpec:
     mets = d.get("metrics", ["e_max_after_2s", "e_rms"])
     if not isinstance(mets, list) or not mets:
         raise doc.error("metrics", "must be a non-empty list of metric names")
-    mets = [_choice(doc, f"metrics[{i}]", m, M.METRICS) for i, m in enumerate(mets)]
+    mets = [_choice(doc, f"metrics[{i}]", m, M.SWEEP_METRICS) for i, m in enumerate(mets)]
     chunk = number(doc, "chunk_size", d.get("chunk_size", 2048), integer=True)
     if chunk < 1:
         raise doc.error("chunk_size", f"must be >= 1; got {chunk}")
@@ -331,6 +331,9 @@ def load(path, *, force=False) -> SweepSpec:
              **{p: f"samples.ranges.{p}" for p in (samples or {}).get("ranges", {})},
              **{p: f"controllers[{i}].base.{p}" for i, c in enumerate(controllers) for p in c.base}}
     _ride_checks(doc, d, model, mets, where)
+    if set(mets) <= set(M.LINEAR_METRICS) and d.get("trajectories"):
+        raise doc.error("trajectories", f"this sweep asks only for linear metrics ({', '.join(mets)}) and runs no "
+                        "time integration, so it has no trajectories; add a simulated metric or drop trajectories:")
     _check_size(doc, space, len(controllers), force)
     spec = SweepSpec(
         name=name, file=str(path), hash=hashlib.sha256("\0".join([doc.text, *included]).encode()).hexdigest(),
@@ -346,6 +349,9 @@ def load(path, *, force=False) -> SweepSpec:
         if broken:
             raise doc.error(broken.key, broken.message)
     spec.warnings = checks.unused(space, cases)
+    if set(mets) <= set(M.LINEAR_METRICS):
+        spec.warnings += [f"{a} is swept but the linear analysis does not read it (docs/MODEL.md 8.5): its rows repeat"
+                          for a in space.names if any(a == u or a.startswith(u + ".") for u in P.LINEAR_UNREAD)]
     return spec
 
 

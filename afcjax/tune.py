@@ -126,19 +126,20 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, help="output folder (default results/tune-<name>)")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
-    try:
+
+    def work():
         spec = tunefile.load(args.file)
         out = args.out or Path("results") / f"tune-{spec.name}"
         io.check_out(out)
         for w in spec.warnings:
             print(f"warning: {spec.file}: {w}", file=sys.stderr)
-        hist, gains, info = optimise(spec, quiet=args.quiet)
-    except io.FileError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    except ValueError as e:
-        print(f"error: {args.file}: {e}", file=sys.stderr)
-        return 2
+        return spec, out, optimise(spec, quiet=args.quiet)
+
+    try:
+        done, code = io.run_or_refuse(args.file, work)
+        if code:
+            return code
+        spec, out, (hist, gains, info) = done
     except KeyboardInterrupt:
         print("\ninterrupted; nothing written", file=sys.stderr)
         return 130

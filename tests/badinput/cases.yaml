@@ -114,3 +114,5 @@ lqi_zero_integral_weight.yaml: {expect: ["base.gains.q5", "> 0", "got 0"]}
 tune_ki_for_pd.yaml: {cmd: tune, expect: ["tune.ki", "cannot tune 'ki'", "kp, kd, ka"]}
 tune_ru_for_lqi.yaml: {cmd: tune, expect: ["tune.ru", "cannot tune 'ru'", "q1, q2, q3, q4, q5"]}
 tune_outer_on_pid.yaml: {cmd: tune, expect: ["outer", "outer law under afc"]}
+linear_sweep_with_trajectories.yaml: {expect: ["trajectories", "only for linear metrics", "no time integration"]}
+sine_road_negative_freq.yaml: {expect: ["axes.disturbance.road.freq", "> 0", "-2"]}

@@ -1,0 +1,208 @@
+"""`python -m afcjax.linear` (also `afcjax linear`, `python -m afcjax.linear_report`): modes, frequency responses and the
+figures of the linear analysis (docs/MODEL.md 8.5), for the shipped controllers at the paper's
+nominal point, and the sampled loop's stability band over the simulated `afc_mass` map.
+
+Writes to results/linear/: modes.csv, frf.csv, bode.png, poles.png, wheel_hop_damping.png and,
+when results/afc_mass_linear/cells.csv and results/afc_mass/cells.csv exist, band.png.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import io, linear, params as P
+from .plots import finish_axes
+
+CONTROLLERS = {  # label -> analyse() keywords
+    "passive": dict(controller="passive"),
+    "pd": dict(controller="pd"),
+    "pid": dict(controller="pid"),
+    "lqi": dict(controller="lqi"),
+    "afc (filtered)": dict(controller="afc"),
+    "afc (ideal)": dict(controller="afc", loop="ideal"),
+}
+FREQS = np.logspace(-1, np.log10(50.0), 400)  # Hz
+SIGMA_RUN = np.log(100.0) / 20.0  # 1/s: a deviation grows 100x within a 20 s run
+
+
+def tables(controllers=CONTROLLERS, overrides=None):
+    """(modes DataFrame, FRF DataFrame, {label: (Linearised, modes)}) at one operating point each."""
+    rows, frf, out = [], [], {}
+    for label, kw in controllers.items():
+        lin, _ = linear.analyse(overrides=overrides, **kw)
+        m = linear.modes(lin)
+        out[label] = (lin, m)
+        for i, s in enumerate(m["eig"][0]):
+            rows.append({"controller": label, "mode": i, "real": s.real, "imag": s.imag, "freq_hz": m["freq_hz"][0, i],
+                         "damping": m["damping"][0, i], "label": m["label"][0, i], "status": lin.status[0]})
+        if kw.get("controller") == "afc" and kw.get("mass", "ilc") == "ilc":
+            rows.append({"controller": label, "mode": len(m["eig"][0]), "real": 0.0, "imag": 0.0, "freq_hz": 0.0,
+                         "damping": np.nan, "label": "mass estimate (ilc: neutral at equilibrium, analysed fixed)",
+                         "status": lin.status[0]})
+        H = linear.frequency_response(lin, FREQS)[0]
+        for o, name in enumerate(linear.OUTPUTS):
+            for j, inp in enumerate(linear.INPUTS):
+                frf.append(pd.DataFrame({"controller": label, "f_hz": FREQS, "output": name, "input": inp,
+                                         "magnitude": np.abs(H[:, o, j]), "phase_deg": np.degrees(np.angle(H[:, o, j]))}))
+    return pd.DataFrame(rows), pd.concat(frf, ignore_index=True), out
+
+
+def bode_figure(frf: pd.DataFrame):
+    """Body-acceleration and tyre-load transmissibility, magnitude and phase. `ideal` is drawn
+    honestly: its body response is identically 0 (drawn at the floor) and its wheel hop undamped
+    (the peak is clipped at the ceiling)."""
+    from .plots import plt
+
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True, layout="constrained")
+    panels = (("accel", "body acceleration / road (1/s²)", 1e-1, 1e5), ("tyre_force", "tyre load / road (N/m)", 1e3, 1e8))
+    for col, (out, title, floor, ceil) in enumerate(panels):
+        for label, g in frf[(frf.output == out) & (frf.input == "zr")].groupby("controller", sort=False):
+            mag = np.clip(g.magnitude.to_numpy(), floor, ceil)
+            line, = ax[0, col].loglog(g.f_hz, mag, label=label)
+            phase = np.degrees(np.unwrap(np.radians(g.phase_deg.to_numpy())))  # a real response flips +-180 otherwise
+            ax[1, col].semilogx(g.f_hz, np.where(g.magnitude > 1e-9 * frf.magnitude.max(), phase, np.nan),
+                                color=line.get_color())
+            if out == "accel" and g.magnitude.max() < 1e-9:
+                ax[0, col].annotate(f"{label}: identically 0", (g.f_hz.iloc[len(g) // 3], floor), xytext=(0, 8),
+                                    textcoords="offset points", fontsize=8, color=line.get_color())
+            if out == "tyre_force" and g.magnitude.max() >= ceil:
+                k = int(np.argmax(g.magnitude.to_numpy()))
+                ax[0, col].annotate(f"{label}: undamped wheel hop,\ninfinite at {g.f_hz.iloc[k]:.1f} Hz (clipped)",
+                                    (g.f_hz.iloc[k], ceil), xytext=(8, -28), textcoords="offset points", fontsize=8,
+                                    color=line.get_color())
+        ax[0, col].set_title(title)
+        ax[0, col].set_ylabel("magnitude")
+        ax[1, col].set_ylabel("phase (deg)")
+        ax[1, col].set_xlabel("frequency (Hz)")
+        for a in ax[:, col]:
+            a.grid(alpha=0.3, which="both")
+    ax[0, 0].legend(fontsize=8)
+    fig.suptitle("Transmissibility from the road, linearised at the paper's operating point")
+    return fig
+
+
+def pole_figure(models: dict):
+    from .plots import plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 5.5), layout="constrained")
+    markers = "os^vDx"
+    for i, ((label, (_, m)), mk) in enumerate(zip(models.items(), markers)):
+        s = m["eig"][0]
+        style = dict(color=f"C{i}") if mk == "x" else dict(facecolors="none", edgecolors=f"C{i}")
+        ax.scatter(s.real, s.imag, marker=mk, label=label, s=44, lw=1.2, **style)
+        far = s[s.real < -60]
+        for z in far:
+            ax.annotate(f"{label}: {z.real:.0f}", (-60, 0), xytext=(4, 6 + 10 * list(models).index(label)),
+                        textcoords="offset points", fontsize=7)
+    ax.axvline(0, color="0.3", lw=0.8)
+    ax.set_xlim(-60, 5)
+    finish_axes(ax, "Re s (1/s)", "Im s (rad/s)", "Closed-loop poles (poles left of -60 1/s named at the edge)")
+    return fig
+
+
+def wheel_hop_figure(ratios=np.linspace(0.3, 2.5, 89), taus=(0.002, 0.005, 0.01, 0.02)):
+    """Wheel-hop damping of the filtered AFC loop against M^/m_s for several filter time constants
+    (from 0.3 m_s: below about 0.25 m_s the wheel and filter modes mix and the label is ambiguous)."""
+    from .plots import plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.8), layout="constrained")
+    R, T = np.meshgrid(ratios, taus)
+    _, m = linear.analyse("afc", mass="fixed", overrides={"afc.mass0_ratio": R.ravel(), "afc.tau_f": T.ravel()})
+    z = m["wheel_hop_damping"].reshape(R.shape)
+    _, mp = linear.analyse("passive")
+    for tau, row in zip(taus, z):
+        ax.plot(ratios, row, label=f"tau_f = {tau * 1e3:g} ms")
+    ax.axhline(mp["wheel_hop_damping"][0], color="0.4", ls=":", label="passive")
+    ax.axhline(0, color="0.3", lw=0.8)
+    finish_axes(ax, "M^ / m_s", "wheel-hop damping ratio", "What AFC (filtered loop, M^ fixed) leaves of the wheel-hop damping")
+    return fig, pd.DataFrame({"mass0_ratio": R.ravel(), "tau_f": T.ravel(), "wheel_hop_damping": z.ravel()})
+
+
+def band_figure(lin_cells: pd.DataFrame, sim_cells: pd.DataFrame):
+    """The exact growth rate of the sampled loop over M^_0/m_s x T_s, its sigma = 0 and
+    sigma = ln(100)/20 s contours, and the simulated afc_mass map's failed cells."""
+    import matplotlib.colors as mcolors
+
+    from .plots import plt
+
+    x, y = "afc.mass0_ratio", "afc.Ts"
+    g = lin_cells.pivot(index=y, columns=x, values="growth_rate")
+    X, Y, S = g.columns.to_numpy(), g.index.to_numpy() * 1e3, g.to_numpy()
+    fig, ax = plt.subplots(figsize=(8.5, 5.2), layout="constrained")
+    norm = mcolors.SymLogNorm(linthresh=0.05, vmin=-np.nanmax(np.abs(S)), vmax=np.nanmax(np.abs(S)))
+    mesh = ax.pcolormesh(X, Y, S, cmap="RdBu_r", norm=norm, shading="nearest")
+    cb = fig.colorbar(mesh, ax=ax)
+    cb.set_label("growth rate sigma = ln(rho) / T_s (1/s), symmetric log scale")
+    ax.contour(X, Y, S, levels=[0.0], colors="k", linewidths=1.4)
+    ax.contour(X, Y, S, levels=[SIGMA_RUN], colors="k", linewidths=1.4, linestyles="--")
+    bad = sim_cells[sim_cells.failed.astype(bool)]
+    ax.scatter(bad[x], bad[y] * 1e3, marker="x", s=14, color="0.15", lw=0.8)
+    from matplotlib.lines import Line2D
+
+    ax.legend(handles=[Line2D([], [], color="k", lw=1.4, label="sigma = 0: unstable to the right / below"),
+                       Line2D([], [], color="k", ls="--", lw=1.4, label=f"sigma = {SIGMA_RUN:.2f} 1/s: 100x in 20 s"),
+                       Line2D([], [], color="0.15", marker="x", ls="", label="simulated 20 s run failed (afc_mass)")],
+              fontsize=8, loc="upper left")
+    ax.set_xlabel("M^_0 / m_s")
+    ax.set_ylabel("sample period T_s (ms)")
+    ax.set_title("Sampled AFC loop (mass fixed): exact stability against the simulated map")
+    return fig
+
+
+def _selection(args):
+    """(controllers {label: analyse keywords}, overrides) from --controller or a sweep FILE."""
+    if args.file:
+        from . import sweepfile
+
+        spec = sweepfile.load(args.file)
+        ctrls = {c.label: dict(controller=c.controller, loop=c.loop, mass=c.mass, outer=c.outer) for c in spec.controllers}
+        return ctrls, P.resolve_derived(dict(spec.base))
+    if args.controller:
+        kw = dict(controller=args.controller, loop=args.loop, mass=args.mass, outer=args.outer)
+        return {args.controller if args.controller != "afc" else f"afc ({args.loop})": kw}, {}
+    return CONTROLLERS, {}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="afcjax linear", description="Linear analysis: modes, frequency responses, "
+                                 "Bode and pole figures, wheel-hop damping, and the sampled loop's band.")
+    ap.add_argument("file", nargs="?", help="a sweep file: analyse its controllers at its base point")
+    ap.add_argument("--controller", choices=P.CONTROLLERS, help="analyse this controller only (default: passive, "
+                    "pd, pid, lqi, afc filtered and ideal)")
+    ap.add_argument("--loop", default="filtered", choices=P.LOOPS)
+    ap.add_argument("--mass", default="ilc", choices=P.MASS_LAWS)
+    ap.add_argument("--outer", default="pd", choices=P.OUTERS)
+    ap.add_argument("--out", type=Path, default=Path("results/linear"), help="output folder (default results/linear)")
+    args = ap.parse_args(argv)
+    chosen, code = io.run_or_refuse(args.file, lambda: (io.check_out(args.out), _selection(args))[1])
+    if code:
+        return code
+    controllers, overrides = chosen
+    from .plots import plt
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    modes, frf, models = tables(controllers, overrides)
+    io.atomic_write(args.out / "modes.csv", lambda p: modes.to_csv(p, index=False, float_format="%.8g"))
+    io.atomic_write(args.out / "frf.csv", lambda p: frf.to_csv(p, index=False, float_format="%.6g"))
+    continuous = frf.magnitude.notna().any()  # the sampled loop has no frequency response
+    figs = {"bode": bode_figure(frf)} if continuous else {}
+    figs["poles"] = pole_figure(models)
+    figs["wheel_hop_damping"], wh = wheel_hop_figure()
+    io.atomic_write(args.out / "wheel_hop_damping.csv", lambda p: wh.to_csv(p, index=False, float_format="%.6g"))
+    lin_cells, sim_cells = Path("results/afc_mass_linear/cells.csv"), Path("results/afc_mass/cells.csv")
+    if lin_cells.is_file() and sim_cells.is_file():
+        figs["band"] = band_figure(pd.read_csv(lin_cells), pd.read_csv(sim_cells))
+    for name, fig in figs.items():
+        fig.savefig(args.out / f"{name}.png", dpi=110)
+        plt.close(fig)
+    print(modes.to_string(index=False))
+    print(f"-> {args.out}/ ({', '.join(f'{n}.png' for n in figs)}, modes.csv, frf.csv, wheel_hop_damping.csv)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,5 @@
+name: x
+model: {road: sine}
+controllers: [pd]
+axes:
+  disturbance.road.freq: [1, -2]
