@@ -39,8 +39,22 @@ except (RuntimeError, ValueError):  # backend already started
 # float64 is the default (MODEL.md section 6); float32 is an explicit option.
 _jax.config.update("jax_enable_x64", True)
 
-if _os.environ.get("AFCJAX_CACHE_DIR"):  # persistent compilation cache across processes
-    _jax.config.update("jax_compilation_cache_dir", _os.environ["AFCJAX_CACHE_DIR"])
+
+
+def cache_dir() -> str | None:
+    """The persistent XLA compilation cache: AFCJAX_CACHE_DIR, or by default the user's cache
+    directory ($XDG_CACHE_HOME or ~/.cache)/afcjax/xla; AFCJAX_CACHE_DIR=off (or 0, none, empty)
+    turns it off. A second run of the same sweep then loads its programs instead of compiling
+    them (benchmarks/first_map.py)."""
+    value = _os.environ.get("AFCJAX_CACHE_DIR")
+    if value is None:
+        base = _os.environ.get("XDG_CACHE_HOME") or _os.path.join(_os.path.expanduser("~"), ".cache")
+        return _os.path.join(base, "afcjax", "xla")
+    return None if value.strip().lower() in ("", "0", "off", "none", "false") else value
+
+
+if cache_dir() is not None:
+    _jax.config.update("jax_compilation_cache_dir", cache_dir())
     _jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
 
 from importlib.metadata import PackageNotFoundError as _NF, version as _version  # noqa: E402

@@ -117,3 +117,15 @@ def test_float32_stays_float32_and_is_accurate_to_its_precision():
     assert r.traj["zs"].dtype == np.float32 and r.metrics.status[0] == "ok"
     ref = reference.solve("afc", t_eval=r.t)
     assert np.max(np.abs(r.traj["zs"][0] - ref)) < 1e-6  # measured 1.3e-7 m; float64 gives 4e-9 m
+
+
+def test_compilation_cache_location(monkeypatch, tmp_path):
+    """Default under the user's cache directory; AFCJAX_CACHE_DIR moves it or turns it off."""
+    monkeypatch.delenv("AFCJAX_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert afcjax.cache_dir() == str(tmp_path / "afcjax" / "xla")
+    monkeypatch.setenv("AFCJAX_CACHE_DIR", "/some/where")
+    assert afcjax.cache_dir() == "/some/where"
+    for off in ("off", "0", "", "none"):
+        monkeypatch.setenv("AFCJAX_CACHE_DIR", off)
+        assert afcjax.cache_dir() is None
