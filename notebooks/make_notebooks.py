@@ -1,4 +1,4 @@
-"""Regenerate the three notebooks from the cells below (committed with outputs stripped).
+"""Regenerate the four notebooks from the cells below (committed with outputs stripped).
 
     python notebooks/make_notebooks.py
 """
@@ -141,6 +141,71 @@ soft actuator-force limit binds. Robustness before and after is the bottom-right
 worst first."""),
 ]
 
+NB4 = [
+    ("md", """# 04 - Beyond the paper: random roads, comparators, sensors and linear analysis
+
+The paper's scenario has an ideal actuator, perfect sensors, one bump and PD as the only baseline.
+This notebook covers what `docs/MODEL.md` section 8 adds: ISO 8608 random roads with ride metrics,
+PID and LQI tuned on the same terms as AFC, sensor errors and actuator limits, and the linear
+analysis of the same vector field. (Iteration-domain learning, `ilc-trial`, is not implemented yet.)"""),
+    ("code", SETUP),
+    ("md", """## Random roads and ride
+
+A class C road at 20 m/s, four seeds (one seed is one spatial road), unilateral tyre. `aw` is the
+ISO 2631-1 Wk-weighted body acceleration over the ride window; `ride_tyre_load_rms` is per static
+wheel load."""),
+    ("code", """\
+T = 12.0 if SMALL else 36.0
+seeds = range(2) if SMALL else range(4)
+over = {"disturbance.road.seed": list(seeds), "tyre.unilateral": 1.0, "disturbance.constant.on": 0.0}
+ride = {c: afcjax.simulate(c, road="iso8608", t_end=T, overrides=over).metrics for c in ("passive", "afc")}
+pd.concat(ride.values())[["controller", "aw", "ride_tyre_load_rms", "liftoff_share", "ride_travel_max"]]"""),
+    ("md", """AFC does not buy comfort here and costs road holding: its estimate cancels the suspension's own
+damper, so the wheel hop near 10 Hz is left almost undamped (see the linear analysis below)."""),
+    ("md", """## Comparators: what an engineer would try first
+
+PID and LQI remove the steady error that PD keeps under the 3 500 N load. With a realistic actuator
+(10 kN, 10 ms lag) every controller is compared on the paper's scenario. LQI measures the wheel's
+states too, which the others do not."""),
+    ("code", """\
+hw = {"actuator.f_max": 1e4, "actuator.tau": 0.01, "vehicle.payload": [0.0, 300.0]}
+T = 8.0 if SMALL else 20.0
+rows = [afcjax.simulate(c, t_end=T, overrides=hw).metrics for c in ("pd", "pid", "lqi", "afc")]
+rows.append(afcjax.simulate("afc", outer="pid", t_end=T, overrides=hw).metrics.assign(controller="afc+pid"))
+pd.concat(rows)[["controller", "e_max_after_2s", "e_ss", "fa_peak", "status"]]"""),
+    ("md", """## A real accelerometer
+
+With a fixed mass estimate a bias b_a costs a steady error M^ b_a / (K_a K_p); under ILC it makes M^
+drift, up for a positive bias and down for a negative one."""),
+    ("code", """\
+bias = {"sensors.accel_bias": [-0.5, 0.0, 0.5], "disturbance.harmonic.on": 0.0, "disturbance.road.height": 0.0}
+T = 6.0 if SMALL else 20.0
+fixed = afcjax.simulate("afc", mass="fixed", t_end=T, overrides=bias).metrics
+ilc = afcjax.simulate("afc", mass="ilc", t_end=T, overrides=bias).metrics
+g = afcjax.params.Gains()
+pd.DataFrame({"bias": bias["sensors.accel_bias"], "fixed: 0.04 - zs_final": 0.04 - fixed.zs_final,
+              "fixed: M^ b_a / (Ka Kp)": 290.0 * np.array(bias["sensors.accel_bias"]) / (g.ka * g.kp),
+              "ilc: mhat_final": ilc.mhat_final})"""),
+    ("md", """## Linear analysis of the same vector field
+
+`afcjax.linear` linearises afcjax's own f(t, y, u, p) with `jax.jacfwd` at each lane's equilibrium:
+modes, damping, frequency responses, and for the digital loop its exact one-period map."""),
+    ("code", """\
+from afcjax import linear
+for c, kw in [("passive", {}), ("pd", {}), ("afc", {}), ("afc", {"loop": "ideal"})]:
+    lin, m = linear.analyse(c, **kw)
+    print(f"{c:8s} {kw.get('loop', ''):8s} wheel-hop damping {m['wheel_hop_damping'][0]:.3f}")
+ratios = np.linspace(0.2, 2.6, 13 if SMALL else 61)
+lin, m = linear.analyse("afc", loop="sampled", mass="fixed", overrides={"afc.mass0_ratio": ratios, "afc.Ts": 0.002})
+plt.semilogy(ratios, np.maximum(m["growth_rate"], 1e-4), marker=".")
+plt.axhline(np.log(100) / 20, color="k", ls="--", label="100x in 20 s")
+plt.xlabel("M^_0 / m_s"); plt.ylabel("growth rate sigma (1/s), floored at 1e-4"); plt.legend()
+plt.title("sampled AFC loop, T_s = 2 ms: unstable where sigma > 0")"""),
+    ("md", """The digital loop is unstable from about 1.5 m_s at T_s = 2 ms, but grows slowly (the wheel hop)
+until about 2.1 m_s, where the fast held-force mode takes over: a 20 s simulation shows only the
+second. `python -m afcjax.linear` writes the Bode and pole figures and the full band map."""),
+]
+
 
 def build(cells, name):
     nb = nbf.v4.new_notebook()
@@ -155,3 +220,4 @@ if __name__ == "__main__":
     build(NB1, "01_paper_reproduction.ipynb")
     build(NB2, "02_robustness_maps.ipynb")
     build(NB3, "03_gain_tuning.ipynb")
+    build(NB4, "04_beyond_the_paper.ipynb")
