@@ -26,18 +26,20 @@ def default_max_steps(static: P.Static, ts_min: float, speed_max: float = 0.0) -
     return base
 
 
-def solve_one(static: P.Static, p: P.Params) -> dopri.Solution:
+def solve_one(static: P.Static, p: P.Params, *, observe=None, mhat_spline=None) -> dopri.Solution:
     """The vector field, integrator and observations wired together (pure JAX).
 
-    p's leaves are scalars (one lane) or (lanes,) arrays; the Solution is lanes-last."""
+    p's leaves are scalars (one lane) or (lanes,) arrays; the Solution is lanes-last.
+    observe: what a trajectory records (default model.observe); mhat_spline: under `ilc-trial`,
+    the trial's M^_j(t) (learning.coefficients)."""
     dtype = jnp.dtype(static.dtype)
     sampled = static.controller == "afc" and static.loop == "sampled"
     grid = dopri.Grid(static.t_end, static.n_grid, static.save_stride, static.points_per_step)
     lay = model.layout(static)
-    p = model.prepare(static, p)
+    p = model.prepare(static, p, mhat_spline)
     sol = dopri.solve(
         model.vector_field(static), model.initial_state(p, dtype, static), p,
-        grid=grid, observe=model.observe(static), extremes=model.extremes(static),
+        grid=grid, observe=observe or model.observe(static), extremes=model.extremes(static),
         breakpoints=breakpoints(static.road, p.disturbance, static.t_end,
                                 (model.ride_start(p),) if lay.ride is not None else ()),
         rtol=p.solver.rtol, atol=p.solver.atol, h_min=p.solver.h_min, h_max=p.solver.h_max,
@@ -197,6 +199,9 @@ def simulate(
     static = P.Static(controller, loop, mass, road, float(t_end), float(dt_save), stride, max_steps=max_steps,
                       dtype=dtype, ride=ride, road_lines=int(road_lines), outer=outer)
     P.check_static(static)
+    if mass == "ilc-trial":
+        raise ValueError("mass 'ilc-trial' repeats the run over trials: use afcjax.ilc.learn(...) or "
+                         "python -m afcjax.ilc FILE (docs/MODEL.md 8.6)")
     p, n = batch_params(overrides, dtype=dtype)
     P.check_params(p, static)
     static = finalize_static(static, p)

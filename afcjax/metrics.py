@@ -19,10 +19,15 @@ UNITS = {
     # linear analysis (afcjax.linear, docs/MODEL.md 8.5): no time integration
     "max_real_pole": "1/s", "min_damping": "1", "wheel_hop_damping": "1", "spectral_radius": "1",
     "growth_rate": "1/s",
+    # iteration-domain learning (afcjax.ilc, docs/MODEL.md 8.6): per trial, and per scenario
+    "mhat_mean": "kg", "converged": "1",
     "status": "", "steps": "", "rejected": "", "rhs_evals": "",
 }
 LINEAR_METRICS = ("max_real_pole", "min_damping", "wheel_hop_damping", "spectral_radius", "growth_rate")
-METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected", "rhs_evals") + LINEAR_METRICS)
+# Per trial and scenario under `ilc-trial`; mhat_* describe the M^_j(t) the trial ran with, on the save grid.
+TRIAL_METRICS = ("e_rms", "e_max_after_2s", "e_ss", "fa_peak", "mhat_min", "mhat_max", "mhat_mean")
+METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected", "rhs_evals", "mhat_mean", "converged")
+                + LINEAR_METRICS)
 SWEEP_METRICS = METRICS + LINEAR_METRICS  # what a sweep may ask for
 RIDE_METRICS = ("aw", "vdv", "liftoff_share", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_max", "power_mean")
 

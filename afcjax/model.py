@@ -24,7 +24,7 @@ from typing import NamedTuple
 
 import jax.numpy as jnp
 
-from . import lqi, ride, sensors
+from . import learning, lqi, ride, sensors
 from .controllers import LAWS, Measured
 from .params import Params, Static, _pytree, ride_on
 from .roads import external_force, iso_coefficients, road_height
@@ -93,22 +93,26 @@ ERROR_MASK = layout().error_mask
 class Prepared(Params):
     """Params plus what a solve computes once per lane, before the loop: the iso8608 road's
     Clenshaw coefficients (roads.iso_coefficients), the sensor noise's (sensors.coefficients),
-    and the LQI gain with its solve's success (lqi.gain); None where unused."""
+    the LQI gain with its solve's success (lqi.gain), and under `mass: ilc-trial` the trial's
+    M^_j(t) as spline coefficients (learning.coefficients); None where unused."""
     lines: object = None
     noise: object = None
     lqi_k: object = None
     lqi_ok: object = None
+    mhat_spline: object = None
 
 
-def prepare(static: Static, p: Params) -> Prepared:
+def prepare(static: Static, p: Params, mhat_spline=None) -> Prepared:
     dtype = jnp.result_type(p.vehicle.ms0)
     lines = iso_coefficients(p.disturbance.road, static.road_lines) if static.road == "iso8608" else None
     channels = noise_channels(static)
     sampled = static.controller == "afc" and static.loop == "sampled"
     noise = sensors.coefficients(p.sensors, dtype, channels) if channels and not sampled else None
     k, ok = lqi.gain(p, dtype) if static.law == "lqi" else (None, None)
+    if static.mass == "ilc-trial" and mhat_spline is None:  # trial 0 unless the trial loop says otherwise
+        mhat_spline = learning.coefficients(learning.initial_knots(p, 2, dtype))
     return Prepared(**{f: getattr(p, f) for f in Params.__dataclass_fields__}, lines=lines, noise=noise,
-                    lqi_k=k, lqi_ok=ok)
+                    lqi_k=k, lqi_ok=ok, mhat_spline=mhat_spline)
 
 
 def noise_channels(static: Static) -> tuple:
@@ -128,6 +132,15 @@ def _prepared(static: Static, p: Params) -> Prepared:
 def road(static: Static, p: Params, t):
     """z_r(t)."""
     return road_height(static.road, p.disturbance.road, t, _prepared(static, p).lines, static.road_lines)
+
+
+def with_mass(static: Static, p: Params, t, st: dict) -> dict:
+    """The state's view with M^ as the controller uses it: under `ilc-trial` the trial's fixed
+    function M^_j(t) (clamped), otherwise the mhat row."""
+    if static.mass != "ilc-trial" or "mhat" not in st:
+        return st
+    m = learning.evaluate(_prepared(static, p).mhat_spline, static.t_end, t)
+    return {**st, "mhat": jnp.clip(m, p.afc.mass_min, p.afc.mass_max)}
 
 
 def ride_start(p: Params):
@@ -284,7 +297,7 @@ def vector_field_inputs(static: Static):
     def f(t, y, u_in, p: Params):
         zr, fd = u_in
         v = p.vehicle
-        st = lay.view(y)
+        st = with_mass(static, p, t, lay.view(y))
         m_s = sprung_mass(p)
         noise = _noise(static, p, t)
         fa, usat, u, S = actuator(static, p, fd, st, noise)
@@ -332,7 +345,7 @@ def sample_update(static: Static):
     lay = layout(static)
 
     def update(t, y, p: Params):
-        st = lay.view(y)
+        st = with_mass(static, p, t, lay.view(y))
         noise = None
         if noise_channels(static):
             noise = sensors.sampled(p.sensors, jnp.round(t / p.afc.Ts), noise_channels(static))
@@ -350,7 +363,7 @@ def sample_update(static: Static):
 def _outputs(static: Static, t, y, dy, p: Params) -> dict:
     """Every per-grid-point output by name (OBS). zs'' comes from the interpolant's derivative."""
     lay = layout(static)
-    st = lay.view(y)
+    st = with_mass(static, p, t, lay.view(y))
     a_s = dy[VS]
     if static.controller == "afc" and static.loop == "ideal":
         fa = actuator(static, p, external_force(p.disturbance, t), st, _noise(static, p, t))[0]

@@ -14,17 +14,25 @@ def n_devices() -> int:
     return jax.local_device_count()
 
 
-@functools.lru_cache(maxsize=64)
-def sharded(static: P.Static):
-    """jit(shard_map(solve_batch)): per-device while loops, no cross-device predicate."""
+def over_lanes(fn):
+    """jit(fn), or on several local devices jit(shard_map(fn)) with every argument and output split
+    along its first (lane) axis: per-device while loops, no cross-device predicate. Nothing here
+    assumes a kind of device; one device (a GPU, or a CPU without --xla_force_host_platform_device_count)
+    runs plain jit."""
     devs = jax.local_devices()
     if len(devs) == 1:
-        return core.compiled(static)
+        return core.jit(fn)
     mesh = Mesh(np.array(devs), ("lanes",))
     spec = PartitionSpec("lanes")
-    fn = jax.shard_map(functools.partial(core.solve_batch, static), mesh=mesh,
-                       in_specs=spec, out_specs=spec, check_vma=False)
-    return core.jit(fn)
+    return core.jit(jax.shard_map(fn, mesh=mesh, in_specs=spec, out_specs=spec, check_vma=False))
+
+
+@functools.lru_cache(maxsize=64)
+def sharded(static: P.Static):
+    """The batched solver of one configuration over all local devices."""
+    if jax.local_device_count() == 1:
+        return core.compiled(static)
+    return over_lanes(functools.partial(core.solve_batch, static))
 
 
 def round_up(n: int, k: int) -> int:

@@ -16,7 +16,7 @@ import numpy as np
 CONTROLLERS = ("passive", "pd", "pid", "lqi", "afc")
 OUTERS = ("pd", "pid", "lqi")  # the law AFC adds its estimate to (Static.outer); pd, pid, lqi alone are these laws
 LOOPS = ("filtered", "ideal", "sampled")
-MASS_LAWS = ("fixed", "ilc")
+MASS_LAWS = ("fixed", "ilc", "ilc-trial")  # ilc-trial: afcjax.ilc only (docs/MODEL.md 8.6)
 ROADS = ("bump_hole", "step", "half_cosine", "flat", "iso8608", "sine")
 ROAD_CLASSES = "ABCDEFGH"  # ISO 8608 classes; G_d(n0) geometric means 16e-6 * 4**k m^3 (FIELD_NOTES.md)
 
@@ -105,6 +105,17 @@ class AFC:
 
 
 @_pytree
+class Trial:
+    """Iteration-domain learning (`mass: ilc-trial`, docs/MODEL.md 8.6): after trial j,
+    M^_{j+1}(t) = clamp((1 - gamma) Q[M^_j + A_T e_j + B_T e_j'] + gamma M^_0) for t >= t_l."""
+    A_T: float = 600.0  # per-trial gain on e, kg/m
+    B_T: float = 550.0  # per-trial gain on e', kg s/m
+    f_Q: float = 5.0  # -3 dB point of the zero-phase Butterworth Q (combined response), Hz (at most 50)
+    t_l: float = 2.0  # start of the learning window, s (M^ keeps its previous value before it)
+    gamma: float = 0.0  # forgetting factor, 0 to 1 (1: every trial is trial 0)
+
+
+@_pytree
 class Actuator:
     tau: float = 0.0  # first-order lag, s; 0 means no lag
     f_max: float = math.inf  # saturation |F_a| <= f_max, N; inf means none
@@ -187,6 +198,7 @@ class Params:
     stops: Stops = field(default_factory=Stops)
     ride: Ride = field(default_factory=Ride)
     sensors: Sensors = field(default_factory=Sensors)
+    trial: Trial = field(default_factory=Trial)
 
 
 @dataclass(frozen=True)
@@ -298,6 +310,7 @@ _NONNEGATIVE = {
     "disturbance.road.onset", "disturbance.road.gd0", "disturbance.road.fade", "stops.k", "ride.delay",
     "gains.ki", "gains.q1", "gains.q2", "gains.q3", "gains.q4",
     "sensors.accel_noise", "sensors.force_noise", "sensors.position_noise", "sensors.velocity_noise",
+    "trial.t_l",
 }
 SEED_LIMIT = 2**24  # seeds are exact integers in float32 below this
 _INTEGER = {"disturbance.road.seed": (0, SEED_LIMIT - 1), "sensors.seed": (0, SEED_LIMIT - 1)}
@@ -308,7 +321,8 @@ _SWITCH = {"vehicle.payload_weight", "disturbance.constant.on", "disturbance.har
 # (low, high): low < value <= high. Noise above 200 Hz would set the step size alone; a scale
 # error of -1 or below would make the sensor read zero or flip its sign.
 _RANGE = {"sensors.bandwidth": (0.0, 200.0), "sensors.accel_scale": (-1.0, math.inf),
-          "sensors.force_scale": (-1.0, math.inf)}
+          "sensors.force_scale": (-1.0, math.inf), "trial.f_Q": (0.0, 50.0)}
+_UNIT = {"trial.gamma"}  # closed [0, 1]
 
 
 def allowed(path: str) -> str:
@@ -320,6 +334,8 @@ def allowed(path: str) -> str:
         return "0 or 1"
     if path in _INTEGER:
         return "an integer from {} to {:,}".format(*_INTEGER[path])
+    if path in _UNIT:
+        return "a number from 0 to 1"
     if path in _RANGE:
         lo, hi = _RANGE[path]
         return f"a number > {lo:g}" + (f" and <= {hi:g}" if np.isfinite(hi) else "")
@@ -339,6 +355,8 @@ def unphysical(path: str, value) -> np.ndarray:
     elif path in _INTEGER:
         lo, hi = _INTEGER[path]
         bad |= (a != np.round(a)) | (a < lo) | (a > hi)
+    elif path in _UNIT:
+        bad |= (a < 0) | (a > 1)
     elif path in _RANGE:
         lo, hi = _RANGE[path]
         bad |= (a <= lo) | (a > hi)
@@ -378,6 +396,9 @@ def check_static(static: Static) -> None:
         raise ValueError("max_steps and save_stride must be >= 0")
     if not 1 <= static.road_lines <= 256:
         raise ValueError(f"road_lines (sinusoids per octave band) must be 1 to 256; got {static.road_lines}")
+    if static.mass == "ilc-trial" and static.loop == "ideal":
+        raise ValueError("mass 'ilc-trial' runs the filtered or sampled AFC loop; the 'ideal' loop is refused "
+                         "(its algebraic loop divides by M^, which learning may drive through 0)")
 
 
 def check_params(params: Params, static: Static) -> None:
@@ -412,6 +433,8 @@ def ride_on(static: Static) -> bool:
 _DRIVEN = {"controller": ("pd", "pid", "lqi", "afc")}  # an actuator and a tracking law
 _AFC = {"controller": ("afc",)}
 _ILC = {"controller": ("afc",), "mass": ("ilc",)}
+_TRIAL = {"controller": ("afc",), "mass": ("ilc-trial",)}
+_LEARNING = {"controller": ("afc",), "mass": ("ilc", "ilc-trial")}  # the clamp
 _SAMPLED = {"controller": ("afc",), "loop": ("sampled",)}
 _CONTINUOUS = ({"controller": ("pd", "pid", "lqi")}, {"controller": ("afc",), "loop": ("filtered",)})
 _LQI = {"law": ("lqi",)}
@@ -424,7 +447,7 @@ USES = {
     "gains.kp": {"law": ("pd", "pid")}, "gains.kd": {"law": ("pd", "pid")}, "gains.ka": {"law": ("pd", "pid")},
     "gains.ki": {"law": ("pid",)}, "gains.antiwindup": {"law": ("pid", "lqi")},
     **{f"gains.{q}": _LQI for q in ("q1", "q2", "q3", "q4", "q5", "ru")},
-    "gains.A": _ILC, "gains.B": _ILC, "afc.mass_min": _ILC, "afc.mass_max": _ILC,
+    "gains.A": _ILC, "gains.B": _ILC, "afc.mass_min": _LEARNING, "afc.mass_max": _LEARNING, "trial": _TRIAL,
     "afc.mass0": _AFC,
     "afc.tau_f": {**_AFC, "loop": ("filtered",)},
     "afc.Ts": _SAMPLED, "afc.delay": _SAMPLED,
@@ -449,7 +472,7 @@ USES = {
 # fixed, at z_r = 0 and F_d = F_c, without the harmonic force, sensor errors, stops, unilateral tyre
 # or integrator settings. A sweep of linear metrics only warns for these, as for USES.
 LINEAR_UNREAD = ("gains.A", "gains.B", "afc.mass_min", "afc.mass_max", "disturbance.harmonic", "disturbance.road",
-                 "sensors", "stops", "tyre", "ride", "solver", "bounds", "actuator.slew")
+                 "sensors", "stops", "tyre", "ride", "solver", "bounds", "actuator.slew", "trial")
 
 
 def uses(static: Static, path: str) -> bool:
@@ -493,7 +516,9 @@ CONSTRAINTS = (
                "afc loop 'ideal' solves the algebraic loop exactly and cannot honour a saturation; "
                "set actuator.f_max = inf, or use loop 'filtered' or 'sampled'", _IDEAL_AFC),
     Constraint(("afc.mass_min", "afc.mass_max"), lambda v, s: v["afc.mass_min"] >= v["afc.mass_max"],
-               "afc.mass_min must be below afc.mass_max", _ILC),
+               "afc.mass_min must be below afc.mass_max", _LEARNING),
+    Constraint(("trial.t_l",), lambda v, s: v["trial.t_l"] >= s.t_end,
+               "the learning window starts at trial.t_l and must start before t_end", _TRIAL),
     Constraint(SENSOR_ERRORS, lambda v, s: np.any([v[p] != 0 for p in SENSOR_ERRORS], axis=0),
                "afc loop 'ideal' solves the algebraic loop with perfect sensors and cannot honour an "
                "accelerometer or force-sensor error; set them to 0, or use loop 'filtered' or 'sampled'", _IDEAL_AFC),
@@ -530,6 +555,7 @@ UNITS = {
     "sensors.accel_noise": "m/s^2", "sensors.force_scale": "1", "sensors.force_bias": "N", "sensors.force_noise": "N",
     "sensors.position_bias": "m", "sensors.position_noise": "m", "sensors.velocity_bias": "m/s",
     "sensors.velocity_noise": "m/s", "sensors.bandwidth": "Hz", "sensors.seed": "1",
+    "trial.A_T": "kg/m", "trial.B_T": "kg s/m", "trial.f_Q": "Hz", "trial.t_l": "s", "trial.gamma": "1",
 }
 
 # name -> (target path, description, the other parameters it reads). Computed per scenario.

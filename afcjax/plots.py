@@ -103,7 +103,7 @@ def cell_table(df, x, y, metric, reduce):
     return val.columns.to_numpy(), val.index.to_numpy(), val.to_numpy(), bad.to_numpy()
 
 
-def heatmap_figure(spec, df, metric):
+def heatmap_figure(spec, df, metric, title=None):
     import matplotlib.colors as mcolors
     from matplotlib.patches import Patch
 
@@ -174,7 +174,7 @@ def heatmap_figure(spec, df, metric):
     leg = fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=8, facecolor="0.8",
                      title=f"x: {x}, y: {y}; colour: {scale_note}", title_fontsize=7)
     leg.get_frame().set_edgecolor("0.5")
-    fig.suptitle(f"{spec.name}: {metric}")
+    fig.suptitle(f"{spec.name}: {title or metric}")
     return fig
 
 
@@ -221,9 +221,9 @@ def trajectories_figure(tr):
     return fig
 
 
-def save_heatmap(spec, df, metric, out):
+def save_heatmap(spec, df, metric, out, title=None):
     grid = not spec.samples and spec.plot["y"] is not None
-    fig = heatmap_figure(spec, df, metric) if grid else scatter_figure(spec, df, metric)
+    fig = heatmap_figure(spec, df, metric, title) if grid else scatter_figure(spec, df, metric)
     for ext in ("png", "svg"):
         fig.savefig(out / f"heatmap_{metric}.{ext}", dpi=110)
     plt.close(fig)
@@ -277,4 +277,34 @@ def tune_comparison_figure(runs, cost_paper, cost_tuned, how):
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.suptitle("nominal scenario: paper vs tuned gains")
+    return fig
+
+
+# ---------------------------------------------------------------- iteration-domain learning
+
+MAX_LINES = 12  # learning curves: one line per scenario up to this many, else a band
+
+
+def learning_curves_figure(df, name):
+    """Error against trial on a log scale: e_rms and e_max_after_2s, one line per scenario (few
+    scenarios) or per controller the median with its 10-90% band (many); failed trials end a line."""
+    fig, axes = plt.subplots(1, 2, figsize=(10.5, 3.8), layout="constrained")
+    groups = list(df.groupby("controller", sort=False))
+    lines = sum(g.scenario.nunique() for _, g in groups) <= MAX_LINES
+    for ax, metric in zip(axes, ("e_rms", "e_max_after_2s")):
+        for k, (label, g) in enumerate(groups):
+            wide = g.pivot(index="trial", columns="scenario", values=metric)
+            color = f"C{k}"
+            if lines:
+                for s in wide.columns:
+                    ax.plot(wide.index, wide[s], "o-", ms=2.5, lw=1, label=f"{label} #{s}")
+            else:
+                q = wide.quantile([0.1, 0.5, 0.9], axis=1).T
+                ax.fill_between(q.index, q[0.1], q[0.9], color=color, alpha=0.25, lw=0)
+                ax.plot(q.index, q[0.5], "-", color=color, lw=1.5, label=f"{label}: median, 10-90% of {wide.shape[1]}")
+        ax.set_yscale("log")
+        finish_axes(ax, "trial j", f"{metric} (m)", metric, legend=ax is axes[0])
+    if lines and len(axes[0].get_legend_handles_labels()[0]) > 6:
+        axes[0].legend(fontsize=6, ncols=2)
+    fig.suptitle(f"{name}: learning over trials (mass ilc-trial)")
     return fig

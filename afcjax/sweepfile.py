@@ -14,6 +14,9 @@ from .scenarios import Space
 TOP = ("name", "description", "base", "model", "controllers", "axes", "samples", "metrics", "plot",
        "chunk_size", "trajectories")
 MODEL_KEYS = ("road", "t_end", "dt_save", "dtype", "max_steps", "ride", "road_lines")
+# An iteration-domain learning file (python -m afcjax.ilc): a sweep file plus trials:, with its metrics fixed.
+ILC_TOP = ("name", "description", "base", "model", "controllers", "axes", "samples", "plot", "chunk_size", "trials")
+MAX_TRIALS = 1000
 CTRL_KEYS = ("label", "controller", "loop", "mass", "outer", "base_file", "base")
 REDUCE = ("max", "mean", "min")
 AXIS_PATHS = P.PATHS + tuple(P.DERIVED)
@@ -50,6 +53,7 @@ class SweepSpec:
     chunk_size: int
     trajectories: dict
     space: Space = None
+    trials: int = 0  # an ILC file's J (afcjax.ilc); 0 in a sweep file
     warnings: list = field(default_factory=list)  # parameters a controller does not read
 
     def scenarios(self):
@@ -128,10 +132,11 @@ def _base_file(doc, key, value):
     return base, inc.text
 
 
-def _controllers(doc, raw):
-    """-> (controllers, texts of the files they include)."""
+def _controllers(doc, raw, file_kind="sweep"):
+    """-> (controllers, texts of the files they include). file_kind 'ilc': AFC under mass ilc-trial only."""
+    ilc = file_kind == "ilc"
     if raw is None:
-        raw = ["pd", "afc"]
+        raw = [{"controller": "afc"}] if ilc else ["pd", "afc"]
     if not isinstance(raw, list) or not raw:
         raise doc.error("controllers", "must be a non-empty list, e.g. [pd, afc]")
     out, included = [], []
@@ -142,7 +147,8 @@ def _controllers(doc, raw):
         check_keys(doc, c, CTRL_KEYS, key)
         kind = _choice(doc, f"{key}.controller", c.get("controller"), P.CONTROLLERS)
         loop = _choice(doc, f"{key}.loop", c.get("loop", "filtered"), P.LOOPS)
-        mass = _choice(doc, f"{key}.mass", c.get("mass", "ilc"), P.MASS_LAWS)
+        mass = _choice(doc, f"{key}.mass", c.get("mass", "ilc-trial" if ilc else "ilc"), P.MASS_LAWS)
+        _trial_checks(doc, key, ilc, kind, mass, loop)
         outer = _choice(doc, f"{key}.outer", c.get("outer", "pd"), P.OUTERS)
         if outer != "pd" and kind != "afc":
             raise doc.error(f"{key}.outer", f"is the outer law under AFC; controller {kind!r} is its own law "
@@ -163,6 +169,22 @@ def _controllers(doc, raw):
     if len(set(labels)) != len(labels):
         raise doc.error("controllers", f"labels must be unique; got {labels} (add label: to tell them apart)")
     return out, included
+
+
+def _trial_checks(doc, key, ilc, controller, mass, loop):
+    """ilc-trial runs only from an ILC file, and an ILC file runs only it, in a loop with a filter or a hold."""
+    if ilc and controller != "afc":
+        raise doc.error(f"{key}.controller", f"an ILC file learns AFC's mass estimate over trials: controller must "
+                        f"be afc; got {controller!r} (compare other controllers in a sweep: python -m afcjax.sweep)")
+    if ilc and mass != "ilc-trial":
+        raise doc.error(f"{key}.mass", f"an ILC file learns over trials: mass must be ilc-trial; got {mass!r} "
+                        "(a single run of mass fixed or ilc is a sweep: python -m afcjax.sweep)")
+    if not ilc and mass == "ilc-trial":
+        raise doc.error(f"{key}.mass", "ilc-trial repeats the run over trials: run it with python -m afcjax.ilc FILE, "
+                        "in a file with trials: (docs/MODEL.md 8.6)")
+    if mass == "ilc-trial" and loop == "ideal":
+        raise doc.error(f"{key}.loop", "mass ilc-trial runs the filtered or sampled AFC loop; 'ideal' is refused "
+                        "(its algebraic loop divides by M^, which learning may drive through 0)")
 
 
 def _samples(doc, s):
@@ -304,12 +326,13 @@ def header(path, top):
     return doc, d, name, base
 
 
-def load(path, *, force=False) -> SweepSpec:
-    """Parse and validate a sweep file; raises io.FileError (file, key path, line).
+def load(path, *, force=False, kind="sweep") -> SweepSpec:
+    """Parse and validate a sweep file (kind 'ilc': an ILC file); raises io.FileError (file, key path, line).
 
     Every scenario's parameters are checked here (checks.first_broken), without building the
     grid. force: accept more than MAX_ROWS rows."""
-    doc, d, name, base = header(path, TOP)
+    ilc = kind == "ilc"
+    doc, d, name, base = header(path, ILC_TOP if ilc else TOP)
     axes_raw = d.get("axes") or {}
     if not isinstance(axes_raw, dict):
         raise doc.error("axes", f"must be a mapping of parameter path -> values; got {type_name(axes_raw)}")
@@ -318,15 +341,15 @@ def load(path, *, force=False) -> SweepSpec:
     axes = {str(k): _axis(doc, f"axes.{k}", str(k), v) for k, v in axes_raw.items()}
     samples = _samples(doc, d["samples"]) if d.get("samples") else None
     space = Space(axes, samples)
-    mets = d.get("metrics", ["e_max_after_2s", "e_rms"])
+    mets = list(M.TRIAL_METRICS) if ilc else d.get("metrics", ["e_max_after_2s", "e_rms"])
     if not isinstance(mets, list) or not mets:
         raise doc.error("metrics", "must be a non-empty list of metric names")
-    mets = [_choice(doc, f"metrics[{i}]", m, M.SWEEP_METRICS) for i, m in enumerate(mets)]
-    chunk = number(doc, "chunk_size", d.get("chunk_size", 2048), integer=True)
-    if chunk < 1:
+    mets = mets if ilc else [_choice(doc, f"metrics[{i}]", m, M.SWEEP_METRICS) for i, m in enumerate(mets)]
+    chunk = number(doc, "chunk_size", d.get("chunk_size", 2048), integer=True) if "chunk_size" in d or not ilc else 0
+    if chunk < 1 and not (ilc and "chunk_size" not in d):  # 0 in an ILC file: what fits its memory budget
         raise doc.error("chunk_size", f"must be >= 1; got {chunk}")
     model = _model(doc, d.get("model"))
-    controllers, included = _controllers(doc, d.get("controllers"))
+    controllers, included = _controllers(doc, d.get("controllers"), kind)
     where = {**{p: k for p, (_, k) in base.items()}, **{p: f"axes.{p}" for p in axes},
              **{p: f"samples.ranges.{p}" for p in (samples or {}).get("ranges", {})},
              **{p: f"controllers[{i}].base.{p}" for i, c in enumerate(controllers) for p in c.base}}
@@ -341,6 +364,7 @@ def load(path, *, force=False) -> SweepSpec:
         model=model, controllers=controllers, axes=axes, samples=samples,
         metrics=mets, plot=_plot(doc, d.get("plot"), space.names, mets), chunk_size=chunk,
         trajectories=_trajectories(doc, d.get("trajectories"), space.n), space=space,
+        trials=_trials(doc, d) if ilc else 0,
     )
     cases = [checks.Case(c.label, static_of(spec, c), {**spec.base, **c.base}, f"controllers[{i}]", tuple(c.base))
              for i, c in enumerate(controllers)]
@@ -353,6 +377,15 @@ def load(path, *, force=False) -> SweepSpec:
         spec.warnings += [f"{a} is swept but the linear analysis does not read it (docs/MODEL.md 8.5): its rows repeat"
                           for a in space.names if any(a == u or a.startswith(u + ".") for u in P.LINEAR_UNREAD)]
     return spec
+
+
+def _trials(doc, d):
+    if "trials" not in d:
+        raise doc.error("trials", f"an ILC file needs trials: J, the number of trials (1 to {MAX_TRIALS})")
+    j = number(doc, "trials", d["trials"], integer=True)
+    if not 1 <= j <= MAX_TRIALS:
+        raise doc.error("trials", f"must be 1 to {MAX_TRIALS}; got {j}")
+    return j
 
 
 def static_of(spec, ctrl) -> P.Static:

@@ -5,11 +5,11 @@ from pathlib import Path
 import pytest
 import yaml
 
-from afcjax import sweep, tune
+from afcjax import ilc, sweep, tune
 
 HERE = Path(__file__).parent / "badinput"
 CASES = yaml.safe_load((HERE / "cases.yaml").read_text())
-MAIN = {"sweep": sweep.main, "tune": tune.main}
+MAIN = {"sweep": sweep.main, "tune": tune.main, "ilc": ilc.main}
 
 
 def test_corpus_is_complete():

@@ -116,3 +116,15 @@ tune_ru_for_lqi.yaml: {cmd: tune, expect: ["tune.ru", "cannot tune 'ru'", "q1, q
 tune_outer_on_pid.yaml: {cmd: tune, expect: ["outer", "outer law under afc"]}
 linear_sweep_with_trajectories.yaml: {expect: ["trajectories", "only for linear metrics", "no time integration"]}
 sine_road_negative_freq.yaml: {expect: ["axes.disturbance.road.freq", "> 0", "-2"]}
+ilc_trials_missing.yaml: {cmd: ilc, expect: ["trials", "needs trials: J", "1 to 1000"]}
+ilc_trials_zero.yaml: {cmd: ilc, expect: ["trials", "must be 1 to 1000", "got 0"]}
+ilc_trials_fraction.yaml: {cmd: ilc, expect: ["trials", "an integer", "2.5"]}
+ilc_continuous_mass.yaml: {cmd: ilc, expect: ["controllers[0].mass", "must be ilc-trial", "afcjax.sweep"]}
+ilc_pd_controller.yaml: {cmd: ilc, expect: ["controllers[0].controller", "must be afc", "'pd'"]}
+ilc_ideal_loop.yaml: {cmd: ilc, expect: ["controllers[0].loop", "'ideal' is refused", "filtered or sampled"]}
+ilc_gamma_over_one.yaml: {cmd: ilc, expect: ["axes.trial.gamma", "from 0 to 1", "1.5"]}
+ilc_f_q_too_high.yaml: {cmd: ilc, expect: ["base.trial.f_Q", "<= 50", "80"]}
+ilc_window_after_end.yaml: {cmd: ilc, expect: ["axes.trial.t_l", "before t_end", "trial.t_l=12"]}
+ilc_metrics_key.yaml: {cmd: ilc, expect: ["metrics", "unknown key"]}
+ilc_unknown_trial_key.yaml: {cmd: ilc, expect: ["base.trial.alpha", "unknown parameter"]}
+sweep_with_ilc_trial.yaml: {expect: ["controllers[0].mass", "python -m afcjax.ilc", "trials:"]}

@@ -1,0 +1,4 @@
+name: x
+trials: 5
+base:
+  trial: {f_Q: 80}

@@ -1,0 +1,3 @@
+name: x
+trials: 5
+controllers: [{controller: afc, loop: ideal}]

@@ -1,0 +1,3 @@
+name: x
+trials: 5
+metrics: [e_rms]

@@ -1,0 +1,3 @@
+name: x
+axes:
+  trial.gamma: [0.0, 0.1]

@@ -1,0 +1,2 @@
+name: x
+controllers: [{controller: afc, mass: ilc-trial}]
