@@ -38,6 +38,8 @@ def chunk_params(spec, ctrl, cols, size):
     cols = {k: np.asarray(v)[idx] for k, v in cols.items()}
     over = P.resolve_derived({**spec.base, **ctrl.base, **cols})
     over = {k: np.broadcast_to(np.asarray(v, float), (size,)) for k, v in over.items()}
+    if not over:  # nothing set or swept (one scenario of defaults): still `size` lanes
+        over = {"vehicle.ms0": np.full(size, P.Vehicle.ms0)}
     p, _ = core.batch_params(over, dtype=spec.model["dtype"])
     return p
 

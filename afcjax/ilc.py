@@ -13,6 +13,7 @@ results/<name>/:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import resource
 import sys
@@ -128,7 +129,8 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None) -> pd.DataFrame:
     if spec.axes and spec.plot["y"] is not None:
         final = summary.assign(converged=summary.converged.astype(float))
         for metric in MAP_METRICS:
-            plots.save_heatmap(spec, final, metric, out, title=f"{metric} after {J} trials")
+            own = spec if metric != "converged" else dataclasses.replace(spec, plot={**spec.plot, "threshold": None})
+            plots.save_heatmap(own, final, metric, out, title=f"{metric} after {J} trials")
     meta = dict(name=spec.name, file=spec.file, hash=spec.hash, parsed=spec.parsed, trials=J, scenarios=n,
                 start_time=t_start.isoformat(), wall_time_s=time.perf_counter() - wall0, compile_s=compile_s,
                 trials_per_s=lanes_trials / run_s if run_s > 0 else None, chunk_sizes={c.label: s for c, _, s, _ in plan},

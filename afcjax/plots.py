@@ -62,6 +62,8 @@ HUMAN = {
     "sensors.accel_bias": "accelerometer bias", "sensors.accel_noise": "accelerometer noise (RMS)",
     "sensors.force_bias": "force-sensor bias", "sensors.force_noise": "force-sensor noise (RMS)",
     "gains.kp": "K_p", "gains.kd": "K_d", "gains.ka": "K_a", "gains.ki": "K_i", "gains.A": "ILC A", "gains.B": "ILC B",
+    "trial.A_T": "per-trial gain A_T", "trial.B_T": "per-trial gain B_T", "trial.f_Q": "Q's -3 dB point f_Q",
+    "trial.t_l": "learning window start t_l", "trial.gamma": "forgetting factor gamma",
 }
 
 
@@ -296,12 +298,22 @@ def learning_curves_figure(df, name):
             wide = g.pivot(index="trial", columns="scenario", values=metric)
             color = f"C{k}"
             if lines:
+                status = g.pivot(index="trial", columns="scenario", values="status")
                 for s in wide.columns:
-                    ax.plot(wide.index, wide[s], "o-", ms=2.5, lw=1, label=f"{label} #{s}")
+                    text = label if wide.shape[1] == 1 else f"{label} #{s}"
+                    bad = status[s] != "ok"
+                    if bad.any():  # mark where learning failed, at the last trial that ran
+                        first = int(bad.idxmax())
+                        text += f" ({status[s][first]} at trial {first})"
+                    line, = ax.plot(wide.index, wide[s], "o-", ms=2.5, lw=1, label=text)
+                    if bad.any() and first > 0:
+                        ax.plot(first - 1, wide[s][first - 1], "X", ms=9, color=line.get_color())
             else:
                 q = wide.quantile([0.1, 0.5, 0.9], axis=1).T
+                failed = int(wide.iloc[-1].isna().sum())
                 ax.fill_between(q.index, q[0.1], q[0.9], color=color, alpha=0.25, lw=0)
-                ax.plot(q.index, q[0.5], "-", color=color, lw=1.5, label=f"{label}: median, 10-90% of {wide.shape[1]}")
+                ax.plot(q.index, q[0.5], "-", color=color, lw=1.5, label=f"{label}: median, 10-90% of {wide.shape[1]}"
+                        + (f" ({failed} failed by the last trial, left out)" if failed else ""))
         ax.set_yscale("log")
         finish_axes(ax, "trial j", f"{metric} (m)", metric, legend=ax is axes[0])
     if lines and len(axes[0].get_legend_handles_labels()[0]) > 6:

@@ -16,7 +16,9 @@ import numpy as np
 from . import core, dopri, learning, metrics as M, model, params as P, parallel
 
 TRIAL_METRICS = M.TRIAL_METRICS
-BYTES_PER_POINT = 8 * 14  # float64 words per lane and grid point a trial holds at its peak (measured, NOTES.md)
+# Bytes per lane and save-grid point a trial holds at its peak: measured 4.3 float64 words (0.69 MB a
+# lane for 20 s at 1 ms, docs/MODEL.md 8.6), sized at 6 for a margin.
+BYTES_PER_POINT = 8 * 6
 MEMORY_BUDGET = 2 * 2**30  # bytes a chunk may hold; sets the default chunk size
 
 
