@@ -1,4 +1,4 @@
-"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare | linear."""
+"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare | linear | ilc FILE."""
 from __future__ import annotations
 
 import sys
@@ -10,6 +10,7 @@ COMMANDS = {
     "ride": ("afcjax.ride_report", "ride figures: road PSD, comfort vs road holding, trace, response PSDs"),
     "compare": ("afcjax.compare", "tuned against tuned: each tune file's gains on the shared batch"),
     "linear": ("afcjax.linear_report", "linear analysis: modes, frequency responses, Bode and pole figures, band"),
+    "ilc": ("afcjax.ilc", "learning over trials (mass ilc-trial): learning curves, convergence maps"),
 }
 
 

@@ -100,7 +100,10 @@ def evaluate(c, t_end, t):
     s = t * (k / t_end)
     i = jnp.clip(jnp.floor(s), 0, k - 1)
     ii = i.astype(jnp.int32)
-    ci = c[ii] if c.ndim == 2 else c[jnp.arange(c.shape[0]), ii]
+    if c.ndim == 2:
+        ci = c[ii]
+    else:  # rows of the flattened table: a plain row gather
+        ci = c.reshape(-1, 4)[jnp.arange(c.shape[0]) * k + ii]
     return _horner(ci, s - i)
 
 

@@ -19,7 +19,7 @@ import time
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1024)
-    ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--reps", type=int, default=5)
     ap.add_argument("--trials", type=int, default=5)
     args = ap.parse_args(argv)
     import jax
@@ -51,25 +51,29 @@ def main(argv=None):
         "trial": (T.compiled(trial), (p, knots)),
         "update": (parallel.over_lanes(update), (knots, e, p)),
     }
-    times = {}
     print(f"{args.n} lanes, {parallel.n_devices()} device(s), {jax.devices()[0].platform}; knots every {stride} ms")
-    print(f"{'case':10s} {'compile s':>10s} {'median s':>9s} {'lanes/s':>9s}")
+    exes, compile_s = {}, {}
     for name, (fn, a) in cases.items():
         t0 = time.perf_counter()
-        exe = fn.lower(*a).compile()
-        c = time.perf_counter() - t0
-        jax.block_until_ready(exe(*a))
-        walls = []
-        for _ in range(args.reps):
+        exes[name] = fn.lower(*a).compile()
+        compile_s[name] = time.perf_counter() - t0
+        jax.block_until_ready(exes[name](*a))
+    walls = {name: [] for name in cases}
+    for _ in range(args.reps):  # rounds over the cases, so that the shared VM's drift falls on all alike
+        for name, (_, a) in cases.items():
             t0 = time.perf_counter()
-            jax.block_until_ready(exe(*a))
-            walls.append(time.perf_counter() - t0)
-        times[name] = float(np.median(walls))
-        print(f"{name:10s} {c:10.1f} {times[name]:9.3f} {args.n / times[name]:9.0f}")
+            jax.block_until_ready(exes[name](*a))
+            walls[name].append(time.perf_counter() - t0)
+    times = {name: float(np.median(w)) for name, w in walls.items()}
+    print(f"{'case':10s} {'compile s':>10s} {'median s':>9s} {'lanes/s':>9s}   runs (s)")
+    for name in cases:
+        print(f"{name:10s} {compile_s[name]:10.1f} {times[name]:9.3f} {args.n / times[name]:9.0f}   "
+              + ", ".join(f"{w:.2f}" for w in walls[name]))
     spline = times["trial"] - times["recorded"] - times["update"]
     print(f"recording e, e' on the grid: {times['recorded'] / times['sweep'] - 1:+.0%} over the sweep run")
     print(f"spline M^_j(t): {spline:+.3f} s a trial ({spline / times['recorded']:+.0%} of the recorded run); "
           f"update {times['update'] / times['trial']:.0%} of a trial")
+    T.warm(learning_static, p, 5.0)  # compiled apart from the timed trials
     t0 = time.perf_counter()
     T.run(learning_static, p, args.trials, 5.0)
     wall = time.perf_counter() - t0

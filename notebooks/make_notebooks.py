@@ -142,12 +142,12 @@ worst first."""),
 ]
 
 NB4 = [
-    ("md", """# 04 - Beyond the paper: random roads, comparators, sensors and linear analysis
+    ("md", """# 04 - Beyond the paper: random roads, comparators, sensors, linear analysis and learning
 
 The paper's scenario has an ideal actuator, perfect sensors, one bump and PD as the only baseline.
 This notebook covers what `docs/MODEL.md` section 8 adds: ISO 8608 random roads with ride metrics,
-PID and LQI tuned on the same terms as AFC, sensor errors and actuator limits, and the linear
-analysis of the same vector field. (Iteration-domain learning, `ilc-trial`, is not implemented yet.)"""),
+PID and LQI tuned on the same terms as AFC, sensor errors and actuator limits, the linear
+analysis of the same vector field, and the paper's learning law read over repeated trials."""),
     ("code", SETUP),
     ("md", """## Random roads and ride
 
@@ -204,6 +204,30 @@ plt.title("sampled AFC loop, T_s = 2 ms: unstable where sigma > 0")"""),
     ("md", """The digital loop is unstable from about 1.5 m_s at T_s = 2 ms, but grows slowly (the wheel hop)
 until about 2.1 m_s, where the fast held-force mode takes over: a 20 s simulation shows only the
 second. `python -m afcjax.linear` writes the Bode and pole figures and the full band map."""),
+    ("md", """## Learning over trials (`mass: ilc-trial`)
+
+The paper writes its law as M_{k+1} = M_k + A e + B e' in a trial index. `afcjax.ilc.learn` repeats
+the same task J times and learns M^_j(t) between trials through a zero-phase low-pass Q, after a
+learning window t_l, with forgetting gamma (`docs/MODEL.md` 8.6). Read literally (t_l = 0, gamma = 0)
+the law integrates the step's transient from trial to trial and M^ falls until the loop diverges;
+the window and forgetting keep it bounded."""),
+    ("code", """\
+from afcjax.ilc import learn, summarise
+T, J = (4.0, 4) if SMALL else (20.0, 10)
+ways = {"literal": {"trial.t_l": 0.0}, "window": {"trial.t_l": 1.0 if SMALL else 2.0},
+        "window + forgetting 0.2": {"trial.t_l": 1.0 if SMALL else 2.0, "trial.gamma": 0.2}}
+over = {k: [w.get(k, 0.0) for w in ways.values()] for k in ("trial.t_l", "trial.gamma")}
+curves = learn(J, t_end=T, overrides=over)
+curves["way"] = np.array(list(ways))[curves.scenario]
+fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.5))
+for way, g in curves.groupby("way", sort=False):
+    a1.semilogy(g.trial, g.e_rms, "o-", label=way)
+    a2.plot(g.trial, g.mhat_min, "o-", label=way)
+a1.set_xlabel("trial j"); a1.set_ylabel("e_rms (m)"); a1.legend()
+a2.set_xlabel("trial j"); a2.set_ylabel("min M^_j(t) (kg)")
+summarise(curves).assign(way=list(ways))[["way", "e_rms_first", "e_rms_best", "e_rms", "converged", "status"]]"""),
+    ("md", """`python -m afcjax.ilc sweeps/ilc_convergence.yaml` maps where learning converges over A_T x gamma,
+with and without the window; `sweeps/ilc_paper.yaml` runs the paper's gains these four ways for 20 trials."""),
 ]
 
 
