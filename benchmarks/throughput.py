@@ -1,11 +1,18 @@
-"""afcjax vs diffrax vs scipy on the same batch: scenarios/s, compile, steps, accuracy, peak RSS.
+"""afcjax vs numba vs diffrax vs scipy on the same batch: scenarios/s, compile, steps, accuracy, peak RSS.
 
 Workload: the paper's AFC scenario (filtered loop, ILC), payload ~ U(0, 300) kg (seed 0),
 20 s, rtol 1e-6, atol 1e-9, float64. Each solver runs in its own process (so peak RSS is
-its own); afcjax and diffrax report the median of 3 timed runs after a warm-up, the scipy
+its own); afcjax, numba and diffrax report the median of 3 timed runs after a warm-up, the scipy
 loop one pass; accuracy is max |z_s - ref| on a 10 ms grid against scipy DOP853 at rtol 1e-11.
+Rows:
+  afcjax          a sweep chunk: the metrics, with extremes on the 1 ms grid from the dense output
+  numba           benchmarks/numba_peer.py: the same outputs from a scalar loop per scenario, prange
+  diffrax         Dopri5 saving only t_end: the lower bound of diffrax's cost
+  diffrax_dense   Dopri5 with the same outputs: afcjax's extremes saved on the 1 ms grid (SaveAt fn,
+                  f evaluated there for z_s''), the quadratures from t_end, chunked to fit memory
+  scipy           solve_ivp(RK45) on an independent numpy model, a Python loop
 
-    python benchmarks/throughput.py [--n 2048] [--n-scipy 20] [--n-acc 6]
+    python benchmarks/throughput.py [--n 2048] [--n-scipy 20] [--n-acc 6] [--dense-chunk 256]
 """
 from __future__ import annotations
 
@@ -72,17 +79,18 @@ def run_afcjax(n, n_acc):
     err = max(np.max(np.abs(r.traj["zs"][i] - reference(m))) for i, m in enumerate(payloads(n)[:n_acc]))
     return dict(solver="afcjax", scen_per_s=n / wall, compile_s=compile_s, steps_mean=steps.mean(),
                 steps_max=int(steps.max()), max_err=err, devices=parallel.n_devices(), n=n,
-                ok=int((np.asarray(out.status) == 0).sum()))
+                ok=int((np.asarray(out.status) == 0).sum()),
+                e_max_after_2s_mean=float(np.mean(np.asarray(out.metrics["e_max_after_2s"]))))
 
 
-def run_diffrax(n, n_acc):
+def _diffrax_solver():
+    """(solve1(m, saveat), the model's static, base params): afcjax's vector field under diffrax's
+    Dopri5 + PIDController with the same error norm and breakpoints."""
     import diffrax
-    import jax
     import jax.numpy as jnp
-    from jax.sharding import Mesh, PartitionSpec
 
     import afcjax  # noqa: F401  (x64, one CPU device per core)
-    from afcjax import core, model, params as P
+    from afcjax import model, params as P
     from afcjax.roads import breakpoints
 
     static = P.Static("afc", "filtered", "ilc")
@@ -95,34 +103,133 @@ def run_diffrax(n, n_acc):
     def norm(x):  # the same error norm as afcjax: RMS over the dynamic states only
         return jnp.sqrt(jnp.sum(jnp.where(mask, x**2, 0.0)) / jnp.sum(mask))
 
-    def solve1(m, ts):
-        p = P.with_overrides(p1, {"vehicle.payload": m})
-        sol = diffrax.diffeqsolve(
+    def params(m):
+        return P.with_overrides(p1, {"vehicle.payload": m})
+
+    def solve1(m, saveat):
+        p = params(m)
+        return diffrax.diffeqsolve(
             diffrax.ODETerm(lambda t, y, a: f(t, y, a)), diffrax.Dopri5(), 0.0, T_END, None,
             model.initial_state(p, jnp.float64), args=p,
             stepsize_controller=diffrax.PIDController(rtol=RTOL, atol=ATOL, jump_ts=jumps, norm=norm),
-            saveat=diffrax.SaveAt(ts=ts), max_steps=100_000, throw=False)
-        return sol.ys[:, model.ZS], sol.stats["num_accepted_steps"], sol.result._value
+            saveat=saveat, max_steps=100_000, throw=False)
 
-    ts_end = jnp.asarray([T_END])
-    devs = jax.local_devices()
-    mesh = Mesh(np.array(devs), ("lanes",))
-    batched = jax.jit(jax.shard_map(lambda m: jax.vmap(lambda mi: solve1(mi, ts_end))(m), mesh=mesh,
-                                    in_specs=PartitionSpec("lanes"), out_specs=PartitionSpec("lanes"),
-                                    check_vma=False))
+    return solve1, static, f, params
+
+
+def _sharded(fn):
+    import jax
+    from jax.sharding import Mesh, PartitionSpec
+
+    mesh = Mesh(np.array(jax.local_devices()), ("lanes",))
+    return jax.jit(jax.shard_map(fn, mesh=mesh, in_specs=PartitionSpec("lanes"), out_specs=PartitionSpec("lanes"),
+                                 check_vma=False))
+
+
+def _compile(batched, m):
+    """The same XLA options as afcjax's own jit (core.CPU_OPTIONS), so that the ratio compares
+    integrators, not compiler settings; --diffrax-default-options measures diffrax without them."""
+    from afcjax import core
+
+    opts = None if os.environ.get("DIFFRAX_DEFAULT_OPTIONS") else core.compiler_options()
+    return batched.lower(m).compile(compiler_options=opts)
+
+
+def _diffrax_accuracy(solve1, n, n_acc):
+    import diffrax
+    import jax
+    import jax.numpy as jnp
+
+    from afcjax import model
+
+    acc = jax.jit(jax.vmap(lambda mi: solve1(mi, diffrax.SaveAt(ts=jnp.asarray(T_ACC))).ys[:, model.ZS]))(
+        jnp.asarray(payloads(n)[:n_acc]))
+    return max(np.max(np.abs(np.asarray(acc[i]) - reference(mi))) for i, mi in enumerate(payloads(n)[:n_acc]))
+
+
+def run_diffrax(n, n_acc):
+    import diffrax
+    import jax
+    import jax.numpy as jnp
+
+    solve1, *_ = _diffrax_solver()
+
+    def one(mi):
+        sol = solve1(mi, diffrax.SaveAt(ts=jnp.asarray([T_END])))
+        return sol.stats["num_accepted_steps"], sol.result._value
+
+    batched = _sharded(lambda m: jax.vmap(one)(m))
     m = jnp.asarray(payloads(n))
     t0 = time.perf_counter()
-    # The same XLA options as afcjax's own jit (core.CPU_OPTIONS), so that the ratio compares
-    # integrators, not compiler settings; --diffrax-default-options measures diffrax without them.
-    opts = None if os.environ.get("DIFFRAX_DEFAULT_OPTIONS") else core.compiler_options()
-    exe = batched.lower(m).compile(compiler_options=opts)
+    exe = _compile(batched, m)
     compile_s = time.perf_counter() - t0
-    wall, (_, steps, res) = median_wall(lambda: exe(m))
-    acc = jax.jit(jax.vmap(lambda mi: solve1(mi, jnp.asarray(T_ACC))))(jnp.asarray(payloads(n)[:n_acc]))[0]
-    err = max(np.max(np.abs(np.asarray(acc[i]) - reference(mi))) for i, mi in enumerate(payloads(n)[:n_acc]))
+    wall, (steps, res) = median_wall(lambda: exe(m))
     steps = np.asarray(steps)
     return dict(solver="diffrax", scen_per_s=n / wall, compile_s=compile_s, steps_mean=steps.mean(),
-                steps_max=int(steps.max()), max_err=err, devices=len(devs), n=n, ok=int((np.asarray(res) == 0).sum()))
+                steps_max=int(steps.max()), max_err=_diffrax_accuracy(solve1, n, n_acc),
+                devices=jax.local_device_count(), n=n, ok=int((np.asarray(res) == 0).sum()))
+
+
+def run_diffrax_dense(n, n_acc, chunk):
+    """diffrax with afcjax's outputs: the extremes on the 1 ms grid (f evaluated at each point for
+    z_s'') and the quadratures at t_end, turned into the same metrics by afcjax.metrics.compute."""
+    import diffrax
+    import jax
+    import jax.numpy as jnp
+
+    from afcjax import core, dopri, metrics, model
+
+    solve1, static, f, params = _diffrax_solver()
+    static = core.finalize_static(static, core.batch_params({"vehicle.payload": payloads(2)})[0])
+    ext = model.extremes(static)
+    grid = jnp.linspace(0.0, T_END, static.n_grid + 1)
+    lay = model.layout(static)
+
+    def one(mi):
+        p = params(mi)
+        fn = lambda t, y, a: ext(t, y[:lay.n_dynamic], f(t, y, a)[:lay.n_dynamic], a)
+        sol = solve1(mi, diffrax.SaveAt(subs=[diffrax.SubSaveAt(ts=grid, fn=fn), diffrax.SubSaveAt(t1=True)]))
+        status = jnp.where(sol.result._value == 0, dopri.OK, dopri.MAX_STEPS)
+        s = dopri.Solution(y=sol.ys[1][0], t=T_END, obs_max=jnp.max(sol.ys[0], axis=0), traj=None, status=status,
+                           n_accepted=0, n_rejected=0, n_rhs=0)
+        return metrics.compute(s, p, static), sol.stats["num_accepted_steps"], status
+
+    batched = _sharded(lambda m: jax.vmap(one)(m))
+    size = min(chunk, n)
+    chunks = [jnp.asarray(payloads(n)[lo:lo + size]) for lo in range(0, n, size)]
+    t0 = time.perf_counter()
+    exe = _compile(batched, chunks[0])
+    compile_s = time.perf_counter() - t0
+    wall, outs = median_wall(lambda: [exe(c) for c in chunks])
+    steps = np.concatenate([np.asarray(o[1]) for o in outs])
+    ok = int(sum((np.asarray(o[2]) == 0).sum() for o in outs))
+    e_max = np.concatenate([np.asarray(o[0]["e_max_after_2s"]) for o in outs])
+    return dict(solver="diffrax_dense", scen_per_s=n / wall, compile_s=compile_s, steps_mean=steps.mean(),
+                steps_max=int(steps.max()), max_err=_diffrax_accuracy(solve1, n, n_acc),
+                devices=jax.local_device_count(), n=n, ok=ok, e_max_after_2s_mean=float(np.mean(e_max)),
+                chunk=size)
+
+
+def run_numba(n, n_acc):
+    import numba
+
+    import numba_peer as NP
+
+    ms = payloads(n)
+    t0 = time.perf_counter()
+    NP.run(ms[:2])  # compiles (numba compiles on the first call)
+    compile_s = time.perf_counter() - t0
+    walls = []
+    NP.run(ms)
+    for _ in range(3):
+        t0 = time.perf_counter()
+        m, acc, rej, status, _ = NP.run(ms)
+        walls.append(time.perf_counter() - t0)
+    _, _, _, _, rec = NP.run(ms[:n_acc], n_rec=n_acc)
+    err = max(np.max(np.abs(rec[i] - reference(mi))) for i, mi in enumerate(ms[:n_acc]))
+    return dict(solver="numba", scen_per_s=n / float(np.median(walls)), compile_s=compile_s, steps_mean=acc.mean(),
+                steps_max=int(acc.max()), max_err=err, devices=numba.get_num_threads(), n=n,
+                ok=int((status == 0).sum()), e_max_after_2s_mean=float(np.mean(m["e_max_after_2s"])))
 
 
 def run_scipy(n, n_acc):
@@ -158,17 +265,24 @@ def run_scipy(n, n_acc):
                 steps_max=int(np.max(steps)), max_err=err, devices=1, n=n, ok=n)
 
 
-def child(which, n, n_acc):
-    res = {"afcjax": run_afcjax, "diffrax": run_diffrax, "scipy": run_scipy}[which](n, n_acc)
+def child(which, n, n_acc, dense_chunk):
+    runs = {"afcjax": run_afcjax, "numba": run_numba, "diffrax": run_diffrax, "scipy": run_scipy,
+            "diffrax_dense": lambda n, n_acc: run_diffrax_dense(n, n_acc, dense_chunk)}
+    res = runs[which](n, n_acc)
     res["peak_rss_mb"] = rss_mb()
     print("RESULT " + json.dumps(res, default=float))
 
 
+SOLVERS = ("afcjax", "numba", "diffrax", "diffrax_dense", "scipy")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--n", type=int, default=2048, help="batch size for afcjax and diffrax")
+    ap.add_argument("--n", type=int, default=2048, help="batch size for afcjax, numba and diffrax")
     ap.add_argument("--n-scipy", type=int, default=20, help="scenarios for the scipy loop")
     ap.add_argument("--n-acc", type=int, default=6, help="scenarios checked against DOP853")
+    ap.add_argument("--dense-chunk", type=int, default=256, help="lanes per call of the diffrax_dense row (memory)")
+    ap.add_argument("--solvers", default=",".join(SOLVERS), help=f"comma-separated subset of {', '.join(SOLVERS)}")
     ap.add_argument("--diffrax-default-options", action="store_true",
                     help="compile diffrax without afcjax's XLA options (fast math, NaN/inf kept)")
     ap.add_argument("--child", help=argparse.SUPPRESS)
@@ -176,26 +290,33 @@ def main():
     if a.diffrax_default_options:
         os.environ["DIFFRAX_DEFAULT_OPTIONS"] = "1"
     if a.child:
-        return child(a.child, a.n, a.n_acc)
-    rows = []
-    for which, n in (("afcjax", a.n), ("diffrax", a.n), ("scipy", a.n_scipy)):
+        return child(a.child, a.n, a.n_acc, a.dense_chunk)
+    rows = {}
+    for which in a.solvers.split(","):
+        n = a.n_scipy if which == "scipy" else a.n
         print(f"running {which} (n={n}) ...", file=sys.stderr, flush=True)
-        r = subprocess.run([sys.executable, __file__, "--child", which, "--n", str(n), "--n-acc", str(a.n_acc)],
-                           capture_output=True, text=True, env=os.environ)
+        r = subprocess.run([sys.executable, __file__, "--child", which, "--n", str(n), "--n-acc", str(a.n_acc),
+                            "--dense-chunk", str(a.dense_chunk)], capture_output=True, text=True, env=os.environ)
         line = [ln for ln in r.stdout.splitlines() if ln.startswith("RESULT ")]
         if r.returncode or not line:
             sys.exit(f"{which} failed:\n{r.stderr[-3000:]}")
-        rows.append(json.loads(line[0][7:]))
-    print(f"{'solver':<8} {'n':>6} {'dev':>3} {'scen/s':>9} {'compile s':>9} {'steps mean':>10} {'steps max':>9} "
-          f"{'max|dzs| m':>11} {'peak RSS MB':>11}")
-    for r in rows:
-        print(f"{r['solver']:<8} {r['n']:>6} {r['devices']:>3} {r['scen_per_s']:>9.1f} {r['compile_s']:>9.2f} "
-              f"{r['steps_mean']:>10.0f} {r['steps_max']:>9d} {r['max_err']:>11.2e} {r['peak_rss_mb']:>11.0f}")
-    af, dx, sp = rows
-    matched = af["max_err"] <= dx["max_err"]
-    print(f"accuracy: afcjax {af['max_err']:.2e} m vs diffrax {dx['max_err']:.2e} m at the same rtol/atol -> "
-          f"{'afcjax at least as accurate' if matched else 'afcjax LESS accurate: speed-up not at matched accuracy'}")
-    print(f"speedup_vs_diffrax={af['scen_per_s'] / dx['scen_per_s']:.2f} speedup_vs_scipy={af['scen_per_s'] / sp['scen_per_s']:.1f}")
+        rows[which] = json.loads(line[0][7:])
+    print(f"{'solver':<14} {'n':>6} {'dev':>3} {'scen/s':>9} {'compile s':>9} {'steps mean':>10} {'steps max':>9} "
+          f"{'max|dzs| m':>11} {'peak RSS MB':>11} {'mean e_max_after_2s m':>21}")
+    for r in rows.values():
+        print(f"{r['solver']:<14} {r['n']:>6} {r['devices']:>3} {r['scen_per_s']:>9.1f} {r['compile_s']:>9.2f} "
+              f"{r['steps_mean']:>10.0f} {r['steps_max']:>9d} {r['max_err']:>11.2e} {r['peak_rss_mb']:>11.0f} "
+              f"{r.get('e_max_after_2s_mean', float('nan')):>21.10e}")
+    af = rows.get("afcjax")
+    if af is None:
+        return
+    for k, r in rows.items():
+        if k != "afcjax":
+            same = abs(af["max_err"] - r["max_err"]) <= 0.01 * r["max_err"]
+            verdict = ("the same accuracy" if same else "afcjax more accurate" if af["max_err"] < r["max_err"]
+                       else f"afcjax LESS accurate than {k}: speed-up not at matched accuracy")
+            print(f"accuracy: afcjax {af['max_err']:.2e} m vs {k} {r['max_err']:.2e} m at the same rtol/atol -> {verdict}")
+    print(" ".join(f"speedup_vs_{k}={af['scen_per_s'] / r['scen_per_s']:.2f}" for k, r in rows.items() if k != "afcjax"))
 
 
 if __name__ == "__main__":
