@@ -35,5 +35,20 @@ def sharded(static: P.Static):
     return over_lanes(functools.partial(core.solve_batch, static))
 
 
+# Lanes per device of a default chunk, by backend: 1 024 measured fastest on XLA CPU (768-1 024 within
+# noise, benchmarks/NOTES.md); an accelerator needs tens of thousands of lanes to fill it (not measured here).
+LANES_PER_DEVICE = {"cpu": 1024}
+ACCELERATOR_LANES = 32768
+
+
+def lanes_per_device() -> int:
+    return LANES_PER_DEVICE.get(jax.default_backend(), ACCELERATOR_LANES)
+
+
+def default_chunk() -> int:
+    """Scenarios per batched call when neither the file nor --chunk-size says: lanes_per_device x devices."""
+    return lanes_per_device() * n_devices()
+
+
 def round_up(n: int, k: int) -> int:
     return -(-n // k) * k

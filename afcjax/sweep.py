@@ -91,7 +91,8 @@ def run_local(spec, size, todo, done):
 
 def chunk_size_for(spec, chunk_size=None):
     ndev = parallel.n_devices()
-    return parallel.round_up(min(chunk_size or spec.chunk_size, parallel.round_up(spec.n_scenarios(), ndev)), ndev)
+    size = chunk_size or spec.chunk_size or parallel.default_chunk()
+    return parallel.round_up(min(size, parallel.round_up(spec.n_scenarios(), ndev)), ndev)
 
 
 def all_jobs(spec, size):

@@ -345,8 +345,9 @@ def load(path, *, force=False, kind="sweep") -> SweepSpec:
     if not isinstance(mets, list) or not mets:
         raise doc.error("metrics", "must be a non-empty list of metric names")
     mets = mets if ilc else [_choice(doc, f"metrics[{i}]", m, M.SWEEP_METRICS) for i, m in enumerate(mets)]
-    chunk = number(doc, "chunk_size", d.get("chunk_size", 2048), integer=True) if "chunk_size" in d or not ilc else 0
-    if chunk < 1 and not (ilc and "chunk_size" not in d):  # 0 in an ILC file: what fits its memory budget
+    # 0 (not given): chosen at run time, per device kind (parallel.default_chunk; an ILC file: its memory budget)
+    chunk = number(doc, "chunk_size", d["chunk_size"], integer=True) if "chunk_size" in d else 0
+    if chunk < 1 and "chunk_size" in d:
         raise doc.error("chunk_size", f"must be >= 1; got {chunk}")
     model = _model(doc, d.get("model"))
     controllers, included = _controllers(doc, d.get("controllers"), kind)

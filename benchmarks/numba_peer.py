@@ -35,6 +35,10 @@ P = np.array([
     [0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
     [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
 ])
+# afcjax's own XLA options allow reassociation and FMA contraction and keep NaN/inf semantics
+# (core.CPU_OPTIONS); the same here, with numpy's error model (no ZeroDivisionError checks) and
+# the helpers inlined by numba: 654 -> 1 089 scen/s (2 048 scenarios, 2 threads; NOTES.md).
+FLAGS = dict(fastmath={"reassoc", "contract"}, error_model="numpy", inline="always")
 ND, NQ = 6, 7  # dynamic states zs vs zu vu q M; quadratures int e^2, t|e|, a^2, fa^2, Ft, Ft^2, |e| (last 2 s)
 NORM_ROWS = 8  # afcjax pads the dynamic rows to 8; the padding rows are zero and in the norm
 LAND = 1.01
@@ -44,7 +48,7 @@ PAPER = np.array([290.0, 59.0, 18812.0, 3000.0, 250000.0, 9.81, 3500.0, 100.0, 1
                   0.3, 0.05, 29500.0, 600.0, 550.0, 290.0, 0.005, 0.04])
 
 
-@njit(cache=False)
+@njit(cache=False, **FLAGS)
 def _rhs(t, y, pr, payload, t_end, out):
     """dy/dt for the 6 dynamic states and the 7 quadratures; returns F_a."""
     ms0, mu, ks, c, kt, g, Fc, Fh, fh, a, tb, Tb, kp, kd, ka, A_, B_, M0, tau_f, r = pr
@@ -75,7 +79,7 @@ def _rhs(t, y, pr, payload, t_end, out):
     return fa
 
 
-@njit(cache=False)
+@njit(cache=False, **FLAGS)
 def _norm(err, y0, y1, rtol, atol):
     s = 0.0
     for i in range(ND):
@@ -84,13 +88,13 @@ def _norm(err, y0, y1, rtol, atol):
     return math.sqrt(s / NORM_ROWS)
 
 
-@njit(cache=False)
+@njit(cache=False, **FLAGS)
 def _diverged(y, f, pr):
     """afcjax's bounds: |z_s| > 1 m, |z_s - z_u| > 1 m, tyre deflection > 0.5 m (from f's k_t (z_u - z_r) row)."""
     return abs(y[0]) > 1.0 or abs(y[0] - y[2]) > 1.0 or abs(f[10]) > 0.5 * pr[4]
 
 
-@njit(cache=False)
+@njit(cache=False, **FLAGS)
 def _observe(t, y, dy, pr, omax):
     """Running maxima of zs, -zs, |zs''|, |F_a|, |e| after 2 s, travel, M^, -M^ at a grid point."""
     ka, kp, kd, r = pr[14], pr[12], pr[13], pr[19]
@@ -102,7 +106,7 @@ def _observe(t, y, dy, pr, omax):
             omax[i] = vals[i]
 
 
-@njit(cache=False)
+@njit(cache=False, **FLAGS)
 def _solve_one(payload, pr, rtol, atol, t_end, n_grid, max_steps, bps, rec, rec_stride):
     """One scenario. Returns (metrics (16,), accepted, rejected, status); rec: z_s every rec_stride grid points."""
     n = ND + NQ
@@ -264,7 +268,7 @@ METRICS = ("zs_min", "zs_max", "zs_final", "e_rms", "e_max_after_2s", "e_ss", "i
            "travel_max", "tyre_load_rms", "fa_peak", "fa_rms", "mhat_min", "mhat_max", "mhat_final")
 
 
-@njit(parallel=True, cache=False)
+@njit(parallel=True, cache=False, **FLAGS)
 def solve_batch(payloads, pr, rtol, atol, t_end, n_grid, max_steps, bps, rec, rec_stride):
     """Every scenario (prange: one thread per core); rec (n_rec, n_pts): z_s of the first n_rec scenarios."""
     n = payloads.shape[0]

@@ -27,7 +27,7 @@ def main():
     ap.add_argument("--dtype", choices=("float64", "float32"), default="float64")
     a = ap.parse_args()
     side = max(1, round((a.n / 10) ** 0.5))
-    spec_d = {"name": "scale", "controllers": ["afc"], "chunk_size": 2048, "metrics": ["e_max_after_2s"],
+    spec_d = {"name": "scale", "controllers": ["afc"], "metrics": ["e_max_after_2s"],  # default chunk per device kind
               "axes": {"vehicle.payload": {"linspace": [0, 500, side]},
                        "disturbance.constant.force": {"linspace": [0, 5000, side]},
                        "gains.kp": {"linspace": [0.2, 0.4, 10]}}}

@@ -241,7 +241,8 @@ def run_scipy(n, n_acc):
     t0 = time.perf_counter()
     for i, m in enumerate(ms):
         p = dict(ref.PAPER, payload=m)
-        x = np.array([0, 0, 0, 0, 0, p["M0"]], float)
+        x = np.zeros(7)  # the reference model's states: zs vs zu vu q M^, and the (unused) integral
+        x[5] = p["M0"]
         edges = [0.0, p["tb"], p["tb"] + p["Tb"], T_END]
         zs = []
         nst = 0
@@ -301,6 +302,7 @@ def main():
         if r.returncode or not line:
             sys.exit(f"{which} failed:\n{r.stderr[-3000:]}")
         rows[which] = json.loads(line[0][7:])
+        print(f"  {which}: {rows[which]['scen_per_s']:.1f} scen/s", file=sys.stderr, flush=True)
     print(f"{'solver':<14} {'n':>6} {'dev':>3} {'scen/s':>9} {'compile s':>9} {'steps mean':>10} {'steps max':>9} "
           f"{'max|dzs| m':>11} {'peak RSS MB':>11} {'mean e_max_after_2s m':>21}")
     for r in rows.values():

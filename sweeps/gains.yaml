@@ -11,4 +11,4 @@ plot:
   y: gains.kd
   reduce: max
   threshold: {metric: e_max_after_2s, value: 0.005}
-chunk_size: 2048   # scenarios per batched call (1024 per CPU device measured fastest)
+# chunk_size: not set, so each machine picks its own (1 024 scenarios per CPU device, 32 768 per GPU)

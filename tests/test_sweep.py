@@ -288,6 +288,25 @@ def test_real_kill_then_resume(tmp_path, tiny_run):
     assert (meta["resumed_chunks"], meta["computed_chunks"]) == (1, 5)
 
 
+def test_one_device_without_sharding_gives_the_same_rows(tmp_path, tiny_run):
+    """The path a GPU takes: one device, plain jit (no shard_map), the backend's default chunk (no
+    chunk_size in the file). Same rows, statuses and steps as two CPU devices in chunks of 4."""
+    _, full, _ = tiny_run
+    f = write(tmp_path, SMALL.replace("chunk_size: 4\n", ""))
+    env = dict(os.environ, AFCJAX_CPU_DEVICES="1")
+    code = ("import sys, afcjax, jax; from afcjax import parallel, core, params as P; "
+            "assert jax.local_device_count() == 1 and parallel.sharded(P.Static()) is core.compiled(P.Static()); "
+            "from afcjax.sweep import main; sys.exit(main(sys.argv[1:]))")
+    r = subprocess.run([sys.executable, "-c", code, str(f), "--out", str(tmp_path / "out"), "--quiet"],
+                       env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    res, meta = sweep.load_results(tmp_path / "out")
+    assert meta["device_count"] == 1 and meta["chunk_size"] == 9  # 1 024 lanes a CPU device, capped at the sweep
+    cols = ["steps", "rejected", "status", "controller", "scenario"]
+    pd.testing.assert_frame_equal(res[cols], full[cols])
+    pd.testing.assert_frame_equal(res[["e_max_after_2s", "e_rms"]], full[["e_max_after_2s", "e_rms"]], rtol=1e-12)
+
+
 def test_unused_swept_parameter_is_warned_and_its_rows_repeat(tmp_path, capsys):
     """gains.A is read only by AFC with ILC: PD's rows along it are identical, and the sweep says so
     on screen and in meta.json."""
