@@ -46,7 +46,7 @@ def compute(sol: dopri.Solution, params, static) -> dict:
     hi = {name: sol.obs_max[..., i] for i, name in enumerate(names)}
     lay = Mo.layout(static)
     no_mhat = not lay.has("mhat")
-    if "mhat" not in hi:  # not recorded (no M^, or ilc-trial's, whose extremes trials.trial_step takes)
+    if no_mhat:  # not recorded; NaN below
         hi["mhat"] = hi["mhat_neg"] = jnp.zeros_like(y[..., ZS])
     q = lambda k: y[..., lay.quad + k]
     v = params.vehicle

@@ -120,6 +120,9 @@ def load(path) -> TuneSpec:
     doc, d, name, base = header(path, TOP)
     controller = _choice(doc, "controller", d.get("controller"), tuple(c for c in P.CONTROLLERS if c != "passive"))
     loop = _choice(doc, "loop", d.get("loop", "filtered"), P.LOOPS)
+    if d.get("mass") == "ilc-trial":  # a tune file's objective is one run per scenario
+        raise doc.error("mass", "ilc-trial learns over repeated trials (python -m afcjax.ilc FILE); "
+                        "a tune file takes fixed or ilc")
     mass = _choice(doc, "mass", d.get("mass", "ilc"), P.MASS_LAWS)
     outer = _choice(doc, "outer", d.get("outer", "pd"), P.OUTERS)
     if outer != "pd" and controller != "afc":

@@ -16,25 +16,14 @@ import math
 import numpy as np
 from numba import njit, prange
 
-# Dormand-Prince 5(4) and Shampine's dense output (as afcjax.dopri and scipy's RK45)
-C = np.array([0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
+from afcjax import dopri
+
+# Dormand-Prince 5(4) and Shampine's dense output: afcjax's own coefficients, as numpy arrays
+# (numba freezes global arrays into the compiled code).
+C, B, E, P = (np.array(x) for x in (dopri.C, dopri.B, dopri.E, dopri.PL))
 A = np.zeros((7, 6))
-A[1, :1] = [1 / 5]
-A[2, :2] = [3 / 40, 9 / 40]
-A[3, :3] = [44 / 45, -56 / 15, 32 / 9]
-A[4, :4] = [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729]
-A[5, :5] = [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]
-B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0])
-E = np.array([-71 / 57600, 0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
-P = np.array([
-    [1, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-    [0, 0, 0, 0],
-    [0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
-    [0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-    [0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
-    [0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-    [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
-])
+for _i, _row in enumerate(dopri.A):
+    A[_i, :len(_row)] = _row
 # afcjax's own XLA options allow reassociation and FMA contraction and keep NaN/inf semantics
 # (core.CPU_OPTIONS); the same here, with numpy's error model (no ZeroDivisionError checks) and
 # the helpers inlined by numba: 654 -> 1 089 scen/s (2 048 scenarios, 2 threads; NOTES.md).

@@ -128,3 +128,4 @@ ilc_window_after_end.yaml: {cmd: ilc, expect: ["axes.trial.t_l", "before t_end",
 ilc_metrics_key.yaml: {cmd: ilc, expect: ["metrics", "unknown key"]}
 ilc_unknown_trial_key.yaml: {cmd: ilc, expect: ["base.trial.alpha", "unknown parameter"]}
 sweep_with_ilc_trial.yaml: {expect: ["controllers[0].mass", "python -m afcjax.ilc", "trials:"]}
+tune_ilc_trial.yaml: {cmd: tune, expect: ["mass", "fixed or ilc", "afcjax.ilc"]}
