@@ -80,8 +80,7 @@ def learn(trials: int = 10, *, loop: str = "filtered", outer: str = "pd", road: 
     P.check_params(p, static)
     static = core.finalize_static(static, p)
     f_q_max = float(np.max(np.asarray(p.trial.f_Q)))
-    ndev = parallel.n_devices()
-    size = parallel.round_up(min(chunk_size or T.chunk_size(static), n), ndev)
+    size = T.chunk_size(static, n, chunk_size)
     frames = []
     for lo in range(0, n, size):
         idx = np.minimum(np.arange(lo, lo + size), n - 1)
@@ -101,7 +100,7 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None) -> pd.DataFrame:
     plan = []
     for ctrl in spec.controllers:
         static = static_for(spec, ctrl)
-        size = parallel.round_up(min(chunk_size or spec.chunk_size or T.chunk_size(static), n), ndev)
+        size = T.chunk_size(static, n, chunk_size or spec.chunk_size)
         plan.append((ctrl, static, size, float(np.max(possible_values(spec, ctrl, "trial.f_Q")))))
     total = sum(-(-n // size) * J for _, _, size, _ in plan)
     bar = tqdm(total=total, unit="trial", disable=quiet, desc=spec.name, dynamic_ncols=True)

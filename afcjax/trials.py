@@ -79,10 +79,11 @@ def n_knots(static: P.Static, f_q_max: float) -> int:
     return static.n_grid // learning.knot_stride(static.n_grid, static.dt_save, f_q_max) + 1
 
 
-def chunk_size(static: P.Static, budget: int = MEMORY_BUDGET) -> int:
-    """Lanes per chunk that fit `budget` bytes (BYTES_PER_POINT per lane and grid point)."""
-    per_lane = BYTES_PER_POINT * (static.n_grid + 1)
-    return max(1, budget // per_lane)
+def chunk_size(static: P.Static, n: int, asked: int | None = None, budget: int = MEMORY_BUDGET) -> int:
+    """Lanes per chunk for n scenarios: `asked`, else what fits `budget` bytes (BYTES_PER_POINT per
+    lane and grid point); at most n, rounded up to a multiple of the device count."""
+    fits = max(1, budget // (BYTES_PER_POINT * (static.n_grid + 1)))
+    return parallel.round_up(min(asked or fits, n), parallel.n_devices())
 
 
 def run(static: P.Static, p: P.Params, trials: int, f_q_max: float, on_trial=None):
