@@ -14,8 +14,8 @@ class Measured(NamedTuple):
     (LQI only) and the integral of the measured error (laws with an `integ` state)."""
     e: object  # r - z_s,m, m
     de: object  # e' = -z_s',m (the reference is a step at t = 0), m/s
-    zu: object
-    vu: object
+    zu: object  # wheel position (LQI), m
+    vu: object  # wheel velocity (LQI, hook's groundhook term), m/s
     integ: object  # int e dt, m s (0 where the law has no integral state)
 
 
@@ -41,8 +41,15 @@ def lqi(p, m: Measured):
     return k[0] * m.e + k[1] * m.de - k[2] * m.zu - k[3] * m.vu - k[4] * m.integ
 
 
+def hook(p, m: Measured):
+    """Skyhook/groundhook with PD's position term (docs/MODEL.md 9.3): -c_sky zs' + c_gnd zu'."""
+    g = p.gains
+    return g.ka * g.kp * m.e + g.c_sky * m.de + g.c_gnd * m.vu
+
+
 LAWS = {
     "pd": Law((), pd, None),
     "pid": Law(("integ",), pid, lambda p: p.gains.ka * p.gains.ki),
     "lqi": Law(("integ",), lqi, lambda p: -p.lqi_k[4]),
+    "hook": Law((), hook, None),
 }

@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 import jax
 import numpy as np
 
-CONTROLLERS = ("passive", "pd", "pid", "lqi", "afc")
-OUTERS = ("pd", "pid", "lqi")  # the law AFC adds its estimate to (Static.outer); pd, pid, lqi alone are these laws
+CONTROLLERS = ("passive", "pd", "pid", "lqi", "hook", "afc")
+OUTERS = ("pd", "pid", "lqi", "hook")  # the law AFC adds its estimate to (Static.outer); pd, pid, lqi alone are these laws
 LOOPS = ("filtered", "ideal", "sampled")
 MASS_LAWS = ("fixed", "ilc", "ilc-trial")  # ilc-trial: afcjax.ilc only (docs/MODEL.md 8.6)
 ROADS = ("bump_hole", "step", "half_cosine", "flat", "iso8608", "sine")
@@ -92,6 +92,9 @@ class Gains:
     q5: float = 1.0e5  # 1/(m s)^2
     ru: float = 1.0e-6  # 1/N^2
     antiwindup: float = 1.0  # PID, LQI: 1 stops the integrator while the clipped command would drive it further
+    # skyhook/groundhook (docs/MODEL.md 9.3): F = ka kp e - c_sky zs' + c_gnd zu', absolute velocities
+    c_sky: float = 2500.0  # N s/m
+    c_gnd: float = 0.0  # N s/m, any sign
 
 
 @_pytree
@@ -308,7 +311,7 @@ _NONNEGATIVE = {
     "vehicle.payload", "vehicle.c", "gains.ka", "actuator.tau", "disturbance.harmonic.freq",
     "solver.h_min", "disturbance.constant.onset", "disturbance.harmonic.onset",
     "disturbance.road.onset", "disturbance.road.gd0", "disturbance.road.fade", "stops.k", "ride.delay",
-    "gains.ki", "gains.q1", "gains.q2", "gains.q3", "gains.q4",
+    "gains.ki", "gains.c_sky", "gains.q1", "gains.q2", "gains.q3", "gains.q4",
     "sensors.accel_noise", "sensors.force_noise", "sensors.position_noise", "sensors.velocity_noise",
     "trial.t_l",
 }
@@ -430,13 +433,13 @@ def ride_on(static: Static) -> bool:
     return static.road == "iso8608" if static.ride is None else bool(static.ride)
 
 
-_DRIVEN = {"controller": ("pd", "pid", "lqi", "afc")}  # an actuator and a tracking law
+_DRIVEN = {"controller": ("pd", "pid", "lqi", "hook", "afc")}  # an actuator and a tracking law
 _AFC = {"controller": ("afc",)}
 _ILC = {"controller": ("afc",), "mass": ("ilc",)}
 _TRIAL = {"controller": ("afc",), "mass": ("ilc-trial",)}
 _LEARNING = {"controller": ("afc",), "mass": ("ilc", "ilc-trial")}  # the clamp
 _SAMPLED = {"controller": ("afc",), "loop": ("sampled",)}
-_CONTINUOUS = ({"controller": ("pd", "pid", "lqi")}, {"controller": ("afc",), "loop": ("filtered",)})
+_CONTINUOUS = ({"controller": ("pd", "pid", "lqi", "hook")}, {"controller": ("afc",), "loop": ("filtered",)})
 _LQI = {"law": ("lqi",)}
 # Which configurations read each parameter: a path or a group, most specific entry first;
 # a parameter under no entry is read by every configuration. A swept parameter that a
@@ -444,7 +447,8 @@ _LQI = {"law": ("lqi",)}
 # controllers share a sweep. New controllers, loops, mass laws and roads extend this table.
 # "law" is the outer control law (Static.law): a controller's own, or AFC's `outer`.
 USES = {
-    "gains.kp": {"law": ("pd", "pid")}, "gains.kd": {"law": ("pd", "pid")}, "gains.ka": {"law": ("pd", "pid")},
+    "gains.kp": {"law": ("pd", "pid", "hook")}, "gains.kd": {"law": ("pd", "pid")},
+    "gains.ka": {"law": ("pd", "pid", "hook")}, "gains.c_sky": {"law": ("hook",)}, "gains.c_gnd": {"law": ("hook",)},
     "gains.ki": {"law": ("pid",)}, "gains.antiwindup": {"law": ("pid", "lqi")},
     **{f"gains.{q}": _LQI for q in ("q1", "q2", "q3", "q4", "q5", "ru")},
     "gains.A": _ILC, "gains.B": _ILC, "afc.mass_min": _LEARNING, "afc.mass_max": _LEARNING, "trial": _TRIAL,
@@ -524,6 +528,10 @@ CONSTRAINTS = (
                "accelerometer or force-sensor error; set them to 0, or use loop 'filtered' or 'sampled'", _IDEAL_AFC),
     Constraint(("actuator.slew", "actuator.tau"), lambda v, s: np.isfinite(v["actuator.slew"]) & (v["actuator.tau"] <= 0),
                "actuator.slew limits the rate of the actuator's lag state and needs actuator.tau > 0", _DRIVEN),
+    Constraint(("gains.kp", "gains.ka"), lambda v, s: v["gains.kp"] * v["gains.ka"] == 0,
+               "AFC around hook needs gains.kp > 0 and gains.ka > 0: without a position term the filtered loop has an "
+               "exact zero pole (docs/MODEL.md 9.3); use controller hook alone for pure skyhook/groundhook",
+               {"controller": ("afc",), "law": ("hook",)}),
     Constraint(("solver.h_min", "solver.h_max"), lambda v, s: v["solver.h_min"] > v["solver.h_max"],
                "solver.h_min must not exceed solver.h_max"),
     Constraint(("disturbance.road.onset", "disturbance.road.fade", "ride.delay"),
@@ -550,7 +558,7 @@ UNITS = {
     "disturbance.road.speed": "m/s", "disturbance.road.seed": "1", "disturbance.road.fade": "s",
     "disturbance.road.class": "", "tyre.unilateral": "1", "stops.gap": "m", "stops.k": "N/m",
     "ride.delay": "s", "gains.ki": "1/s", "gains.q1": "1/m^2", "gains.q2": "s^2/m^2", "gains.q3": "1/m^2",
-    "gains.q4": "s^2/m^2", "gains.q5": "1/(m s)^2", "gains.ru": "1/N^2", "gains.antiwindup": "1", "afc.delay": "1", "actuator.slew": "N/s",
+    "gains.q4": "s^2/m^2", "gains.q5": "1/(m s)^2", "gains.ru": "1/N^2", "gains.antiwindup": "1", "gains.c_sky": "N s/m", "gains.c_gnd": "N s/m", "afc.delay": "1", "actuator.slew": "N/s",
     "actuator.bandwidth": "Hz", "disturbance.road.freq": "Hz", "sensors.accel_scale": "1", "sensors.accel_bias": "m/s^2",
     "sensors.accel_noise": "m/s^2", "sensors.force_scale": "1", "sensors.force_bias": "N", "sensors.force_noise": "N",
     "sensors.position_bias": "m", "sensors.position_noise": "m", "sensors.velocity_bias": "m/s",

@@ -16,8 +16,8 @@ PAPER = dict(ms0=290.0, payload=0.0, mu=59.0, ks=18812.0, c=3000.0, kt=250000.0,
              # MODEL.md 8.1-8.2: road "bump" or "iso" (lines: (n cycles/m, amplitude m, phase cycles)
              # flattened), speed v, fade; unilateral tyre; ride metrics over [tb + fade + delay, t_end]
              road="bump", lines=None, v=20.0, fade=1.0, unilateral=False, ride=False, delay=0.0,
-             # MODEL.md 8.4: the outer law under AFC ("pd", "pid", "lqi"); PID's ki; LQI's weights
-             outer="pd", ki=0.5, Q=(1e4, 100.0, 100.0, 1.0, 1e5), ru=1e-6,
+             # MODEL.md 8.4, 9.3: the outer law under AFC ("pd", "pid", "lqi", "hook"); PID's ki; LQI's weights
+             outer="pd", ki=0.5, c_sky=2500.0, c_gnd=0.0, Q=(1e4, 100.0, 100.0, 1.0, 1e5), ru=1e-6,
              # MODEL.md 8.3: accelerometer and force-sensor scale and bias; one-sample delay (sampled)
              ka_s=0.0, ba=0.0, kf_s=0.0, bf=0.0, cdelay=False)
 
@@ -47,6 +47,8 @@ def outer_force(p, law, x):
         return p["ka"] * (p["kp"] * e + p["kd"] * de)
     if law == "pid":
         return p["ka"] * (p["kp"] * e + p["ki"] * I + p["kd"] * de)
+    if law == "hook":  # MODEL.md 9.3: PD's position term, skyhook on zs', groundhook on zu'
+        return p["ka"] * p["kp"] * e - p["c_sky"] * vs + p["c_gnd"] * vu
     return -float(p["K"] @ np.array([zs - p["r"], vs, zu, vu, I]))
 
 

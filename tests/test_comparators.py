@@ -117,3 +117,38 @@ def test_lqi_solve_calls_no_lapack():
     p = P.Params(gains=P.Gains(q1=jnp.ones(4) * 1e4))
     text = jax.jit(lambda p: lqi.gain(p)).lower(p).as_text()
     assert "custom_call" not in text
+
+
+HOOK_FLAT = {"solver.rtol": 1e-9, "solver.atol": 1e-12}
+
+
+def test_hook_with_pd_damping_is_pd():
+    """MODEL.md 9.3: c_sky = K_a K_d and c_gnd = 0 is PD's law, alone and under AFC, to 1e-12 of
+    PD's own value of each metric (AFC's errors are ~100x smaller than PD's, so a relative test on
+    them would measure rounding in a difference: e_ss differs by 1.2e-11 of its own tiny value)."""
+    g = P.Gains()
+    scale = afcjax.simulate("pd", overrides=HOOK_FLAT).metrics.iloc[0]
+    for ctrl in ("pd", "afc"):
+        pd = afcjax.simulate(ctrl, overrides=HOOK_FLAT).metrics.iloc[0]
+        hook = afcjax.simulate("hook" if ctrl == "pd" else "afc", outer="hook" if ctrl == "afc" else "pd",
+                               overrides={**HOOK_FLAT, "gains.c_sky": g.ka * g.kd, "gains.c_gnd": 0.0}).metrics.iloc[0]
+        assert hook.steps == pd.steps
+        for k in ("zs_max", "zs_min", "zs_final", "e_rms", "e_ss", "e_max_after_2s", "itae", "accel_rms", "fa_rms",
+                  "fa_peak", "travel_max"):
+            assert abs(hook[k] - pd[k]) <= 1e-12 * max(abs(pd[k]), abs(scale[k])), (ctrl, k, hook[k], pd[k])
+        # sqrt(E[F^2] - E[F]^2) cancels ~3 digits: measured 2.1e-12 relative
+        assert hook.tyre_load_rms == pytest.approx(pd.tyre_load_rms, rel=1e-11)
+
+
+@pytest.mark.parametrize("c_sky,c_gnd", [(2500.0, 0.0), (1800.0, -600.0), (4000.0, 900.0)])
+def test_hook_matches_the_reference_model(c_sky, c_gnd):
+    """hook's groundhook term (absolute wheel velocity) against tests/reference.py's DOP853 solution."""
+    r = afcjax.simulate("hook", overrides={**HOOK_FLAT, "gains.c_sky": c_sky, "gains.c_gnd": c_gnd}, trajectory_dt=0.01)
+    _, grid = reference.run("hook", c_sky=c_sky, c_gnd=c_gnd)
+    err = np.max(np.abs(r.traj["zs"][0] - grid["zs"][::10]))
+    assert err < 1e-10, err  # measured below 1e-11 m
+
+
+def test_afc_around_hook_needs_a_position_term():
+    with pytest.raises(ValueError, match="AFC around hook needs gains.kp > 0"):
+        afcjax.simulate("afc", outer="hook", overrides={"gains.kp": [0.3, 0.0]})

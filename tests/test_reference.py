@@ -20,12 +20,14 @@ CASES = [
     ("lqi", "filtered", "ilc"),
     ("afc", "filtered", "ilc", "pid"),  # AFC around PID (MODEL.md 8.4)
     ("afc", "sampled", "fixed", "lqi"),
+    ("hook", "filtered", "ilc"),  # skyhook/groundhook (MODEL.md 9.3)
+    ("afc", "filtered", "ilc", "hook"),
 ]
 CASES = [c if len(c) == 4 else c + ("pd",) for c in CASES]
 # Max |z_s - ref| on the 10 ms grid at rtol 1e-9 / atol 1e-12, measured 2026-12-15 (m); the test
 # allows 100x. A Butcher coefficient off in its 5th digit raises it to ~4e-8 m.
 ZS_ERR = {"passive": 1.6e-12, "pd": 1.1e-12, "afc-filtered": 5.2e-12, "afc-ideal": 3.5e-16, "afc-sampled": 1.3e-11,
-          "pid": 1e-12, "lqi": 1e-12}
+          "pid": 1e-12, "lqi": 1e-12, "hook": 1e-12}
 # Metric tolerances (relative, absolute floor) per kind, ~40-120x the worst error measured over
 # CASES (2026-12-15): state extremes 2.5e-8, rate/force extremes 8.3e-8, integrals 4.3e-7.
 EXTREME = (1e-6, 1e-12)
