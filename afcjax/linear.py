@@ -83,9 +83,11 @@ def linearise(static: P.Static, p: P.Params) -> Linearised:
     return Linearised(static, tuple(names), A, B, C, D, x, status, M, Ts)
 
 
-@functools.lru_cache(maxsize=32)
-def _compiled(static: P.Static):
-    """jit(vmap(per-lane operating point and Jacobians)) for one configuration, compiled once."""
+def lane_jacobians(static: P.Static, solve=jnp.linalg.solve):
+    """one(q) -> (A, B, C, D, x, cmd, res, J_U) for one lane of Prepared params q: the operating
+    point by Newton's method, and jax.jacfwd of the vector field there. Pure JAX; `solve` is the
+    Newton step's linear solver (lqi.solve_small where no LAPACK call may appear: the differentiable
+    spectral path of afcjax.spectral)."""
     lay, names = _rows(static)
     idx = np.array([lay.row(n) for n in names])
     cont = np.array([n not in HELD for n in names])
@@ -111,7 +113,7 @@ def _compiled(static: P.Static):
         x = jnp.zeros(len(names))
         for _ in range(NEWTON_STEPS):
             J = jax.jacfwd(residual)(x, q)
-            x = x - jnp.linalg.solve(J, residual(x, q))
+            x = x - solve(J, residual(x, q))
         y = full(x, q)
         u = tuple(u0(q))
 
@@ -136,7 +138,13 @@ def _compiled(static: P.Static):
         J_U = jax.jacfwd(lambda z: update(T_OP, full(z, q), q)[idx])(x) if sampled else jnp.zeros((len(names),) * 2)
         return A, B, C, D, x, cmd, res, J_U
 
-    return core.jit(jax.vmap(one))
+    return one
+
+
+@functools.lru_cache(maxsize=32)
+def _compiled(static: P.Static):
+    """jit(vmap(per-lane operating point and Jacobians)) for one configuration, compiled once."""
+    return core.jit(jax.vmap(lane_jacobians(static)))
 
 
 def participation(V) -> np.ndarray:

@@ -62,20 +62,24 @@ def solve_small(M, rhs):
 
 
 def _lyapunov(F, W):
-    """X with F^T X + X F + W = 0, by the Kronecker form (25 unknowns)."""
-    eye = jnp.eye(N)
+    """X with F^T X + X F + W = 0, by the Kronecker form (n^2 unknowns: 25 here)."""
+    n = F.shape[-1]
+    eye = jnp.eye(n)
     Ft = _t(F)
     # (F^T X + X F)_ij = sum_k Ft_ik X_kj + sum_l X_il F_lj = sum_kl [Ft_ik d_jl + d_ik F_lj] X_kl
     L = jnp.einsum("...ik,jl->...ijkl", Ft, eye) + jnp.einsum("ik,...lj->...ijkl", eye, F)
     shape = L.shape[:-4]
-    x = solve_small(L.reshape(shape + (N * N, N * N)), -W.reshape(shape + (N * N, 1)))[0]
-    X = x.reshape(shape + (N, N))
+    x = solve_small(L.reshape(shape + (n * n, n * n)), -W.reshape(shape + (n * n, 1)))[0]
+    X = x.reshape(shape + (n, n))
     return 0.5 * (X + _t(X))
 
 
-def care(A, B, Q, R):
+def care(A, B, Q, R, lyapunov=_lyapunov):
     """(X, sign error): the stabilising solution X of A^T X + X A - X B R^-1 B^T X + Q = 0, batched
-    over leading axes, and |sign(H)^2 - I| (small where the solve is valid). R: (...,), one input."""
+    over leading axes, and |sign(H)^2 - I| (small where the solve is valid). R: (...,), one input.
+    lyapunov(F, W): the X of F^T X + X F + W = 0 for the Newton-Kleinman steps (Kronecker form by
+    default; afcjax.lyapunov's sign iteration for larger n). Any n; LQI's is 5."""
+    N = A.shape[-1]
     G = B @ _t(B) / R[..., None, None]
     H = jnp.concatenate([jnp.concatenate([A, -G], -1), jnp.concatenate([-Q, -_t(A)], -1)], -2)
 
@@ -95,7 +99,7 @@ def care(A, B, Q, R):
     X = 0.5 * (X + _t(X))
     for _ in range(KLEINMAN_STEPS):
         K = _t(B) @ X / R[..., None, None]
-        X = _lyapunov(A - B @ K, Q + _t(K) @ K * R[..., None, None])
+        X = lyapunov(A - B @ K, Q + _t(K) @ K * R[..., None, None])
     # sign(H)^2 = I only if H has no imaginary-axis eigenvalues: then X is the stabilising solution.
     sign_err = jnp.linalg.norm(Z @ Z - eye2, axis=(-2, -1)) / jnp.sqrt(2.0 * N)
     return X, sign_err

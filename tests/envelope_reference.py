@@ -192,8 +192,8 @@ def lq_reference(rho_tyre: float, rho_travel: float, *, ms0=290.0, payload=0.0, 
     travel_ms = X[0, 0]
     Jsum = accel_ms + rho_tyre * tyre_ms + rho_travel * travel_ms
     assert abs(J - Jsum) <= 1e-9 * abs(J), (J, Jsum)
-    out = dict(accel_rms=np.sqrt(accel_ms), tyre_load_rms=np.sqrt(tyre_ms),
-               travel_rms=np.sqrt(travel_ms), J=J, K=K, care_residual=care_rel,
+    out = dict(accel_rms=float(np.sqrt(accel_ms)), tyre_load_rms=float(np.sqrt(tyre_ms)),
+               travel_rms=float(np.sqrt(travel_ms)), J=J, K=K, care_residual=care_rel,
                max_real_eig=maxeig)
     if eps is not None:
         Aw, Bw, Cw, _ = wk_state_space()
@@ -214,7 +214,8 @@ def lq_reference(rho_tyre: float, rho_travel: float, *, ms0=290.0, payload=0.0, 
         trav_e = Xe[0, 0]
         Jes = aw_ms + eps * acc_e + rho_tyre * tyre_e + rho_travel * trav_e
         assert abs(Je - Jes) <= 1e-9 * abs(Je), (Je, Jes)
-        out.update(aw=np.sqrt(aw_ms), J_eps=Je, K_eps=Ke, accel_rms_eps=np.sqrt(acc_e),
-                   tyre_load_rms_eps=np.sqrt(tyre_e), travel_rms_eps=np.sqrt(trav_e),
+        out.update(aw=float(np.sqrt(aw_ms)), J_eps=Je, K_eps=Ke,
+                   accel_rms_eps=float(np.sqrt(acc_e)), tyre_load_rms_eps=float(np.sqrt(tyre_e)),
+                   travel_rms_eps=float(np.sqrt(trav_e)),
                    care_residual_eps=care_e, max_real_eig_eps=maxeig_e)
     return out
