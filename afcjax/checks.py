@@ -102,18 +102,20 @@ def _first_on_grid(space, case, c, prefix):
     return None
 
 
-def unused(space: Space, cases) -> list[str]:
-    """Warnings: a swept parameter, or a controller's own base value, that a case never reads."""
+def unused(space: Space, cases, also_read=()) -> list[str]:
+    """Warnings: a swept parameter, or a controller's own base value, that a case never reads
+    (also_read: paths the requested metrics read whatever the configuration, as the spectral
+    metrics read the ISO road's parameters on any model.road)."""
     out = []
     for case in cases:
         st = case.static
         config = f"{st.controller}" + (f", loop {st.loop}, mass {st.mass}" if st.controller == "afc" else "")
         config += f", outer {st.outer}" if st.controller == "afc" and st.outer != "pd" else ""
         for a in space.names:
-            if not P.uses(st, a):
+            if a not in also_read and not P.uses(st, a):
                 out.append(f"{a} is swept but controller {case.label!r} ({config}, road {st.road}) does not "
                            f"read it: its rows repeat the same result along {a}")
         for p in case.own:
-            if not P.uses(st, p):
+            if p not in also_read and not P.uses(st, p):
                 out.append(f"{case.key}.base.{p} is set but controller {case.label!r} ({config}) does not read it")
     return out

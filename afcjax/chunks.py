@@ -58,13 +58,26 @@ def linear_only(spec) -> bool:
     return set(spec.metrics) <= set(M.LINEAR_METRICS)
 
 
-def linear_chunk(static, p) -> LinearOut:
+def linear_chunk(static, p, wanted=()) -> LinearOut:
+    """Linear metrics per lane; with spectral or envelope metrics among `wanted`, those too, and
+    the spectral status (a loop that is sampled, marginal or unstable has no stationary RMS)."""
     from . import linear
 
     lin = linear.linearise(static, p)
-    status = np.array([M.STATUS_NAMES.index(s) for s in lin.status])
+    out, status = linear.metrics(lin), lin.status
+    if set(wanted) & set(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS):
+        from . import envelope, spectral
+
+        if set(wanted) & set(M.SPECTRAL_METRICS):
+            spec_m, status = spectral.sweep_metrics(lin, p, static.spectral_road)
+            out.update(spec_m)
+        if set(wanted) & set(M.ENVELOPE_METRICS):
+            var, status = spectral.variances(lin, p, "rational")
+            out.update({k: v for k, v in envelope.efficiency(p, var["accel"], var["tyre_load"], var["travel"],
+                                                               var["aw"]).items() if k in M.ENVELOPE_METRICS})
+    status = np.array([M.STATUS_NAMES.index(s) for s in status])
     zero = np.zeros(len(status), int)
-    return LinearOut(linear.metrics(lin), status, zero, zero, zero)
+    return LinearOut(out, status, zero, zero, zero)
 
 
 def with_linear(spec, static, p, out):
@@ -72,7 +85,7 @@ def with_linear(spec, static, p, out):
     analysis is not ok); the status stays the simulation's."""
     if not set(spec.metrics) & set(M.LINEAR_METRICS):
         return out
-    return out._replace(metrics={**out.metrics, **linear_chunk(static, p).metrics})
+    return out._replace(metrics={**out.metrics, **linear_chunk(static, p, spec.metrics).metrics})
 
 
 def chunk_frame(out, ctrl, cols, lo, hi):

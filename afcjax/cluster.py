@@ -48,7 +48,7 @@ def compute_chunk(spec, ci, lo, hi, size, blocks, static):
     cols = spec.columns(lo, hi)
     p = chunk_params(spec, ctrl, cols, size)
     if linear_only(spec):  # no time integration
-        return chunk_frame(linear_chunk(static, p), ctrl, cols, lo, hi)
+        return chunk_frame(linear_chunk(static, p, spec.metrics), ctrl, cols, lo, hi)
     bs = size // blocks
     key = (static, bs)
     outs = []

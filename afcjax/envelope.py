@@ -191,6 +191,7 @@ def slice_travel(rho_tyre, travel_rms, overrides: dict | None = None, iterations
     rd = _slice_compiled(iterations)(p, jnp.asarray(rt), jnp.log(jnp.asarray(target) ** 2))
     frame, _ = lq(rt, np.asarray(rd), {k: np.asarray(v) for k, v in _flat_overrides(p).items()})
     frame["travel_budget"] = target
+    frame["ok"] &= np.abs(frame.travel_rms / target - 1) < 1e-6  # the Newton solve for rho_travel converged
     return frame
 
 

@@ -19,11 +19,18 @@ UNITS = {
     # linear analysis (afcjax.linear, docs/MODEL.md 8.5): no time integration
     "max_real_pole": "1/s", "min_damping": "1", "wheel_hop_damping": "1", "spectral_radius": "1",
     "growth_rate": "1/s",
+    # spectral ride metrics and the LQ envelope (afcjax.spectral, afcjax.envelope, docs/MODEL.md 9.1-9.2)
+    "spectral_accel_rms": "m/s^2", "spectral_aw": "m/s^2", "spectral_tyre_load_rms": "1", "spectral_travel_rms": "m",
+    "envelope_efficiency": "1", "envelope_efficiency_aw": "1",
     # iteration-domain learning (afcjax.ilc, docs/MODEL.md 8.6): per trial, and per scenario
     "mhat_mean": "kg", "converged": "1",
     "status": "", "steps": "", "rejected": "", "rhs_evals": "",
 }
-LINEAR_METRICS = ("max_real_pole", "min_damping", "wheel_hop_damping", "spectral_radius", "growth_rate")
+SPECTRAL_METRICS = ("spectral_accel_rms", "spectral_aw", "spectral_tyre_load_rms", "spectral_travel_rms")
+ENVELOPE_METRICS = ("envelope_efficiency", "envelope_efficiency_aw")  # on the rational road, whatever spectral_road
+HIGHER_IS_BETTER = ENVELOPE_METRICS  # their "worst" in a summary is the minimum
+LINEAR_METRICS = ("max_real_pole", "min_damping", "wheel_hop_damping", "spectral_radius", "growth_rate",
+                  *SPECTRAL_METRICS, *ENVELOPE_METRICS)
 # Per trial and scenario under `ilc-trial`; mhat_* describe the M^_j(t) the trial ran with, on the save grid.
 TRIAL_METRICS = ("e_rms", "e_max_after_2s", "e_ss", "fa_peak", "mhat_min", "mhat_max", "mhat_mean")
 METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected", "rhs_evals", "mhat_mean", "converged")
@@ -87,7 +94,8 @@ def compute(sol: dopri.Solution, params, static) -> dict:
 
 
 # The integrator's statuses, then those a solve sets itself.
-STATUS_NAMES = dopri.STATUS_NAMES + ("riccati_failed", "saturated", "no_equilibrium")
+STATUS_NAMES = dopri.STATUS_NAMES + ("riccati_failed", "saturated", "no_equilibrium",
+                                     "sampled_loop", "marginal", "unstable")  # the last three: spectral metrics
 RICCATI_FAILED = STATUS_NAMES.index("riccati_failed")  # LQI: no stabilising gain for this lane's weights
 
 

@@ -18,6 +18,7 @@ OUTERS = ("pd", "pid", "lqi", "hook")  # the law AFC adds its estimate to (Stati
 LOOPS = ("filtered", "ideal", "sampled")
 MASS_LAWS = ("fixed", "ilc", "ilc-trial")  # ilc-trial: afcjax.ilc only (docs/MODEL.md 8.6)
 ROADS = ("bump_hole", "step", "half_cosine", "flat", "iso8608", "sine")
+SPECTRAL_ROADS = ("band", "rational")  # the road models of the spectral metrics (docs/MODEL.md 9.1)
 ROAD_CLASSES = "ABCDEFGH"  # ISO 8608 classes; G_d(n0) geometric means 16e-6 * 4**k m^3 (FIELD_NOTES.md)
 
 
@@ -227,6 +228,7 @@ class Static:
     ride: bool | None = None
     road_lines: int = 16  # iso8608: sinusoids per octave band, 8 bands: N = 128 (NOTES.md: convergence)
     outer: str = "pd"  # afc: the outer law its estimate is added to (OUTERS)
+    spectral_road: str = "band"  # the spectral metrics' road model (SPECTRAL_ROADS; afcjax.spectral)
     # Compiled in only if some scenario uses them (None: decided from the batch, as lag):
     sensors: bool | None = None  # any nonzero sensor error
     noise: tuple | None = None  # the sensor channels with noise somewhere (sensors.CHANNELS); None: all
@@ -383,7 +385,7 @@ def check_value(path: str, value) -> None:
 
 def check_static(static: Static) -> None:
     for name, options in (("controller", CONTROLLERS), ("loop", LOOPS), ("mass", MASS_LAWS), ("road", ROADS),
-                          ("outer", OUTERS)):
+                          ("outer", OUTERS), ("spectral_road", SPECTRAL_ROADS)):
         value = getattr(static, name)
         if value not in options:
             raise ValueError(f"unknown {name} {value!r}; choose one of {', '.join(options)}")
@@ -475,6 +477,8 @@ USES = {
 # What the linear analysis (afcjax.linear, docs/MODEL.md 8.5) does not read: it linearises with M^
 # fixed, at z_r = 0 and F_d = F_c, without the harmonic force, sensor errors, stops, unilateral tyre
 # or integrator settings. A sweep of linear metrics only warns for these, as for USES.
+# The spectral and envelope metrics (docs/MODEL.md 9.1-9.2) also read the ISO road's parameters.
+SPECTRAL_READS = ("disturbance.road.gd0", "disturbance.road.waviness", "disturbance.road.speed", "disturbance.road.class")
 LINEAR_UNREAD = ("gains.A", "gains.B", "afc.mass_min", "afc.mass_max", "disturbance.harmonic", "disturbance.road",
                  "sensors", "stops", "tyre", "ride", "solver", "bounds", "actuator.slew", "trial")
 

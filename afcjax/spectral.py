@@ -28,8 +28,8 @@ from . import core, linear, lyapunov, model, params as P, ride
 from .lqi import solve_small
 
 OUTPUTS = ("accel", "aw", "tyre_load", "travel", "force")  # m/s^2, m/s^2, 1 (of F_st), m, N
-METRICS = ("spectral_accel_rms", "spectral_aw", "spectral_tyre_load_rms", "spectral_travel_rms")
-ROAD_MODELS = ("band", "rational")
+from .metrics import SPECTRAL_METRICS as METRICS  # noqa: E402
+from .params import SPECTRAL_ROADS as ROAD_MODELS  # noqa: E402
 N0 = 0.1  # ISO 8608 reference spatial frequency, cycles/m
 BAND = (2.83 / 256, 2.83)  # the realisation's band (docs/MODEL.md 8.1), cycles/m
 N_C = 0.0123  # rational road: cut-on of the shaping filter, cycles/m (matches the band's road variance)

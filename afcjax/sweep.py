@@ -75,7 +75,7 @@ def run_local(spec, size, todo, done):
             p = chunk_params(spec, ctrl, cols, size)
             static = static_for(spec, ctrl)
             if linear_only(spec):  # no time integration
-                launched = (job, cols, linear_chunk(static, p))
+                launched = (job, cols, linear_chunk(static, p, spec.metrics))
             else:
                 if ctrl.label not in exes:  # compile once per controller, timed apart from running
                     t0 = time.perf_counter()
@@ -264,7 +264,8 @@ def write_summary(spec, df, out):
         if thr:
             row[f"share_{thr[0]}<={thr[1]:g}"] = (ok & (g[thr[0]] <= thr[1])).mean()
         for m in spec.metrics:
-            row[f"{m}_worst"] = g[m].max() if ok.all() else np.nan  # a failed scenario is the worst case
+            worst = g[m].min() if m in M.HIGHER_IS_BETTER else g[m].max()
+            row[f"{m}_worst"] = worst if ok.all() else np.nan  # a failed scenario is the worst case
             row[f"{m}_median"] = g.loc[ok, m].median()
         row["steps_mean"] = g.steps.mean()
         row["steps_max"] = g.steps.max()

@@ -13,7 +13,7 @@ from .scenarios import Space
 
 TOP = ("name", "description", "base", "model", "controllers", "axes", "samples", "metrics", "plot",
        "chunk_size", "trajectories")
-MODEL_KEYS = ("road", "t_end", "dt_save", "dtype", "max_steps", "ride", "road_lines")
+MODEL_KEYS = ("road", "t_end", "dt_save", "dtype", "max_steps", "ride", "road_lines", "spectral_road")
 # An iteration-domain learning file (python -m afcjax.ilc): a sweep file plus trials:, with its metrics fixed.
 ILC_TOP = ("name", "description", "base", "model", "controllers", "axes", "samples", "plot", "chunk_size", "trials")
 MAX_TRIALS = 1000
@@ -242,6 +242,7 @@ def _model(doc, m):
         raise doc.error("model.road_lines", f"must be 1 to 256 sinusoids per octave band; got {out['road_lines']}")
     if out["road_lines"] != P.Static.road_lines and out["road"] != "iso8608":
         raise doc.error("model.road_lines", f"is read by road iso8608 only; model.road is {out['road']!r}")
+    out["spectral_road"] = _choice(doc, "model.spectral_road", m.get("spectral_road", "band"), P.SPECTRAL_ROADS)
     return out
 
 
@@ -254,6 +255,22 @@ def _ride_checks(doc, d, model, mets, paths):
     if "disturbance.road.class" in paths and "disturbance.road.gd0" in paths:
         raise doc.error(paths["disturbance.road.class"], "give the road class or disturbance.road.gd0, not both "
                         "(the class sets gd0 to its geometric mean)")
+
+
+def _spectral_checks(doc, d, model, mets, axes, samples, base):
+    """The rational road (and so the envelope metrics) is the waviness-2 road (docs/MODEL.md 9.1)."""
+    rational = model["spectral_road"] == "rational" and set(mets) & set(M.SPECTRAL_METRICS)
+    if not (rational or set(mets) & set(M.ENVELOPE_METRICS)):
+        if "spectral_road" in (d.get("model") or {}) and not set(mets) & set(M.SPECTRAL_METRICS):
+            raise doc.error("model.spectral_road", f"is read by the spectral metrics only ({', '.join(M.SPECTRAL_METRICS)})")
+        return
+    path = "disturbance.road.waviness"
+    values = axes.get(path, (samples or {}).get("ranges", {}).get(path, [base.get(path, (P.Road.waviness, ""))[0]]))
+    if any(float(w) != 2.0 for w in values):
+        what = "the envelope metrics use" if set(mets) & set(M.ENVELOPE_METRICS) else "model.spectral_road 'rational' is"
+        raise doc.error(f"axes.{path}" if path in axes else base[path][1] if path in base else "model.spectral_road",
+                        f"{what} the rational road, which has waviness 2 only; got {values}. Use spectral_road: band "
+                        "for other wavinesses")
 
 
 def _plot(doc, p, axis_names, metric_names):
@@ -355,6 +372,7 @@ def load(path, *, force=False, kind="sweep") -> SweepSpec:
              **{p: f"samples.ranges.{p}" for p in (samples or {}).get("ranges", {})},
              **{p: f"controllers[{i}].base.{p}" for i, c in enumerate(controllers) for p in c.base}}
     _ride_checks(doc, d, model, mets, where)
+    _spectral_checks(doc, d, model, mets, axes, samples, base)
     if set(mets) <= set(M.LINEAR_METRICS) and d.get("trajectories"):
         raise doc.error("trajectories", f"this sweep asks only for linear metrics ({', '.join(mets)}) and runs no "
                         "time integration, so it has no trajectories; add a simulated metric or drop trajectories:")
@@ -373,10 +391,13 @@ def load(path, *, force=False, kind="sweep") -> SweepSpec:
         broken = checks.first_broken(space, case, "samples.ranges" if samples else "axes")
         if broken:
             raise doc.error(broken.key, broken.message)
-    spec.warnings = checks.unused(space, cases)
+    spectral = set(mets) & set(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS)
+    spec.warnings = checks.unused(space, cases, P.SPECTRAL_READS if spectral else ())
     if set(mets) <= set(M.LINEAR_METRICS):
+        read = P.SPECTRAL_READS if set(mets) & set(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS) else ()
         spec.warnings += [f"{a} is swept but the linear analysis does not read it (docs/MODEL.md 8.5): its rows repeat"
-                          for a in space.names if any(a == u or a.startswith(u + ".") for u in P.LINEAR_UNREAD)]
+                          for a in space.names if a not in read
+                          and any(a == u or a.startswith(u + ".") for u in P.LINEAR_UNREAD)]
     return spec
 
 
@@ -394,7 +415,7 @@ def static_of(spec, ctrl) -> P.Static:
     m = spec.model
     return P.Static(ctrl.controller, ctrl.loop, ctrl.mass, m["road"], m["t_end"], m["dt_save"],
                     max_steps=m["max_steps"], dtype=m["dtype"], ride=m["ride"], road_lines=m["road_lines"],
-                    outer=ctrl.outer)
+                    outer=ctrl.outer, spectral_road=m["spectral_road"])
 
 
 def _check_size(doc, space, n_ctrl, force):
