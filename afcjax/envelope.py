@@ -31,7 +31,7 @@ from . import core, lqi, lyapunov, params as P, spectral
 
 EPS = 1e-3  # weight of E[z_s''^2] in the a_w problem: a_w* within about 0.5% of its eps -> 0 limit
 STATES = ("travel", "zs_dot", "tyre_deflection", "zu_dot", "road_1", "road_2")
-NEWTON = (16, 24)  # iterations along rho_t = 0, then in (rho_t, rho_d); quadratic near the optimum
+NEWTON = (30, 40)  # at most this many iterations along rho_t = 0, then in (rho_t, rho_d); they stop when converged
 MAX_LOG_STEP = 2.0  # a Newton step moves log rho by at most this (e^2 = 7.4x)
 TOL = 1e-8  # |log(sigma*^2 / c)| at which the dual's optimum is accepted
 
@@ -44,6 +44,25 @@ def _lyap(F, W):
     """X with F^T X + X F + W = 0 by the sign iteration: one loop in the program, where the
     Kronecker form unrolls an n^2-column elimination (8 s of compile per copy at n = 6)."""
     return lyapunov.solve(_t(F), W)
+
+
+@jax.custom_jvp
+def _care(A, B, Q, R):
+    """lqi.care, differentiated implicitly: a tangent of X is one Lyapunov solve with the closed
+    loop, where forward mode through the sign iteration would carry it through 30 inverses of 2n."""
+    return lqi.care(A, B, Q, R, lyapunov=_lyap)
+
+
+@_care.defjvp
+def _care_jvp(primals, tangents):
+    A, B, Q, R = primals
+    dA, dB, dQ, dR = tangents
+    X, err = _care(A, B, Q, R)
+    G = B @ _t(B) / R
+    dG = (dB @ _t(B) + B @ _t(dB)) / R - G * dR / R
+    # A_cl^T dX + dX A_cl + (dA^T X + X dA - X dG X + dQ) = 0, A_cl = A - G X
+    dX = _lyap(A - G @ X, _t(dA) @ X + X @ dA - X @ dG @ X + dQ)
+    return (X, err), (0.5 * (dX + _t(dX)), jnp.zeros_like(err))
 
 
 def plant(q, aw: bool = False):
@@ -81,7 +100,7 @@ def point(q, rho_t, rho_d, aw: bool = False):
     A, B, G, W, Qt, Qd, Ra, Qw = plant(q, aw)
     Q = rho_t * Qt + rho_d * Qd + (Qw if aw else 0.0)
     R = Ra * (EPS if aw else 1.0)
-    X, sign_err = lqi.care(A, B[:, None], Q, R, lyapunov=_lyap)
+    X, sign_err = _care(A, B[:, None], Q, R)
     K = B @ X / R
     Acl = A - jnp.outer(B, K)
     S = _lyap(_t(Acl), W * jnp.outer(G, G))  # closed-loop state covariance
@@ -101,28 +120,33 @@ def dual(q, c_t, c_d, aw: bool = False, c_a=None):
     def residual(x, rt_on):  # log(mean squares / c) (tyre, travel) at log rho = x; rho_t = 0 unless rt_on
         pt = point(q, jnp.where(rt_on, jnp.exp(x[0]), 0.0), jnp.exp(x[1]), aw)
         f = jnp.log(jnp.stack([pt["tyre_load"], pt["travel"]])) - logc
-        return f, f
+        return f, (f, pt["J"], pt["ok"])
 
-    def step(i, carry):  # one loop (one copy of the solve in the program) for both phases
-        x, rt_on = carry
-        J, f = jax.jacfwd(residual, has_aux=True)(x, rt_on)
-        dx = jnp.where(rt_on, -_solve2(J, f), jnp.stack([0.0, -f[1] / J[1, 1]]))
-        x = x + jnp.clip(jnp.where(jnp.isfinite(dx), dx, 0.0), -MAX_LOG_STEP, MAX_LOG_STEP)
-        # after the rho_t = 0 phase: go on jointly unless the tyre constraint is slack there (KKT)
-        switch = (i == NEWTON[0] - 1) & (f[0] > 0)
-        return jnp.where(switch, x.at[0].set(0.0), x), rt_on | switch
+    def unfinished(c):
+        return (c[0] < sum(NEWTON)) & ~c[3]
 
-    x, rt_on = jax.lax.fori_loop(0, sum(NEWTON), step, (jnp.array([0.0, jnp.log(1e3)]), jnp.asarray(False)))
+    def step(c):  # one loop body (one copy of the solve in the program) for both phases
+        i, x, rt_on, _, _ = c
+        jac, (f, J, ok) = jax.jacfwd(residual, has_aux=True)(x, rt_on)
+        # along rho_t = 0: Newton on log travel in log rho_d; jointly: Newton in (log rho_t, log rho_d)
+        dx = jnp.where(rt_on, -_solve2(jac, f), jnp.stack([0.0, -f[1] / jac[1, 1]]))
+        dx = jnp.clip(jnp.where(jnp.isfinite(dx), dx, 0.0), -MAX_LOG_STEP, MAX_LOG_STEP)
+        conv = jnp.where(rt_on, jnp.max(jnp.abs(f)), jnp.abs(f[1])) < 0.1 * TOL
+        # converged along rho_t = 0 (or out of its iterations) with the tyre constraint binding there
+        # (f[0] > 0): go on jointly; slack there: done (KKT)
+        switch = ~rt_on & (conv | (i + 1 >= NEWTON[0])) & (f[0] > 0)
+        done = conv & ~switch
+        x = jnp.where(done, x, jnp.where(switch, x.at[0].set(0.0), x + dx))
+        return i + 1, x, rt_on | switch, done, (f, J, ok)
+
+    init = (0, jnp.array([0.0, jnp.log(1e3)]), jnp.asarray(False), jnp.asarray(False),
+            (jnp.full(2, jnp.inf), jnp.asarray(jnp.nan), jnp.asarray(False)))
+    _, x, rt_on, done, (f, J, ok) = jax.lax.while_loop(unfinished, step, init)
     rho_t, rho_d = jnp.where(rt_on, jnp.exp(x[0]), 0.0), jnp.exp(x[1])
-    pt = point(q, rho_t, rho_d, aw)
-    value = pt["J"] - rho_t * c_t - rho_d * c_d
+    value = J - rho_t * c_t - rho_d * c_d
     if aw:
         value = value - EPS * c_a
-    f = jnp.log(jnp.stack([pt["tyre_load"], pt["travel"]])) - logc
-    res = jnp.maximum(jnp.abs(f[1]), jnp.where(rt_on, jnp.abs(f[0]), 0.0))
-    # slack at rho_t = 0: the optimum's tyre load must be at most the controller's
-    feasible = jnp.where(rt_on, True, f[0] <= TOL)
-    return value, rho_t, rho_d, pt["ok"] & (res < TOL) & feasible
+    return value, rho_t, rho_d, ok & done
 
 
 def _solve2(J, f):

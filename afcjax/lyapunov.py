@@ -13,7 +13,7 @@ import jax.numpy as jnp
 
 from .lqi import solve_small
 
-STEPS = 40  # sign iteration: quadratic once near; 12-20 steps reach 1e-14 on the loops here
+STEPS = 24  # sign iteration: every loop measured reaches its fixed point (bit for bit) within 12 steps
 
 
 def _t(m):
@@ -39,19 +39,25 @@ def _sign_solve(A, Q):
 
 
 @jax.custom_jvp
-def solve(A, Q):
-    """X with A X + X A^T + Q = 0 (A Hurwitz; otherwise the result is meaningless: see `stable`)."""
-    return _sign_solve(A, Q)[0]
+def solve_checked(A, Q):
+    """(X, err): X with A X + X A^T + Q = 0, and the sign iteration's |A_inf + I| / sqrt(n), small
+    (below ~1e-8) only if A is Hurwitz; otherwise X is meaningless."""
+    return _sign_solve(A, Q)
 
 
-@solve.defjvp
+@solve_checked.defjvp
 def _jvp(primals, tangents):
     # A dX + dX A^T + (dA X + X dA^T + dQ) = 0: one more solve, linear in the tangents, so JAX
     # also transposes it for reverse mode (the loop's Z iterates are primal residuals)
     A, Q = primals
     dA, dQ = tangents
-    X = solve(A, Q)
-    return X, _sign_solve(A, dA @ X + X @ _t(dA) + dQ)[0]
+    X, err = solve_checked(A, Q)
+    return (X, err), (_sign_solve(A, dA @ X + X @ _t(dA) + dQ)[0], jnp.zeros_like(err))
+
+
+def solve(A, Q):
+    """X with A X + X A^T + Q = 0 (A Hurwitz: see solve_checked)."""
+    return solve_checked(A, Q)[0]
 
 
 def stable(A, tol=1e-8):

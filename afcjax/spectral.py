@@ -33,7 +33,7 @@ from .params import SPECTRAL_ROADS as ROAD_MODELS  # noqa: E402
 N0 = 0.1  # ISO 8608 reference spatial frequency, cycles/m
 BAND = (2.83 / 256, 2.83)  # the realisation's band (docs/MODEL.md 8.1), cycles/m
 N_C = 0.0123  # rational road: cut-on of the shaping filter, cycles/m (matches the band's road variance)
-BAND_POINTS = 4097  # Simpson nodes in ln n; converged to < 1e-6 relative on every loop measured (NOTES.md)
+BAND_POINTS = 2049  # Simpson nodes in ln n: within 4e-12 of 8 193 nodes on every loop measured (NOTES.md)
 C_ROWS = {"accel": 1, "travel": 2, "tyre_load": 3, "force": 4}  # rows of linear.OUTPUTS
 
 
@@ -88,13 +88,13 @@ def rational_lane(static: P.Static):
             jnp.concatenate([z(2, k), Ar, z(2, 8)], 1),
             jnp.concatenate([jnp.outer(Bw[:, 0], ca), jnp.outer(Bw[:, 0], da * e_r), Aw], 1)])
         g = jnp.zeros(k + 10).at[k + 1].set(1.0)  # the white noise drives r2'
-        X = lyapunov.solve(Aa, W * jnp.outer(g, g))
+        X, err = lyapunov.solve_checked(Aa, W * jnp.outer(g, g))
         row = lambda c, d, w: jnp.concatenate([c, d * e_r, w])
         rows = {name: row(C[i], D[i, 0], jnp.zeros(8)) for name, i in C_ROWS.items()}
         rows["aw"] = row(Dw[0, 0] * ca, Dw[0, 0] * da, Cw[0])
         var = {name: r @ X @ r for name, r in rows.items()}
         var["tyre_load"] = var["tyre_load"] / wheel_load(q) ** 2
-        return var, lyapunov.stable(Aa)
+        return var, err < 1e-8  # the sign iteration converged: every pole in the open left half plane
 
     return one
 

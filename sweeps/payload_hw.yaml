@@ -13,10 +13,10 @@
 #    reference, so integral controllers fail there by construction, and the map shows how each
 #    behaves inside it.
 name: payload_hw
-description: Payload x constant force with a 10 kN, 10 ms actuator; PD, PID, LQI and AFC.
+description: Payload x constant force with a 10 kN, 10 ms actuator; PD, PID, LQI, hook and AFC.
 base:
   actuator: {f_max: 10000.0, tau: 0.01}
-controllers: [pd, pid, lqi, afc]
+controllers: [pd, pid, lqi, hook, afc]
 axes:
   vehicle.payload: {linspace: [0, 500, 26]}               # kg on top of the 290 kg body
   disturbance.constant.force: {linspace: [0, 5000, 26]}   # N, downward

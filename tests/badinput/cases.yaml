@@ -129,3 +129,13 @@ ilc_metrics_key.yaml: {cmd: ilc, expect: ["metrics", "unknown key"]}
 ilc_unknown_trial_key.yaml: {cmd: ilc, expect: ["base.trial.alpha", "unknown parameter"]}
 sweep_with_ilc_trial.yaml: {expect: ["controllers[0].mass", "python -m afcjax.ilc", "trials:"]}
 tune_ilc_trial.yaml: {cmd: tune, expect: ["mass", "fixed or ilc", "afcjax.ilc"]}
+spectral_rational_waviness.yaml:
+  expect: ["axes.disturbance.road.waviness", "waviness 2 only", "spectral_road: band"]
+envelope_waviness.yaml:
+  expect: ["base.disturbance.road.waviness", "envelope metrics use the rational road"]
+spectral_road_unknown.yaml:
+  expect: ["model.spectral_road", "band", "rational"]
+spectral_road_unread.yaml:
+  expect: ["model.spectral_road", "read by the spectral metrics only"]
+hook_afc_without_kp.yaml:
+  expect: ["gains.kp", "AFC around hook needs gains.kp > 0"]
