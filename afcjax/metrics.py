@@ -15,7 +15,7 @@ UNITS = {
     "mhat_final": "kg",
     # ride metrics over the window [t_w, t_end] (docs/MODEL.md section 8.2)
     "aw": "m/s^2", "vdv": "m/s^1.75", "liftoff_share": "1", "ride_accel_rms": "m/s^2",
-    "ride_tyre_load_rms": "1", "ride_travel_max": "m", "power_mean": "W",
+    "ride_tyre_load_rms": "1", "ride_travel_max": "m", "ride_travel_rms": "m", "power_mean": "W",
     # linear analysis (afcjax.linear, docs/MODEL.md 8.5): no time integration
     "max_real_pole": "1/s", "min_damping": "1", "wheel_hop_damping": "1", "spectral_radius": "1",
     "growth_rate": "1/s",
@@ -36,11 +36,13 @@ TRIAL_METRICS = ("e_rms", "e_max_after_2s", "e_ss", "fa_peak", "mhat_min", "mhat
 METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected", "rhs_evals", "mhat_mean", "converged")
                 + LINEAR_METRICS)
 SWEEP_METRICS = METRICS + LINEAR_METRICS  # what a sweep may ask for
-RIDE_METRICS = ("aw", "vdv", "liftoff_share", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_max", "power_mean")
+RIDE_METRICS = ("aw", "vdv", "liftoff_share", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_max",
+                "ride_travel_rms", "power_mean")
 
 
-def _load_rms(s1, s2, T, wheel_load):
-    """RMS of the tyre force about its mean, from int F and int F^2 over T, per static wheel load."""
+def _rms_about_mean(s1, s2, T, wheel_load):
+    """RMS of a signal about its mean from its integrals int x and int x^2 over T, per `wheel_load`
+    (the tyre force per static wheel load; 1 for the travel)."""
     mean = s1 / T
     return jnp.sqrt(jnp.maximum(s2 / T - mean**2, 0.0)) / wheel_load
 
@@ -69,7 +71,7 @@ def compute(sol: dopri.Solution, params, static) -> dict:
         "accel_rms": jnp.sqrt(q(Mo.A2) / T),
         "accel_peak": hi["accel_abs"],
         "travel_max": hi["travel_abs"],
-        "tyre_load_rms": _load_rms(q(Mo.FT), q(Mo.FT2), T, wheel_load),
+        "tyre_load_rms": _rms_about_mean(q(Mo.FT), q(Mo.FT2), T, wheel_load),
         "fa_peak": hi["fa_abs"],
         "fa_rms": jnp.sqrt(q(Mo.F2) / T),
         "mhat_min": -hi["mhat_neg"],
@@ -82,8 +84,9 @@ def compute(sol: dopri.Solution, params, static) -> dict:
         out.update({
             "aw": jnp.sqrt(w(Mo.W_A2) / Tw), "vdv": jnp.sqrt(jnp.sqrt(w(Mo.W_A4))),
             "liftoff_share": w(Mo.W_LIFT) / Tw, "ride_accel_rms": jnp.sqrt(w(Mo.W_ACC2) / Tw),
-            "ride_tyre_load_rms": _load_rms(w(Mo.W_FT), w(Mo.W_FT2), Tw, wheel_load),
+            "ride_tyre_load_rms": _rms_about_mean(w(Mo.W_FT), w(Mo.W_FT2), Tw, wheel_load),
             "ride_travel_max": hi["ride_travel_abs"], "power_mean": w(Mo.W_POWER) / Tw,
+            "ride_travel_rms": _rms_about_mean(w(Mo.W_D), w(Mo.W_D2), Tw, 1.0),  # RMS of z_s - z_u about its mean
         })
     ok = sol.status == dopri.OK
     for k, val in out.items():

@@ -14,8 +14,9 @@ states cost the others nothing.
   with ride metrics on (params.ride_on), 8 Wk filter states (ride.py), in the error norm;
   then the quadratures of the metrics (left out of the error norm): int e^2, int t|e|, int accel^2,
   int fa^2, int Ft, int Ft^2, int |e| over the last 2 s, spare;
-  with ride metrics, windowed ride quadratures over [t_w, t_end]: int a_w^2, int a_w^4, int accel^2,
-  int Ft, int Ft^2, liftoff time, int |F_a (vs - vu)|, spare.
+  with ride metrics, two blocks of windowed ride quadratures over [t_w, t_end]: int a_w^2, int a_w^4,
+  int accel^2, int Ft, int Ft^2, liftoff time, int |F_a (vs - vu)|, int d, int d^2 (d = z_s - z_u),
+  then spares.
 The paper's configuration (AFC, filtered, ILC) has the rows zs vs zu vu q mhat and 16 in all.
 """
 from __future__ import annotations
@@ -31,7 +32,7 @@ from .roads import external_force, iso_coefficients, road_height
 
 ZS, VS, ZU, VU = range(4)  # the same rows in every configuration
 E2, TE, A2, F2, FT, FT2, ESS = range(7)  # quadrature rows, from Layout.quad
-W_A2, W_A4, W_ACC2, W_FT, W_FT2, W_LIFT, W_POWER = range(7)  # ride quadratures, from Layout.ride
+W_A2, W_A4, W_ACC2, W_FT, W_FT2, W_LIFT, W_POWER, W_D, W_D2 = range(9)  # ride quadratures, from Layout.ride
 BLOCK = 8
 OBS = ("zs", "zu", "zr", "e", "accel", "fa", "mhat", "e_abs_after_2s", "travel_abs", "fhat")
 
@@ -81,7 +82,7 @@ def layout(static: Static | None = None) -> Layout:
     names = dynamic_names(static)
     nd = -(-len(names) // BLOCK) * BLOCK
     if ride_on(static):
-        return Layout(nd + 3 * BLOCK, nd + BLOCK, nd, nd + BLOCK, nd + 2 * BLOCK, names)  # Wk rows: dynamic
+        return Layout(nd + 4 * BLOCK, nd + BLOCK, nd, nd + BLOCK, nd + 2 * BLOCK, names)  # Wk rows: dynamic
     return Layout(nd + BLOCK, nd, None, nd, None, names)
 
 
@@ -330,10 +331,13 @@ def vector_field_inputs(static: Static):
             win = lambda x: jnp.where(w, x, 0.0)
             aw2 = aw * aw
             blocks[-1:-1] = [jnp.stack([ride.SCALE * x for x in dwk])]
+            travel = y[ZS] - y[ZU]
             blocks.append(jnp.stack([
                 win(aw2), win(aw2 * aw2), win(a_s**2), win(ft), win(ft**2),
-                win((ft_free > static_wheel_load(p)).astype(a_s.dtype)), win(jnp.abs(fa * (y[VS] - y[VU]))), zero,
+                win((ft_free > static_wheel_load(p)).astype(a_s.dtype)), win(jnp.abs(fa * (y[VS] - y[VU]))),
+                win(travel),
             ]))
+            blocks.append(jnp.stack([win(travel**2)] + [zero] * (BLOCK - 1)))
         return jnp.stack(blocks).reshape((lay.n_state,) + a_s.shape)
 
     return f

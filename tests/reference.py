@@ -237,9 +237,10 @@ def run(controller, loop="filtered", mass="ilc", t_end=20.0, rtol=1e-11, atol=1e
                      ("ft", o["ft"]), ("ft2", o["ft"] ** 2), ("ess", np.abs(o["e"]) * window)):
             quad[k] += float(w @ f)
         if p["ride"] and a >= tw:  # tw is a piece edge
-            for k in ("aw2", "aw4", "acc2", "wft", "wft2", "lift", "power"):
+            d = o["zs"] - o["zu"]
+            for k in ("aw2", "aw4", "acc2", "wft", "wft2", "lift", "power", "wd", "wd2"):
                 f = {"aw2": o["aw"] ** 2, "aw4": o["aw"] ** 4, "acc2": o["acc"] ** 2, "wft": o["ft"],
-                     "wft2": o["ft"] ** 2, "lift": o["lift"], "power": o["power"]}[k]
+                     "wft2": o["ft"] ** 2, "lift": o["lift"], "power": o["power"], "wd": d, "wd2": d**2}[k]
                 quad[k] = quad.get(k, 0.0) + float(w @ f)
         last = sol(b)
     g = {k: np.concatenate(v) for k, v in g.items()}
@@ -254,7 +255,8 @@ def run(controller, loop="filtered", mass="ilc", t_end=20.0, rtol=1e-11, atol=1e
         ride = dict(aw=np.sqrt(quad["aw2"] / Tw), vdv=quad["aw4"] ** 0.25, liftoff_share=quad["lift"] / Tw,
                     ride_accel_rms=np.sqrt(quad["acc2"] / Tw), power_mean=quad["power"] / Tw,
                     ride_tyre_load_rms=np.sqrt(max(quad["wft2"] / Tw - (quad["wft"] / Tw) ** 2, 0.0)) / wheel,
-                    ride_travel_max=np.abs(g["zs"] - g["zu"])[inw].max())
+                    ride_travel_max=np.abs(g["zs"] - g["zu"])[inw].max(),
+                    ride_travel_rms=np.sqrt(max(quad["wd2"] / Tw - (quad["wd"] / Tw) ** 2, 0.0)))
     return dict(**ride,
         zs_min=g["zs"].min(), zs_max=g["zs"].max(), zs_final=last[0],
         e_rms=np.sqrt(quad["e2"] / T), e_max_after_2s=np.abs(g["e"][after]).max(), e_ss=quad["ess"] / min(2.0, T),

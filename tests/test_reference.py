@@ -37,7 +37,7 @@ TOL = {**dict.fromkeys(["zs_min", "zs_max", "zs_final", "e_max_after_2s", "trave
                         "mhat_final", "ride_travel_max"], EXTREME),
        **dict.fromkeys(["accel_peak", "fa_peak"], RATE_FORCE),
        **dict.fromkeys(["e_rms", "e_ss", "itae", "accel_rms", "fa_rms", "tyre_load_rms", "aw", "vdv", "ride_accel_rms",
-                        "ride_tyre_load_rms", "power_mean"], INTEGRAL),
+                        "ride_tyre_load_rms", "ride_travel_rms", "power_mean"], INTEGRAL),
        "liftoff_share": (0.0, 0.0)}  # no lift-off on the paper's road: exactly 0 on both sides
 RIDE_CASES = [("afc", "filtered", "ilc", "pd"), ("pd", "filtered", "ilc", "pd")]  # the ride metrics on the paper's road
 
