@@ -1,4 +1,4 @@
-"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare | linear | ilc FILE."""
+"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare | linear | ilc FILE | envelope."""
 from __future__ import annotations
 
 import sys
@@ -11,12 +11,13 @@ COMMANDS = {
     "compare": ("afcjax.compare", "tuned against tuned: each tune file's gains on the shared batch"),
     "linear": ("afcjax.linear_report", "linear analysis: modes, frequency responses, Bode and pole figures, band"),
     "ilc": ("afcjax.ilc", "learning over trials (mass ilc-trial): learning curves, convergence maps"),
+    "envelope": ("afcjax.envelope_report", "the LQ envelope against every controller (comfort vs road holding)"),
 }
 
 
 def usage() -> str:
     lines = ["usage: afcjax COMMAND [options]   (afcjax COMMAND --help for each)", "", "commands:"]
-    lines += [f"  {name:<7} {text}" for name, (_, text) in COMMANDS.items()]
+    lines += [f"  {name:<8} {text}" for name, (_, text) in COMMANDS.items()]
     return "\n".join(lines)
 
 

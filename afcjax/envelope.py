@@ -180,7 +180,7 @@ def lq(rho_tyre, rho_travel, overrides: dict | None = None) -> tuple[pd.DataFram
     point with accel_rms, tyre_load_rms (of F_st), travel_rms and aw (of the EPS-regularised a_w
     problem at the same rho), and the gains K (points, 6) in the order of STATES."""
     p, (rt, rd), _ = _lanes(overrides, rho_tyre, rho_travel)
-    if np.any(rt < 0) or np.any(~(rd > 0)):
+    if np.any(~(rt >= 0)) or np.any(~(rd > 0)):
         raise ValueError("rho_tyre must be >= 0 and rho_travel > 0 (at rho_travel = 0 the body-offset mode is "
                          "undetectable and the Riccati equation has no solution)")
     a = _points_compiled(False)(p, jnp.asarray(rt), jnp.asarray(rd))
@@ -198,40 +198,43 @@ def efficiency(p, accel_ms, tyre_ms, travel_ms, aw_ms=None) -> dict:
     q = jax.tree_util.tree_map(lambda x: jnp.broadcast_to(jnp.asarray(x, jnp.float64), (n,)), p)
     args = [jnp.asarray(np.nan_to_num(np.asarray(x, float), nan=1.0)) for x in (tyre_ms, travel_ms, accel_ms)]
     val, rt, rd, ok = (np.asarray(x) for x in _dual_compiled(False)(q, *args))
-    good = np.isfinite(np.asarray(accel_ms, float)) & ok
+    finite = lambda *xs: np.all([np.isfinite(np.asarray(x, float)) for x in xs], axis=0)
+    good = finite(accel_ms, tyre_ms, travel_ms) & ok
     out = dict(envelope_efficiency=np.where(good, np.sqrt(np.maximum(val, 0.0) / np.asarray(accel_ms, float)), np.nan),
                envelope_rho_tyre=np.where(good, rt, np.nan), envelope_rho_travel=np.where(good, rd, np.nan))
     if aw_ms is not None:
         val, _, _, ok = (np.asarray(x) for x in _dual_compiled(True)(q, *args))
-        good = np.isfinite(np.asarray(aw_ms, float)) & ok
+        good = finite(accel_ms, tyre_ms, travel_ms, aw_ms) & ok
         out["envelope_efficiency_aw"] = np.where(good, np.sqrt(np.maximum(val, 0.0) / np.asarray(aw_ms, float)), np.nan)
     return out
 
 
-def slice_travel(rho_tyre, travel_rms, overrides: dict | None = None, iterations: int = 30) -> pd.DataFrame:
+def slice_travel(rho_tyre, travel_rms, overrides: dict | None = None, aw: bool = True,
+                 iterations: int = 30) -> pd.DataFrame:
     """Constant-working-space slice: for each rho_tyre, the rho_travel whose optimum has this
-    travel RMS (Newton in log rho_travel), and that point's frame row."""
+    travel RMS (Newton in log rho_travel), of the a_w problem (aw) or the z_s'' one, and the
+    optimum's accel_rms, tyre_load_rms, travel_rms (and aw) there; ok where the solve converged."""
     p, (rt, target), _ = _lanes(overrides, rho_tyre, travel_rms)
-    rd = _slice_compiled(iterations)(p, jnp.asarray(rt), jnp.log(jnp.asarray(target) ** 2))
-    frame, _ = lq(rt, np.asarray(rd), {k: np.asarray(v) for k, v in _flat_overrides(p).items()})
-    frame["travel_budget"] = target
-    frame["ok"] &= np.abs(frame.travel_rms / target - 1) < 1e-6  # the Newton solve for rho_travel converged
+    rd = _slice_compiled(iterations, aw)(p, jnp.asarray(rt), jnp.log(jnp.asarray(target) ** 2))
+    pt = _points_compiled(aw)(p, jnp.asarray(rt), rd)
+    frame = pd.DataFrame(dict(rho_tyre=rt, rho_travel=np.asarray(rd), accel_rms=np.sqrt(pt["accel"]),
+                              tyre_load_rms=np.sqrt(pt["tyre_load"]), travel_rms=np.sqrt(pt["travel"]),
+                              J=np.asarray(pt["J"]), travel_budget=target))
+    if aw:
+        frame["aw"] = np.sqrt(pt["aw"])
+    frame["ok"] = np.asarray(pt["ok"]) & (np.abs(frame.travel_rms / target - 1) < 1e-6)
     return frame
 
 
 @functools.lru_cache(maxsize=4)
-def _slice_compiled(iterations: int):
+def _slice_compiled(iterations: int, aw: bool):
     def one(q, rt, log_c):
         def step(_, s):
-            f, df = jax.jvp(lambda s: jnp.log(point(q, rt, jnp.exp(s))["travel"]), (s,), (1.0,))
+            f, df = jax.jvp(lambda s: jnp.log(point(q, rt, jnp.exp(s), aw)["travel"]), (s,), (1.0,))
             dx = -(f - log_c) / df
             return s + jnp.clip(jnp.where(jnp.isfinite(dx), dx, 0.0), -MAX_LOG_STEP, MAX_LOG_STEP)
         return jnp.exp(jax.lax.fori_loop(0, iterations, step, jnp.log(1e3)))
     return core.jit(jax.vmap(one))
-
-
-def _flat_overrides(p):
-    return {path: P.get_path(p, path) for path in P.PATHS}
 
 
 if __name__ == "__main__":  # python -m afcjax.envelope: the figure and its CSV

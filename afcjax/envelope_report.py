@@ -26,7 +26,7 @@ CONTROLLERS = {  # label -> (spectral.analyse keywords, tuned-gains file or None
     "pd": (dict(controller="pd"), "results/tune-pd/tuned.yaml"),
     "pid": (dict(controller="pid"), "results/tune-pid/tuned.yaml"),
     "lqi": (dict(controller="lqi"), "results/tune-lqi/tuned.yaml"),
-    "hook": (dict(controller="hook"), None),
+    "hook": (dict(controller="hook"), "results/tune-hook/tuned.yaml"),
     "afc": (dict(controller="afc", mass="fixed"), "results/tune-afc/tuned.yaml"),
     "afc+pid": (dict(controller="afc", mass="fixed", outer="pid"), "results/tune-afc_pid/tuned.yaml"),
     "afc+hook": (dict(controller="afc", mass="fixed", outer="hook"), None),
@@ -74,7 +74,7 @@ def points(base: dict, payloads, progress=print) -> pd.DataFrame:
 
 def slices(base: dict, payloads) -> pd.DataFrame:
     rt, budget, m_p = np.meshgrid(RHO_TYRE, BUDGETS, payloads, indexing="ij")
-    f = envelope.slice_travel(rt.ravel(), budget.ravel(), {**base, "vehicle.payload": m_p.ravel()})
+    f = envelope.slice_travel(rt.ravel(), budget.ravel(), {**base, "vehicle.payload": m_p.ravel()}, aw=True)
     f["payload"] = m_p.ravel()
     return f
 
@@ -98,7 +98,7 @@ def figure(env: pd.DataFrame, pts: pd.DataFrame, path: Path, title: str):
         for j, b in enumerate(BUDGETS):
             e = env[(env.payload == m_p) & (env.travel_budget == b) & env.ok].sort_values("tyre_load_rms")
             ax.plot(e.tyre_load_rms, e.aw, color=plt.cm.Greys(0.45 + 0.15 * j), lw=1.6,
-                    label=f"LQ envelope, travel RMS {1e3 * b:g} mm")
+                    label=f"LQ envelope (a_w problem), travel RMS {1e3 * b:g} mm")
         for label in CONTROLLERS:
             for gains, marker in (("default", "o"), ("tuned", "s")):
                 r = pts[(pts.controller == label) & (pts.gains == gains)].sort_values("payload")

@@ -125,6 +125,8 @@ def _modal_response(lin: linear.Linearised, omega):
 
 def band_variances(lin: linear.Linearised, road, points: int = BAND_POINTS) -> dict:
     """{output: variance} per lane on the ISO band (numpy); road: the lanes' Road parameters."""
+    if points < 3 or points % 2 == 0:
+        raise ValueError(f"Simpson's rule needs an odd number of nodes >= 3; got {points}")
     n_lanes = lin.A.shape[0]
     gd0, w, v = (np.broadcast_to(np.asarray(x, float), (n_lanes,)) for x in (road.gd0, road.waviness, road.speed))
     ln_n = np.linspace(math.log(BAND[0]), math.log(BAND[1]), points)
@@ -190,9 +192,7 @@ def _lanes(p, n):
 def sweep_metrics(lin: linear.Linearised, p, road_model: str) -> tuple[dict, np.ndarray]:
     """METRICS (RMS values) and the status per lane, as a sweep's linear chunk stores them."""
     var, status = variances(lin, p, road_model)
-    rms = {f"spectral_{k}_rms": np.sqrt(v) for k, v in var.items() if k != "aw"}
-    rms["spectral_aw"] = np.sqrt(var["aw"])
-    return {k: rms[k] for k in METRICS}, status
+    return {m: np.sqrt(var[k]) for m, k in zip(METRICS, ("accel", "aw", "tyre_load", "travel"))}, status
 
 
 def analyse(controller: str = "afc", *, loop: str = "filtered", mass: str = "ilc", outer: str = "pd",
@@ -201,14 +201,9 @@ def analyse(controller: str = "afc", *, loop: str = "filtered", mass: str = "ilc
     for a batch given by dotted-path overrides (as afcjax.linear.analyse and simulate)."""
     lin, _ = linear.analyse(controller, loop=loop, mass=mass, outer=outer, overrides=overrides)
     p, _ = core.batch_params(P.resolve_derived(dict(overrides or {})))
-    m, status = sweep_metrics(lin, p, road)
-    var, _ = variances(lin, p, road) if False else (None, None)
-    frame = pd.DataFrame(m)
-    frame["spectral_force_rms"] = np.where(status == "ok", np.sqrt(_force_var(lin, p, road)), np.nan)
+    var, status = variances(lin, p, road)
+    frame = pd.DataFrame({k: np.sqrt(var[k]) for k in ("accel", "aw", "tyre_load", "travel", "force")})
+    frame.columns = [*METRICS, "spectral_force_rms"]
     frame["spectral_road"] = road
     frame["status"] = status
     return frame
-
-
-def _force_var(lin, p, road):
-    return variances(lin, p, road)[0]["force"]
