@@ -56,11 +56,41 @@ def cost_rows(n_grid):
             "band": timed(lambda: spectral.variances(lin, p, "band"), 1) / n,
             "rational": timed(lambda: spectral.variances(lin, p, "rational"), 3) / n}
     var, _ = spectral.variances(lin, p, "rational")
+    rows["scipy peer: solve_continuous_lyapunov per lane"], ref = scipy_peer(lin, p, min(n, 2000))
+    gap = float(np.max(np.abs(var["accel"][:len(ref)] / ref - 1)))
+    print(f"  (rational accel variance against the scipy peer: max relative gap {gap:.1e})")
     m = min(n, 4096)  # the dual is costlier: timed on the first lanes of the map
     sub = jax.tree_util.tree_map(lambda x: np.broadcast_to(np.asarray(x), (n,))[:m], p)
     args = [var[k][:m] for k in ("accel", "tyre_load", "travel", "aw")]
     rows["envelope dual (z_s'' and a_w)"] = timed(lambda: envelope.efficiency(sub, *args), 1) / m
     return rows
+
+
+def scipy_peer(lin, p, m):
+    """The rational variances as a scipy user would get them: one solve_continuous_lyapunov per lane
+    of the same augmented loop (loop, road filter, Wk), built here in numpy. s/lane, and max rel gap."""
+    from scipy.linalg import solve_continuous_lyapunov
+
+    Aw, Bw, Cw, Dw = spectral.wk_state_space()
+    gd0 = np.broadcast_to(np.asarray(p.disturbance.road.gd0, float), (lin.A.shape[0],))
+    v = np.broadcast_to(np.asarray(p.disturbance.road.speed, float), (lin.A.shape[0],))
+    out = []
+    t0 = time.perf_counter()
+    for i in range(m):
+        A, B, C, D = lin.A[i], lin.B[i, :, 0], lin.C[i], lin.D[i, :, 0]
+        k = A.shape[0]
+        wc = 2 * np.pi * spectral.N_C * v[i]
+        W = 2 * np.pi**2 * spectral.N0**2 * gd0[i] * v[i]
+        Aa = np.zeros((k + 10, k + 10))
+        Aa[:k, :k], Aa[:k, k + 1] = A, B
+        Aa[k:k + 2, k:k + 2] = [[0, 1], [-wc**2, -np.sqrt(2) * wc]]
+        Aa[k + 2:, :k], Aa[k + 2:, k + 1], Aa[k + 2:, k + 2:] = np.outer(Bw[:, 0], C[1]), Bw[:, 0] * D[1], Aw
+        g = np.zeros(k + 10)
+        g[k + 1] = 1.0
+        X = solve_continuous_lyapunov(Aa, -W * np.outer(g, g))
+        c = np.concatenate([C[1], [0.0, D[1]], np.zeros(8)])
+        out.append(c @ X @ c)
+    return (time.perf_counter() - t0) / m, np.asarray(out)
 
 
 def gradient_ratio(n=1024):
@@ -112,8 +142,10 @@ def main(argv=None):
     ap.add_argument("--grid", type=int, default=200)
     a = ap.parse_args(argv)
     print(f"## cost per lane, PD, {a.grid} x {a.grid} lanes ({jax.device_count()} device(s))")
-    for k, s in cost_rows(a.grid).items():
-        print(f"  {k:32s} {1e6 * s:10.1f} us/lane")
+    rows = cost_rows(a.grid)
+    for k, s in rows.items():
+        print(f"  {k:48s} {1e6 * s:10.1f} us/lane")
+    print(f"  rational against the scipy peer: {rows['scipy peer: solve_continuous_lyapunov per lane'] / rows['rational']:.1f}x faster")
     t_f, t_g = gradient_ratio()
     print(f"## gradient of the rational metrics in (kp, kd, ka), 1 024 lanes: forward {1e3 * t_f:.1f} ms, "
           f"value and gradient {1e3 * t_g:.1f} ms, ratio {t_g / t_f:.2f}")

@@ -3,6 +3,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text()
@@ -79,3 +80,37 @@ def test_headline_paragraph_matches_the_committed_cells():
         row = (f"| {ctrl} | {r.objective:.3f} | {1e3 * r.nominal_e_max_after_2s:.1f} / {1e3 * r.worst_e_max_after_2s:.1f} | "
                f"{r.nominal_fa_peak / 1e3:.1f} / {r.worst_fa_peak / 1e3:.1f} |")
         assert row in README, row
+
+
+def test_envelope_paragraph_matches_the_committed_points():
+    """"The ride envelope": the table and the numbers against results/envelope/points.csv."""
+    p = pd.read_csv(ROOT / "results/envelope/points.csv")
+    g = lambda c, gains, m, k: float(p[(p.controller == c) & (p.gains == gains) & (p.payload == m)][k].iloc[0])
+    eta = lambda c, gains: f"{g(c, gains, 0, 'envelope_efficiency_aw'):.2f} / {g(c, gains, 300, 'envelope_efficiency_aw'):.2f}"
+    for c in p.controller.unique():
+        tuned = eta(c, "tuned") if ((p.controller == c) & (p.gains == "tuned")).any() else "–"
+        assert f"| {c} | {eta(c, 'default')} | {tuned} |" in FLAT, c
+    star = lambda m: g("passive", "default", m, "envelope_efficiency_aw") * g("passive", "default", m, "aw")
+    assert f"best possible a_w is {star(0):.2f} m/s² against its {g('passive', 'default', 0, 'aw'):.2f}" in FLAT
+    assert f"{star(300):.2f} against {g('passive', 'default', 300, 'aw'):.2f} with 300 kg" in FLAT
+    assert 0.75 < star(0) / g("passive", "default", 0, "aw") < 0.85  # "about 20% better"
+    # "none has both a lower tyre load and a lower a_w" than passive, at either payload
+    for m in (0, 300):
+        here = p[(p.payload == m) & (p.controller != "passive")]
+        assert not ((here.aw < g("passive", "default", m, "aw")) & (here.tyre_load_rms < g("passive", "default", m, "tyre_load_rms"))).any()
+    lqi = lambda k: g("lqi", "default", 0, k) / g("passive", "default", 0, k) - 1
+    assert f"({g('lqi', 'default', 0, 'aw'):.2f} against {g('passive', 'default', 0, 'aw'):.2f} m/s²), paid for with {100 * lqi('travel_rms'):.0f}% more travel and {100 * lqi('tyre_load_rms'):.0f}% more tyre load" in FLAT
+    assert lqi("aw") < 0 and (p[(p.payload == 0) & (p.gains == "default") & ~p.controller.isin(["lqi", "passive"])].aw > g("passive", "default", 0, "aw")).all()
+    afc = lambda k: g("afc", "default", 0, k) / g("passive", "default", 0, k)
+    assert abs(afc("aw") - 1) < 0.03
+    assert f"at {afc('tyre_load_rms'):.1f}× passive's tyre load and {afc('travel_rms'):.1f}× its travel" in FLAT
+    for c in ("pd", "hook"):  # "twice the travel and 1.7-1.9 times the tyre load of their defaults, a_w of 3.9-4.3"
+        ratio = lambda k: g(c, "tuned", 0, k) / g(c, "default", 0, k)
+        assert 1.95 <= ratio("travel_rms") <= 2.25 and 1.65 <= ratio("tyre_load_rms") <= 1.95
+        assert 3.85 <= g(c, "tuned", 0, "aw") <= 4.35
+    t = yaml.safe_load((ROOT / "results/tune-pd/tuned.yaml").read_text())["base"]["gains"]
+    assert f"K_a K_p = {t['ka'] * t['kp'] / 1e3:.0f} kN/m for PD" in FLAT
+    c = _cells("ride")
+    r = c[c.controller == "hook"].aw.to_numpy() / c[c.controller == "passive"].aw.to_numpy()
+    assert f"`aw` within +{100 * (r.min() - 1):.1f}% to +{100 * (r.max() - 1):.1f}% of passive's" in FLAT
+    assert c[c.controller == "hook"].liftoff_share.max() == 0
