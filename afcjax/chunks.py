@@ -59,25 +59,40 @@ def linear_only(spec) -> bool:
 
 
 def linear_chunk(static, p, wanted=()) -> LinearOut:
-    """Linear metrics per lane; with spectral or envelope metrics among `wanted`, those too, and
-    the spectral status (a loop that is sampled, marginal or unstable has no stationary RMS)."""
+    """Linear metrics per lane; with spectral or envelope metrics among `wanted`, those too. A sweep
+    asking for those alone takes their status (a loop that is sampled, marginal or unstable has no
+    stationary RMS: `sampled_loop`, `marginal`, `unstable`; an envelope dual that did not converge:
+    `dual_failed`); mixed with the other linear metrics, the row keeps linear's status and the
+    spectral columns are NaN where they do not apply."""
     from . import linear
 
     lin = linear.linearise(static, p)
     out, status = linear.metrics(lin), lin.status
+    spectral_only = set(wanted) <= set(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS)
     if set(wanted) & set(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS):
         from . import envelope, spectral
 
         if set(wanted) & set(M.SPECTRAL_METRICS):
-            spec_m, status = spectral.sweep_metrics(lin, p, static.spectral_road)
+            spec_m, spec_status = spectral.sweep_metrics(lin, p, static.spectral_road)
             out.update(spec_m)
         if set(wanted) & set(M.ENVELOPE_METRICS):
-            var, status = spectral.variances(lin, p, "rational")
-            out.update({k: v for k, v in envelope.efficiency(p, var["accel"], var["tyre_load"], var["travel"],
-                                                               var["aw"]).items() if k in M.ENVELOPE_METRICS})
+            var, spec_status = ((spectral.variances(lin, p, "rational")) if static.spectral_road != "rational"
+                                or not set(wanted) & set(M.SPECTRAL_METRICS) else (_squares(out), spec_status))
+            eff = envelope.efficiency(p, var["accel"], var["tyre_load"], var["travel"], var["aw"])
+            failed = (spec_status == "ok") & np.isnan(eff["envelope_efficiency"])
+            spec_status = np.where(failed, "dual_failed", spec_status).astype(object)
+            out.update({k: np.where(failed, np.nan, v) for k, v in eff.items() if k in M.ENVELOPE_METRICS})
+        if spectral_only:
+            status = spec_status
     status = np.array([M.STATUS_NAMES.index(s) for s in status])
     zero = np.zeros(len(status), int)
     return LinearOut(out, status, zero, zero, zero)
+
+
+def _squares(rms: dict) -> dict:
+    """The rational mean squares back from the spectral RMS columns (no second solve)."""
+    names = dict(zip(("accel", "aw", "tyre_load", "travel"), M.SPECTRAL_METRICS))
+    return {k: np.asarray(rms[m]) ** 2 for k, m in names.items()}
 
 
 def with_linear(spec, static, p, out):

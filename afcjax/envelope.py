@@ -83,7 +83,8 @@ def plant(q, aw: bool = False):
     n = 6
     Qw = None
     if aw:
-        Aw, Bw, Cw, _ = (jnp.asarray(m) for m in spectral.wk_state_space())
+        Aw, Bw, Cw, Dw = (jnp.asarray(m) for m in spectral.wk_state_space())
+        assert not np.any(spectral.wk_state_space()[3]), "Wk has relative degree 3: no feedthrough"
         A = jnp.block([[A, jnp.zeros((6, 8))], [jnp.zeros((8, 6)), Aw]])
         B = jnp.concatenate([B, Bw[:, 0] / ms])
         G = jnp.concatenate([G, jnp.zeros(8)])
@@ -103,11 +104,12 @@ def point(q, rho_t, rho_d, aw: bool = False):
     X, sign_err = _care(A, B[:, None], Q, R)
     K = B @ X / R
     Acl = A - jnp.outer(B, K)
-    S = _lyap(_t(Acl), W * jnp.outer(G, G))  # closed-loop state covariance
+    S, s_err = lyapunov.solve_checked(Acl, W * jnp.outer(G, G))  # closed-loop state covariance
     out = dict(accel=Ra * K @ S @ K, tyre_load=jnp.sum(Qt * S), travel=jnp.sum(Qd * S), J=W * G @ X @ G, K=K)
     if aw:
         out["aw"] = jnp.sum(Qw * S)
-    out["ok"] = jnp.isfinite(out["J"]) & (sign_err < 1e-6) & (lqi.residual(A, B[:, None], Q, R, X) < 1e-6)
+    out["ok"] = (jnp.isfinite(out["J"]) & (sign_err < 1e-6) & (lqi.residual(A, B[:, None], Q, R, X) < 1e-6)
+                 & (s_err < 1e-8))
     return out
 
 
@@ -180,6 +182,7 @@ def lq(rho_tyre, rho_travel, overrides: dict | None = None) -> tuple[pd.DataFram
     point with accel_rms, tyre_load_rms (of F_st), travel_rms and aw (of the EPS-regularised a_w
     problem at the same rho), and the gains K (points, 6) in the order of STATES."""
     p, (rt, rd), _ = _lanes(overrides, rho_tyre, rho_travel)
+    spectral.check_rational(p)
     if np.any(~(rt >= 0)) or np.any(~(rd > 0)):
         raise ValueError("rho_tyre must be >= 0 and rho_travel > 0 (at rho_travel = 0 the body-offset mode is "
                          "undetectable and the Riccati equation has no solution)")
@@ -194,6 +197,7 @@ def lq(rho_tyre, rho_travel, overrides: dict | None = None) -> tuple[pd.DataFram
 def efficiency(p, accel_ms, tyre_ms, travel_ms, aw_ms=None) -> dict:
     """Per lane: envelope_efficiency (and envelope_efficiency_aw with aw_ms), from a controller's
     `rational` mean squares; p: (lanes,) Params. NaN where the dual did not converge."""
+    spectral.check_rational(p)
     n = len(np.atleast_1d(accel_ms))
     q = jax.tree_util.tree_map(lambda x: jnp.broadcast_to(jnp.asarray(x, jnp.float64), (n,)), p)
     args = [jnp.asarray(np.nan_to_num(np.asarray(x, float), nan=1.0)) for x in (tyre_ms, travel_ms, accel_ms)]
@@ -215,6 +219,7 @@ def slice_travel(rho_tyre, travel_rms, overrides: dict | None = None, aw: bool =
     travel RMS (Newton in log rho_travel), of the a_w problem (aw) or the z_s'' one, and the
     optimum's accel_rms, tyre_load_rms, travel_rms (and aw) there; ok where the solve converged."""
     p, (rt, target), _ = _lanes(overrides, rho_tyre, travel_rms)
+    spectral.check_rational(p)
     rd = _slice_compiled(iterations, aw)(p, jnp.asarray(rt), jnp.log(jnp.asarray(target) ** 2))
     pt = _points_compiled(aw)(p, jnp.asarray(rt), rd)
     frame = pd.DataFrame(dict(rho_tyre=rt, rho_travel=np.asarray(rd), accel_rms=np.sqrt(pt["accel"]),

@@ -59,7 +59,3 @@ def solve(A, Q):
     """X with A X + X A^T + Q = 0 (A Hurwitz: see solve_checked)."""
     return solve_checked(A, Q)[0]
 
-
-def stable(A, tol=1e-8):
-    """Per lane: does the sign iteration of A converge to -I (every pole strictly in the left half plane)?"""
-    return _sign_solve(A, jnp.zeros_like(A))[1] < tol

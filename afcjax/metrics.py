@@ -98,7 +98,7 @@ def compute(sol: dopri.Solution, params, static) -> dict:
 
 # The integrator's statuses, then those a solve sets itself.
 STATUS_NAMES = dopri.STATUS_NAMES + ("riccati_failed", "saturated", "no_equilibrium",
-                                     "sampled_loop", "marginal", "unstable")  # the last three: spectral metrics
+                                     "sampled_loop", "marginal", "unstable", "dual_failed")  # spectral, envelope
 RICCATI_FAILED = STATUS_NAMES.index("riccati_failed")  # LQI: no stabilising gain for this lane's weights
 
 

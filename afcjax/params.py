@@ -532,7 +532,7 @@ CONSTRAINTS = (
                "accelerometer or force-sensor error; set them to 0, or use loop 'filtered' or 'sampled'", _IDEAL_AFC),
     Constraint(("actuator.slew", "actuator.tau"), lambda v, s: np.isfinite(v["actuator.slew"]) & (v["actuator.tau"] <= 0),
                "actuator.slew limits the rate of the actuator's lag state and needs actuator.tau > 0", _DRIVEN),
-    Constraint(("gains.kp", "gains.ka"), lambda v, s: v["gains.kp"] * v["gains.ka"] == 0,
+    Constraint(("gains.kp", "gains.ka"), lambda v, s: (v["gains.kp"] <= 0) | (v["gains.ka"] <= 0),
                "AFC around hook needs gains.kp > 0 and gains.ka > 0: without a position term the filtered loop has an "
                "exact zero pole (docs/MODEL.md 9.3); use controller hook alone for pure skyhook/groundhook",
                {"controller": ("afc",), "law": ("hook",)}),

@@ -26,20 +26,23 @@ import pandas as pd
 
 from . import core, linear, lyapunov, model, params as P, ride
 from .lqi import solve_small
+from .roads import BANDS, N0, N_MAX
 
 OUTPUTS = ("accel", "aw", "tyre_load", "travel", "force")  # m/s^2, m/s^2, 1 (of F_st), m, N
 from .metrics import SPECTRAL_METRICS as METRICS  # noqa: E402
 from .params import SPECTRAL_ROADS as ROAD_MODELS  # noqa: E402
-N0 = 0.1  # ISO 8608 reference spatial frequency, cycles/m
-BAND = (2.83 / 256, 2.83)  # the realisation's band (docs/MODEL.md 8.1), cycles/m
+BAND = (N_MAX / 2**BANDS, N_MAX)  # the realisation's band (docs/MODEL.md 8.1), cycles/m
 N_C = 0.0123  # rational road: cut-on of the shaping filter, cycles/m (matches the band's road variance)
 BAND_POINTS = 2049  # Simpson nodes in ln n: within 4e-12 of 8 193 nodes on every loop measured (NOTES.md)
-C_ROWS = {"accel": 1, "travel": 2, "tyre_load": 3, "force": 4}  # rows of linear.OUTPUTS
+C_ROWS = {name: linear.OUTPUTS.index(row) for name, row in
+          (("accel", "accel"), ("travel", "travel"), ("tyre_load", "tyre_force"), ("force", "fa"))}
 
 
 def wheel_load(p):
-    """F_st = (m_s0 + m_p w_p + m_u) g + F_c (docs/MODEL.md section 5): the tyre's static contact
-    force with the payload's weight and the constant force, which the tyre carries too."""
+    """F_st = (m_s0 + m_p w_p + m_u) g + F_c (docs/MODEL.md 9.1): the tyre's static contact force with
+    the payload's weight and the constant force, which the tyre carries too; the normaliser of the
+    spectral and envelope tyre loads (model.static_wheel_load is the nominal (m_s0 + m_u) g that
+    the unilateral tyre's floor needs, as displacements are from the nominal equilibrium)."""
     v, c = p.vehicle, p.disturbance.constant
     return (v.ms0 + v.payload * v.payload_weight + v.mu) * v.g + c.on * c.force
 
@@ -64,6 +67,14 @@ def rational_road(road):
     wc = 2 * math.pi * N_C * v
     A = jnp.stack([jnp.stack([jnp.zeros_like(wc), jnp.ones_like(wc)]), jnp.stack([-wc**2, -math.sqrt(2) * wc])])
     return A, 2 * math.pi**2 * N0**2 * road.gd0 * v
+
+
+def check_rational(p):
+    """The rational road (and the envelope on it) is the waviness-2 road: ValueError otherwise."""
+    w = np.atleast_1d(np.asarray(p.disturbance.road.waviness, float))
+    if np.any(w != 2.0):
+        raise ValueError(f"the rational road (model.spectral_road 'rational', and the LQ envelope) has waviness 2 "
+                         f"only; got disturbance.road.waviness {w[w != 2][0]:g}; use spectral_road 'band' for others")
 
 
 def _solve_vec(J, r):
@@ -162,10 +173,7 @@ def variances(lin: linear.Linearised, p, road_model: str = "band") -> tuple[dict
     status = lane_status(lin)
     n = len(status)
     if road_model == "rational":
-        w = np.broadcast_to(np.asarray(p.disturbance.road.waviness, float), (n,))
-        if np.any(w != 2.0):
-            raise ValueError(f"model.spectral_road 'rational' is the waviness-2 road; got waviness {w[w != 2][0]:g}; "
-                             "use 'band' for any waviness")
+        check_rational(p)
         if lin.M is not None:
             var = {k: np.full(n, np.nan) for k in OUTPUTS}
         else:

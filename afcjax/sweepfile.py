@@ -257,20 +257,25 @@ def _ride_checks(doc, d, model, mets, paths):
                         "(the class sets gd0 to its geometric mean)")
 
 
-def _spectral_checks(doc, d, model, mets, axes, samples, base):
-    """The rational road (and so the envelope metrics) is the waviness-2 road (docs/MODEL.md 9.1)."""
-    rational = model["spectral_road"] == "rational" and set(mets) & set(M.SPECTRAL_METRICS)
-    if not (rational or set(mets) & set(M.ENVELOPE_METRICS)):
-        if "spectral_road" in (d.get("model") or {}) and not set(mets) & set(M.SPECTRAL_METRICS):
-            raise doc.error("model.spectral_road", f"is read by the spectral metrics only ({', '.join(M.SPECTRAL_METRICS)})")
+def _spectral_checks(doc, d, model, mets, axes, samples, base, controllers):
+    """model.spectral_road is read by the spectral metrics only; the rational road (and so the
+    envelope metrics) is the waviness-2 road (docs/MODEL.md 9.1-9.2)."""
+    spectral, env = set(mets) & set(M.SPECTRAL_METRICS), set(mets) & set(M.ENVELOPE_METRICS)
+    if "spectral_road" in (d.get("model") or {}) and not spectral:
+        raise doc.error("model.spectral_road", f"is read by the spectral metrics only ({', '.join(M.SPECTRAL_METRICS)}); "
+                        "the envelope metrics always use the rational road")
+    if not (env or (spectral and model["spectral_road"] == "rational")):
         return
     path = "disturbance.road.waviness"
-    values = axes.get(path, (samples or {}).get("ranges", {}).get(path, [base.get(path, (P.Road.waviness, ""))[0]]))
-    if any(float(w) != 2.0 for w in values):
-        what = "the envelope metrics use" if set(mets) & set(M.ENVELOPE_METRICS) else "model.spectral_road 'rational' is"
-        raise doc.error(f"axes.{path}" if path in axes else base[path][1] if path in base else "model.spectral_road",
-                        f"{what} the rational road, which has waviness 2 only; got {values}. Use spectral_road: band "
-                        "for other wavinesses")
+    given = [(f"axes.{path}", list(axes.get(path, [])))]
+    given += [(f"samples.ranges.{path}", list((samples or {}).get("ranges", {}).get(path, [])))]
+    given += [(base[path][1], [base[path][0]])] if path in base else []
+    given += [(f"controllers[{i}].base.{path}", [c.base[path]]) for i, c in enumerate(controllers) if path in c.base]
+    for key, values in given:
+        if any(float(w) != 2.0 for w in values):
+            what = "the envelope metrics use" if env else "model.spectral_road 'rational' is"
+            raise doc.error(key, f"{what} the rational road, which has waviness 2 only; got {values}. Use "
+                            "model.spectral_road: band (spectral metrics) for other wavinesses")
 
 
 def _plot(doc, p, axis_names, metric_names):
@@ -372,7 +377,7 @@ def load(path, *, force=False, kind="sweep") -> SweepSpec:
              **{p: f"samples.ranges.{p}" for p in (samples or {}).get("ranges", {})},
              **{p: f"controllers[{i}].base.{p}" for i, c in enumerate(controllers) for p in c.base}}
     _ride_checks(doc, d, model, mets, where)
-    _spectral_checks(doc, d, model, mets, axes, samples, base)
+    _spectral_checks(doc, d, model, mets, axes, samples, base, controllers)
     if set(mets) <= set(M.LINEAR_METRICS) and d.get("trajectories"):
         raise doc.error("trajectories", f"this sweep asks only for linear metrics ({', '.join(mets)}) and runs no "
                         "time integration, so it has no trajectories; add a simulated metric or drop trajectories:")

@@ -138,6 +138,9 @@ def load(path) -> TuneSpec:
     if space.n > 4096:
         raise doc.error("batch", f"{space.n} scenarios; at most 4096 per tuning batch (each step simulates all of them)")
     model = _model(doc, d.get("model"))
+    if "spectral_road" in (d.get("model") or {}):
+        raise doc.error("model.spectral_road", "is read by the spectral metrics of linear-only sweeps; a tune file "
+                        "simulates its batch (trade-off tuning on spectral metrics is docs/MODEL.md 9.4)")
     static = P.Static(controller, loop, mass, model["road"], model["t_end"], model["dt_save"],
                       max_steps=model["max_steps"], dtype=model["dtype"], ride=model["ride"],
                       road_lines=model["road_lines"], outer=outer)

@@ -59,7 +59,7 @@ def cost_rows(n_grid):
     rows["scipy peer: solve_continuous_lyapunov per lane"], ref = scipy_peer(lin, p, min(n, 2000))
     gap = float(np.max(np.abs(var["accel"][:len(ref)] / ref - 1)))
     print(f"  (rational accel variance against the scipy peer: max relative gap {gap:.1e})")
-    m = min(n, 4096)  # the dual is costlier: timed on the first lanes of the map
+    m = min(n, 512)  # the dual is costlier (tens of ms a lane): timed on the first lanes of the map
     sub = jax.tree_util.tree_map(lambda x: np.broadcast_to(np.asarray(x), (n,))[:m], p)
     args = [var[k][:m] for k in ("accel", "tyre_load", "travel", "aw")]
     rows["envelope dual (z_s'' and a_w)"] = timed(lambda: envelope.efficiency(sub, *args), 1) / m

@@ -23,4 +23,4 @@ metrics: [envelope_efficiency, envelope_efficiency_aw, spectral_aw, spectral_tyr
 plot:
   x: disturbance.road.speed
   y: vehicle.payload
-  scale: shared   # efficiencies share 0..1: AFC near 0.3 against 0.7-0.9 is the point
+  scale: shared   # one colour scale for every controller: AFC near 0.3 against 0.7-0.9 is the point

@@ -175,8 +175,8 @@ def test_band_has_converged(case):
     lin = _linear(case)
     p, _ = core.batch_params(BASE)
     coarse = spectral.band_variances(lin, p.disturbance.road, spectral.BAND_POINTS)
-    # half the step; the count must stay odd: band_variances does not check it, and an even count
-    # (2 * BAND_POINTS) breaks Simpson's weights at the last node (1e-5 to 1e-3 errors, measured)
+    # half the step; the count must stay odd (band_variances refuses an even one, which would break
+    # Simpson's weights at the last node: 1e-5 to 1e-3 errors, measured)
     fine = spectral.band_variances(lin, p.disturbance.road, 2 * (spectral.BAND_POINTS - 1) + 1)
     for k in spectral.OUTPUTS:
         if case == "passive" and k == "force":

@@ -139,3 +139,14 @@ spectral_road_unread.yaml:
   expect: ["model.spectral_road", "read by the spectral metrics only"]
 hook_afc_without_kp.yaml:
   expect: ["gains.kp", "AFC around hook needs gains.kp > 0"]
+spectral_road_envelope_only.yaml:
+  expect: ["model.spectral_road", "read by the spectral metrics only", "always use the rational road"]
+envelope_controller_waviness.yaml:
+  expect: ["controllers[1].base.disturbance.road.waviness", "waviness 2 only", "2.5"]
+envelope_samples_waviness.yaml:
+  expect: ["samples.ranges.disturbance.road.waviness", "waviness 2 only"]
+tune_spectral_road.yaml:
+  cmd: tune
+  expect: ["model.spectral_road", "linear-only sweeps"]
+hook_afc_negative_kp.yaml:
+  expect: ["controllers[0].base.gains.kp", "AFC around hook needs gains.kp > 0"]
