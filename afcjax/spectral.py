@@ -33,7 +33,7 @@ from .metrics import SPECTRAL_METRICS as METRICS  # noqa: E402
 from .params import SPECTRAL_ROADS as ROAD_MODELS  # noqa: E402
 BAND = (N_MAX / 2**BANDS, N_MAX)  # the realisation's band (docs/MODEL.md 8.1), cycles/m
 N_C = 0.0123  # rational road: cut-on of the shaping filter, cycles/m (matches the band's road variance)
-BAND_POINTS = 2049  # Simpson nodes in ln n: within 4e-12 of 8 193 nodes on every loop measured (NOTES.md)
+BAND_POINTS = 2049  # Simpson nodes in ln n: within 2.5e-12 of 8 193 nodes on every loop measured (benchmarks/NOTES.md)
 C_ROWS = {name: linear.OUTPUTS.index(row) for name, row in
           (("accel", "accel"), ("travel", "travel"), ("tyre_load", "tyre_force"), ("force", "fa"))}
 

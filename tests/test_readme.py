@@ -101,6 +101,16 @@ def test_envelope_paragraph_matches_the_committed_points():
     lqi = lambda k: g("lqi", "default", 0, k) / g("passive", "default", 0, k) - 1
     assert f"({g('lqi', 'default', 0, 'aw'):.2f} against {g('passive', 'default', 0, 'aw'):.2f} m/s²), paid for with {100 * lqi('travel_rms'):.0f}% more travel and {100 * lqi('tyre_load_rms'):.0f}% more tyre load" in FLAT
     assert lqi("aw") < 0 and (p[(p.payload == 0) & (p.gains == "default") & ~p.controller.isin(["lqi", "passive"])].aw > g("passive", "default", 0, "aw")).all()
+    best = p.loc[p[p.payload == 0].envelope_efficiency_aw.idxmax()], p.loc[p[p.payload == 300].envelope_efficiency_aw.idxmax()]
+    assert all((b.controller, b.gains) == ("pd", "default") for b in best)  # "the highest eta_aw of all"
+    pd_vs = lambda k: g("pd", "default", 0, k) / g("passive", "default", 0, k) - 1
+    assert f"at {100 * pd_vs('tyre_load_rms'):.0f}% more tyre load and {-100 * pd_vs('travel_rms'):.0f}% less travel than passive" in FLAT
+    assert g("hook", "default", 0, "envelope_efficiency_aw") < g("passive", "default", 0, "envelope_efficiency_aw")  # "only with a payload"
+    assert g("hook", "default", 300, "envelope_efficiency_aw") > g("passive", "default", 300, "envelope_efficiency_aw")
+    afc_all = p[p.controller.str.startswith("afc") & (p.payload == 0)].envelope_efficiency_aw
+    assert f"eta_aw {afc_all.min():.2f}–{afc_all.max():.2f} on the empty car in every variant" in FLAT
+    others = p[~p.controller.str.startswith("afc") & (p.payload == 0) & (p.envelope_efficiency_aw <= afc_all.max())]
+    assert set(zip(others.controller, others.gains)) == {("pd", "tuned"), ("hook", "tuned")}  # "only ... are as low"
     afc = lambda k: g("afc", "default", 0, k) / g("passive", "default", 0, k)
     assert abs(afc("aw") - 1) < 0.03
     assert f"at {afc('tyre_load_rms'):.1f}× passive's tyre load and {afc('travel_rms'):.1f}× its travel" in FLAT
