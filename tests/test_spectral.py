@@ -286,3 +286,17 @@ def test_band_refuses_an_even_node_count():
     p, _ = core.batch_params({})
     with pytest.raises(ValueError, match="odd number of nodes"):
         spectral.band_variances(lin, p.disturbance.road, 4098)
+
+
+def test_rational_and_envelope_solves_call_no_lapack():
+    """MODEL.md 9.1: pure jnp (a sharded LAPACK call deadlocked, lqi.solve_small): the rational
+    metrics' program and the envelope point (the dual's body) contain no custom call."""
+    from afcjax import envelope
+
+    p, _ = core.batch_params({"vehicle.payload": [0.0, 300.0]})
+    static = core.finalize_static(P.Static("pd"), p)
+    q = model.prepare(linear.analysis_static(static), spectral._lanes(p, 2))
+    assert "custom_call" not in spectral._rational_compiled(static).lower(q).as_text()
+    one = jax.tree_util.tree_map(lambda x: x[0], q)
+    text = jax.jit(lambda r: envelope.point(one, r[0], r[1], True)["J"]).lower(jnp.ones(2)).as_text()
+    assert "custom_call" not in text
