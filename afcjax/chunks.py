@@ -78,7 +78,8 @@ def linear_chunk(static, p, wanted=()) -> LinearOut:
         if set(wanted) & set(M.ENVELOPE_METRICS):
             var, spec_status = ((spectral.variances(lin, p, "rational")) if static.spectral_road != "rational"
                                 or not set(wanted) & set(M.SPECTRAL_METRICS) else (_squares(out), spec_status))
-            eff = envelope.efficiency(p, var["accel"], var["tyre_load"], var["travel"], var["aw"])
+            aw = var["aw"] if "envelope_efficiency_aw" in wanted else None  # its own dual: solve it only if asked
+            eff = envelope.efficiency(p, var["accel"], var["tyre_load"], var["travel"], aw)
             failed = (spec_status == "ok") & np.isnan(eff["envelope_efficiency"])
             spec_status = np.where(failed, "dual_failed", spec_status).astype(object)
             out.update({k: np.where(failed, np.nan, v) for k, v in eff.items() if k in M.ENVELOPE_METRICS})
