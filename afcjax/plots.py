@@ -320,3 +320,44 @@ def learning_curves_figure(df, name):
         axes[0].legend(fontsize=6, ncols=2)
     fig.suptitle(f"{name}: learning over trials (mass ilc-trial)")
     return fig
+
+
+# ---------------------------------------------------------------- trade-off fronts
+
+FRONT_LABELS = {"spectral_aw": "comfort: a_w RMS (m/s²)", "spectral_accel_rms": "body acceleration RMS (m/s²)",
+                "spectral_tyre_load_rms": "road holding: dynamic tyre load RMS / F_st",
+                "spectral_travel_rms": "working space: travel RMS (m)"}
+VALIDATION_OF = {"spectral_aw": "val_aw", "spectral_tyre_load_rms": "val_ride_tyre_load_rms",
+                 "spectral_travel_rms": "val_ride_travel_rms"}
+
+
+def front_figure(points, settings, title):
+    """Tuning objectives (rational road) and, where the file validates, the same points re-simulated
+    on the held-out set; colour: the weight on the first objective."""
+    obj = settings.objectives
+    x, y = obj[1], obj[0]
+    validated = VALIDATION_OF.get(x) in points and VALIDATION_OF.get(y) in points
+    fig, axes = plt.subplots(1, 2 if validated else 1, figsize=(12 if validated else 6.5, 4.8), squeeze=False,
+                             layout="constrained")
+    front = points[points.kind == "front"]
+    for ax, (cx, cy, what) in zip(axes[0], ((x, y, "tuning: rational road"),
+                                            (VALIDATION_OF.get(x), VALIDATION_OF.get(y), "validation: simulated, held-out set"))):
+        feas = front[front.feasible]
+        sc = ax.scatter(feas[cx], feas[cy], c=feas[f"w_{y}"], cmap="viridis", vmin=0, vmax=1, s=36, edgecolor="k",
+                        zorder=3, label="feasible point")
+        bad = front[~front.feasible]
+        if len(bad):
+            ax.scatter(bad[cx], bad[cy], marker="x", color="tab:red", zorder=3, label="infeasible (breaks a limit)")
+        nd = front[front.nondominated].sort_values(cx)
+        ax.plot(nd[cx], nd[cy], color="0.3", lw=1, zorder=2, label="non-dominated (tuning)")
+        anchors = points[points.kind == "anchor"]
+        ax.scatter(anchors[cx], anchors[cy], marker="*", s=120, color="tab:orange", edgecolor="k", zorder=4,
+                   label="anchors (one objective each)")
+        ax.set_xlabel(FRONT_LABELS.get(x, x) if cx == x else f"{FRONT_LABELS.get(x, x)} (simulated)")
+        ax.set_ylabel(FRONT_LABELS.get(y, y) if cy == y else f"{FRONT_LABELS.get(y, y)} (simulated)")
+        ax.set_title(what, fontsize=9)
+        ax.grid(alpha=0.3)
+    fig.colorbar(sc, ax=axes[0, -1], label=f"weight on {y}")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(title, fontsize=10)
+    return fig

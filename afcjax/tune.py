@@ -133,13 +133,33 @@ def main(argv=None):
         io.check_out(out)
         for w in spec.warnings:
             print(f"warning: {spec.file}: {w}", file=sys.stderr)
-        return spec, out, optimise(spec, quiet=args.quiet)
+        return spec, out, None if spec.front is not None else optimise(spec, quiet=args.quiet)
+
+    def work_front(spec, out):
+        from . import front_report
+
+        say = (lambda *_: None) if args.quiet else (lambda m: print(m, flush=True))
+        say(f"front {spec.name}: {spec.controller}, {len(spec.front['weights'])} weight vectors, "
+            f"objectives {', '.join(spec.front['settings'].objectives)}")
+        points, info = front_report.tune_front(spec, say)
+        if spec.front["validate"] is not None:
+            points = points.join(front_report.validate(spec, points, say))
+        front_report.write(spec, points, info, out)
+        return points
 
     try:
         done, code = io.run_or_refuse(args.file, work)
         if code:
             return code
-        spec, out, (hist, gains, info) = done
+        spec, out, result = done
+        if spec.front is not None:
+            points = work_front(spec, out)
+            cols = ["point", "kind", *[short for short in points.columns if short.startswith("ka_")],
+                    *spec.front["settings"].objectives, "feasible", "converged", "nondominated", "envelope_efficiency_aw"]
+            print(points[[c for c in dict.fromkeys(cols) if c in points]].to_string(index=False))
+            print(f"-> {out}/front.csv, nondominated.csv, front.png")
+            return 0
+        hist, gains, info = result
     except KeyboardInterrupt:
         print("\ninterrupted; nothing written", file=sys.stderr)
         return 130

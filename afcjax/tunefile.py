@@ -3,14 +3,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import checks, params as P
+from . import checks, frontfile, params as P
 from .io import check_keys, number
 from .objective import AGGREGATES, GAINS, WEIGHTABLE
 from .scenarios import Space
 from .sweepfile import _axis, _choice, _model, _samples, header
 
 TOP = ("name", "description", "controller", "loop", "mass", "outer", "base", "model", "tune", "objective", "batch",
-       "optimizer")
+       "optimizer", "front")
 OPTIMIZERS = ("adam", "lbfgs")
 
 
@@ -37,6 +37,8 @@ class TuneSpec:
     optimizer: dict
     warnings: list
     static: P.Static  # the configuration it runs under (before the automatic settings)
+    front: dict | None = None  # a trade-off front (frontfile.parse): settings, weights, knobs, validation
+
 
     def scenarios(self):
         return Space(self.axes, self.samples).all()
@@ -118,7 +120,9 @@ def _optimizer(doc, o):
 
 def load(path) -> TuneSpec:
     doc, d, name, base = header(path, TOP)
-    controller = _choice(doc, "controller", d.get("controller"), tuple(c for c in P.CONTROLLERS if c != "passive"))
+    fronted = "front" in d
+    controller = _choice(doc, "controller", d.get("controller"),
+                         P.CONTROLLERS if fronted else tuple(c for c in P.CONTROLLERS if c != "passive"))
     loop = _choice(doc, "loop", d.get("loop", "filtered"), P.LOOPS)
     if d.get("mass") == "ilc-trial":  # a tune file's objective is one run per scenario
         raise doc.error("mass", "ilc-trial learns over repeated trials (python -m afcjax.ilc FILE); "
@@ -133,6 +137,8 @@ def load(path) -> TuneSpec:
     samples = _samples(doc, batch["samples"]) if batch.get("samples") else None
     if axes and samples:
         raise doc.error("batch", "give axes: or samples:, not both")
+    if fronted and "objective" in d:
+        raise doc.error("objective", "a file with front: tunes the front's objectives; give objective: or front:, not both")
     weights, limits, penalty, how, param = _objective(doc, d.get("objective"))
     space = Space(axes, samples)
     if space.n > 4096:
@@ -140,20 +146,30 @@ def load(path) -> TuneSpec:
     model = _model(doc, d.get("model"))
     if "spectral_road" in (d.get("model") or {}):
         raise doc.error("model.spectral_road", "is read by the spectral metrics of linear-only sweeps; a tune file "
-                        "simulates its batch (trade-off tuning on spectral metrics is docs/MODEL.md 9.4)")
+                        "simulates its batch; a front: section always uses the rational road (docs/MODEL.md 9.4)")
     static = P.Static(controller, loop, mass, model["road"], model["t_end"], model["dt_save"],
                       max_steps=model["max_steps"], dtype=model["dtype"], ride=model["ride"],
                       road_lines=model["road_lines"], outer=outer)
-    tuned = _tune(doc, d.get("tune"), static)
+    tuned = {} if fronted else _tune(doc, d.get("tune"), static)
     case = checks.Case(controller, static, {k: v for k, (v, _) in base.items()}, "controller")
     broken = checks.first_broken(space, case, "batch.samples.ranges" if samples else "batch.axes")
     if broken:
         raise doc.error(broken.key, broken.message)
-    warnings = checks.unused(space, [case])
+    scaled = sorted({"kp", "kd", "ki"} & set(tuned))
+    if "ka" in tuned and scaled and static.law in ("pd", "pid", "hook"):
+        warnings_ka = [f"tune.ka: only K_a times {', '.join(scaled)} acts under {static.law}, so ka and "
+                       f"{', '.join(scaled)} are redundant: the optimiser slides along the redundancy, often to a bound; "
+                       "hold ka and tune the others (a front: section does)"]
+    else:
+        warnings_ka = []
+    read = P.SPECTRAL_READS if fronted else ()  # a front's spectral metrics read the ISO road's parameters
+    warnings = checks.unused(space, [case], read)
     warnings += [f"base.{p} is set but controller {controller!r} does not read it" for p in case.base
-                 if not P.uses(static, p)]
+                 if not P.uses(static, p) and p not in read] + warnings_ka
     spec = TuneSpec(name=name, file=str(path), hash=doc.hash, parsed=d, controller=controller, loop=loop, mass=mass,
                     outer=outer, base=case.base, model=model, tune=tuned, weights=weights, limits=limits,
                     penalty=penalty, aggregate=how, aggregate_param=param, axes=axes, samples=samples,
                     optimizer=_optimizer(doc, d.get("optimizer")), warnings=warnings, static=static)
+    if fronted:
+        spec.front = frontfile.parse(doc, d, spec)
     return spec

@@ -150,3 +150,18 @@ tune_spectral_road.yaml:
   expect: ["model.spectral_road", "linear-only sweeps"]
 hook_afc_negative_kp.yaml:
   expect: ["controllers[0].base.gains.kp", "AFC around hook needs gains.kp > 0"]
+front_unknown_objective.yaml: {cmd: tune, expect: ["front.objectives[1]", "tyre_load_rms", "spectral_tyre_load_rms"]}
+front_one_objective.yaml: {cmd: tune, expect: ["front.objectives", "2 or 3"]}
+front_unknown_key.yaml: {cmd: tune, expect: ["front.weigths", "did you mean 'weights'"]}
+front_unknown_limit.yaml: {cmd: tune, expect: ["front.limits.fa_peak", "unknown key", "spectral_force_rms"]}
+front_negative_limit.yaml: {cmd: tune, expect: ["front.limits.spectral_force_rms", "> 0", "-5"]}
+front_liftoff_above_one.yaml: {cmd: tune, expect: ["front.limits.liftoff_probability", "(0, 1)"]}
+front_weight_wrong_length.yaml: {cmd: tune, expect: ["front.weights[1]", "list of 2 weights"]}
+front_weights_zero_count.yaml: {cmd: tune, expect: ["front.weights", "[2, 256]"]}
+front_tunes_ka.yaml: {cmd: tune, expect: ["tune.ka", "only k_a k_p and k_a k_d act"]}
+front_tunes_ilc_constant.yaml: {cmd: tune, expect: ["tune.A", "m^ fixed"]}
+front_linear_without_bounds.yaml: {cmd: tune, expect: ["tune.kp.bounds", "no default bounds"]}
+front_with_objective.yaml: {cmd: tune, expect: ["objective", "not both"]}
+front_validate_unknown_axis.yaml: {cmd: tune, expect: ["front.validate.axes.vehicle.paylod", "did you mean 'vehicle.payload'"]}
+front_bad_scale.yaml: {cmd: tune, expect: ["tune.kp.scale", "logarithmic", "log, linear"]}
+front_sampled_loop.yaml: {cmd: tune, expect: ["loop", "sampled", "filtered or ideal"]}

@@ -1,0 +1,140 @@
+"""`python -m afcjax.tune FILE` for a file with `front:` (docs/MODEL.md 9.4): the anchors and the
+front's problems, the feasible and non-dominated points, their envelope efficiency, their
+re-simulation on the held-out validation set, front.csv, nondominated.csv and front.png."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pandas as pd
+
+from . import core, envelope, front as Fr, io, model, params as P, spectral
+from .scenarios import Space
+
+VALIDATION = ("aw", "ride_tyre_load_rms", "ride_travel_rms", "liftoff_share", "fa_peak", "power_mean")
+
+
+def lanes(spec):
+    """(static, (lanes,) Params) of the tuning batch."""
+    over = P.resolve_derived({**spec.base, **spec.scenarios()})
+    batch, _ = core.batch_params(over, dtype=spec.model["dtype"])
+    P.check_params(batch, spec.static)
+    return core.finalize_static(spec.static, batch), batch
+
+
+def short(path):
+    return path.rpartition(".")[2]
+
+
+def effective_gains(frame, batch, static):
+    """K_a K_p, K_a K_d, K_a K_i where K_a multiplies a tuned gain (the non-redundant products)."""
+    ka = float(np.asarray(batch.gains.ka).ravel()[0])
+    for g in ("kp", "kd", "ki"):
+        if g in frame and P.uses(static, "gains.ka"):
+            frame[f"ka_{g}"] = ka * frame[g]
+    return frame
+
+
+def tune_front(spec, say=print) -> tuple[pd.DataFrame, dict]:
+    """Solve the front; returns (points, info): one row per anchor and per weight vector."""
+    fs = spec.front
+    static, batch = lanes(spec)
+    s = fs["settings"]
+    t0 = time.perf_counter()
+    fr = Fr.Front(static, batch, fs["knobs"], s)
+    a, f, ideal, nadir = fr.anchors_and_front(fs["weights"])
+    wall = time.perf_counter() - t0
+    W = np.vstack([np.eye(len(s.objectives)), fs["weights"]])
+    rows = pd.DataFrame({"point": np.arange(len(W)), "kind": ["anchor"] * len(s.objectives) + ["front"] * len(fs["weights"])})
+    for i, o in enumerate(s.objectives):
+        rows[f"w_{o}"] = W[:, i]
+    U = np.vstack([a["u"], f["u"]])
+    G = fr.gains(U)
+    for i, k in enumerate(fs["knobs"]):
+        rows[short(k.path)] = G[:, i]
+    rows = effective_gains(rows, batch, static)
+    F, L, ok = np.vstack([a["F"], f["F"]]), np.vstack([a["L"], f["L"]]), np.concatenate([a["ok"], f["ok"]])
+    for i, o in enumerate(s.objectives):
+        rows[o] = F[:, i]
+    for i, (n, bound) in enumerate(s.limits):
+        rows[f"worst_{n}"] = L[:, i]
+    rows["feasible"] = Fr.feasible(L, ok, s.limits)
+    for key in ("converged", "steps", "grad_norm"):
+        rows[key] = np.concatenate([a[key], f[key]])
+    rows["J"] = np.concatenate([a["J"], f["J"]])
+    rows["on_bound"] = fr.on_bound(U)
+    rows["nondominated"] = Fr.nondominated(F, rows.feasible.to_numpy())
+    eff = efficiency(fr, U, batch)
+    for k, v in eff.items():
+        rows[k] = v
+    say(f"  {len(W)} problems x {s.steps} Adam steps on {batch.vehicle.ms0.shape[0]} lanes in {wall:.1f} s "
+        f"(with compile); {int(rows.converged.sum())} converged, {int(rows.feasible.sum())} feasible, "
+        f"{int(rows.nondominated.sum())} non-dominated")
+    info = dict(front=fr, U=U, ideal=ideal, nadir=nadir, static=static, batch=batch, solve_s=wall,
+                history=np.vstack([a["history"], f["history"]]))
+    return rows, info
+
+
+def efficiency(fr, U, batch) -> dict:
+    """Mean over the lanes of each point's envelope efficiencies (z_s'' and a_w) at its own tyre
+    load and travel (envelope.efficiency); needs waviness 2 (the rational road)."""
+    v, ok = fr.lanes(U)
+    k, n = ok.shape
+    p = jax.tree_util.tree_map(lambda x: jnp.tile(jnp.asarray(x, jnp.float64), k), batch)
+    ms = {name: np.where(ok, v[name] ** 2, np.nan).ravel() for name in
+          ("spectral_accel_rms", "spectral_tyre_load_rms", "spectral_travel_rms", "spectral_aw")}
+    e = envelope.efficiency(p, ms["spectral_accel_rms"], ms["spectral_tyre_load_rms"], ms["spectral_travel_rms"],
+                            ms["spectral_aw"])
+    return {name: np.nanmean(e[name].reshape(k, n), 1) if np.any(np.isfinite(e[name])) else np.full(k, np.nan)
+            for name in ("envelope_efficiency", "envelope_efficiency_aw")}
+
+
+def validate(spec, points: pd.DataFrame, say=print) -> pd.DataFrame:
+    """Every point re-simulated on the held-out set: the mean of each VALIDATION metric over the
+    scenarios that finished ok (tyre load over F_st, as the spectral one), and how many failed."""
+    v = spec.front["validate"]
+    grid = Space(v["axes"], None).all() if v["axes"] else {}
+    n_s = len(next(iter(grid.values()))) if grid else 1
+    k = len(points)
+    over = {**spec.base, **v["base"]}
+    over = {p_: np.tile(np.asarray(x), k) if np.ndim(x) else x for p_, x in over.items()}
+    over.update({p_: np.tile(np.asarray(x), k) for p_, x in grid.items()})
+    for knob in spec.front["knobs"]:
+        over[knob.path] = np.repeat(points[short(knob.path)].to_numpy(), n_s)
+    t0 = time.perf_counter()
+    r = core.simulate(spec.controller, loop=spec.loop, mass=spec.mass, outer=spec.outer, road="iso8608",
+                      t_end=v["t_end"], overrides=P.resolve_derived(over), ride=True, road_lines=v["road_lines"])
+    m = r.metrics
+    ok = (m.status == "ok").to_numpy()
+    rescale = np.asarray((model.sprung_mass(r.params) + r.params.vehicle.mu) * r.params.vehicle.g
+                         / spectral.wheel_load(r.params), float)
+    m = m.assign(ride_tyre_load_rms=m.ride_tyre_load_rms * np.broadcast_to(rescale, len(m)))
+    out = pd.DataFrame(index=points.index)
+    for name in VALIDATION:
+        x = np.where(ok, m[name].to_numpy(), np.nan).reshape(k, n_s)
+        out[f"val_{name}"] = np.nanmax(x, 1) if name == "fa_peak" else np.nanmean(x, 1)
+    out["val_failed"] = (~ok).reshape(k, n_s).sum(1)
+    out["val_scenarios"] = n_s
+    wall = time.perf_counter() - t0
+    say(f"  validation: {k} points x {n_s} held-out scenarios = {k * n_s} simulations in {wall:.1f} s "
+        f"({int((~ok).sum())} not ok)")
+    return out
+
+
+def write(spec, points: pd.DataFrame, info: dict, out: Path):
+    from . import plots
+
+    out.mkdir(parents=True, exist_ok=True)
+    io.atomic_write(out / "front.csv", lambda p: points.to_csv(p, index=False, float_format="%.8g"))
+    nd = points[points.nondominated].sort_values(spec.front["settings"].objectives[-1])
+    io.atomic_write(out / "nondominated.csv", lambda p: nd.to_csv(p, index=False, float_format="%.8g"))
+    hist = pd.DataFrame(info["history"].T, columns=[f"J_{i}" for i in points.point])
+    hist.insert(0, "step", np.arange(len(hist)))
+    io.atomic_write(out / "history.csv", lambda p: hist.to_csv(p, index=False, float_format="%.8g"))
+    fig = plots.front_figure(points, spec.front["settings"], f"{spec.name}: {spec.controller}"
+                             + (f" ({spec.mass} M^, outer {spec.outer})" if spec.controller == "afc" else ""))
+    io.atomic_write(out / "front.png", lambda p: fig.savefig(p, dpi=110, format="png"))
+    plots.plt.close(fig)

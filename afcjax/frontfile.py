@@ -1,0 +1,141 @@
+"""A tune file's `front:` section (docs/MODEL.md 9.4) -> the trade-off front's settings, weight
+vectors, tuned parameters and validation set; errors name the file and key."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import params as P
+from .front import LIMITS, OBJECTIVES, Knob, Settings, weight_vectors
+from .io import check_keys, flatten, number, type_name
+from .objective import GAINS
+from .sweepfile import _axis, _check_values, _choice
+
+KEYS = ("objectives", "limits", "weights", "aggregate", "temperature", "augmentation", "penalty", "validate")
+VALIDATE_KEYS = ("axes", "base", "t_end", "road_lines")
+# Only K_a K_p and K_a K_d (K_a K_i) act, so K_a is held and K_p, K_d, K_i are tuned; A and B
+# have no spectral effect (M^ is fixed on the linear loop).
+REDUNDANT = {"ka": "only K_a K_p and K_a K_d act: K_a is held at its base value and kp, kd (ki) are tuned",
+             "A": "the spectral metrics hold M^ fixed (docs/MODEL.md 9.4), so the ILC constants have no effect",
+             "B": "the spectral metrics hold M^ fixed (docs/MODEL.md 9.4), so the ILC constants have no effect"}
+OTHER = ("vehicle.c", "afc.tau_f")  # tunable beyond the gains: the passive damper, AFC's filter
+
+
+def _tunable(static):
+    gains = [f"gains.{g}" for g in GAINS if g not in REDUNDANT and P.uses(static, f"gains.{g}")]
+    return tuple(gains + [p for p in OTHER if P.uses(static, p)])
+
+
+def _signed(static, path):
+    """Tuned in linear space: a gain that may be zero or change sign."""
+    return path == "gains.c_gnd" or (path == "gains.kp" and static.law == "hook")
+
+
+def knobs(doc, t, static) -> tuple:
+    allowed = _tunable(static)
+    if not isinstance(t, dict) or not t:
+        raise doc.error("tune", f"must map parameters to tune ({', '.join(allowed)}) to {{init:, bounds: [lo, hi]}}")
+    out = []
+    for name, spec in t.items():
+        key = f"tune.{name}"
+        path = str(name) if "." in str(name) else f"gains.{name}"
+        if path.rpartition(".")[2] in REDUNDANT and path.startswith("gains."):
+            raise doc.error(key, f"is not tuned on a front: {REDUNDANT[path.rpartition('.')[2]]}")
+        if path not in allowed:
+            hint = P.closest(path, allowed)
+            raise doc.error(key, f"cannot be tuned for this controller; allowed: {', '.join(allowed)}"
+                            + (f" (did you mean {hint!r}?)" if hint and hint != path else ""))
+        spec = spec or {}
+        check_keys(doc, spec, ("init", "bounds", "scale"), key)
+        default = P.get_path(P.Params(), path)
+        init = float(number(doc, f"{key}.init", spec.get("init", default)))
+        scale = _choice(doc, f"{key}.scale", spec.get("scale", "linear" if _signed(static, path) else "log"),
+                        ("log", "linear"))
+        b = spec.get("bounds", [init / 100, init * 100] if scale == "log" and init > 0 else None)
+        if not isinstance(b, list) or len(b) != 2:
+            raise doc.error(f"{key}.bounds", f"must be [low, high]; got {type_name(b)}"
+                            + (" (a linear-scale parameter has no default bounds)" if b is None else ""))
+        lo, hi = (float(number(doc, f"{key}.bounds", x)) for x in b)
+        if not lo < hi or (scale == "log" and not lo > 0):
+            raise doc.error(f"{key}.bounds", f"must satisfy {'0 < ' if scale == 'log' else ''}low < high"
+                            f"{' (log scale)' if scale == 'log' else ''}; got [{lo}, {hi}]")
+        if not lo <= init <= hi:
+            raise doc.error(f"{key}.init", f"{init} lies outside bounds [{lo}, {hi}]")
+        _check_values(doc, f"{key}.bounds", path, [lo, hi])
+        out.append(Knob(path, init, lo, hi, scale == "log"))
+    return tuple(out)
+
+
+def _positive(doc, key, x):
+    x = float(number(doc, key, x))
+    if not x > 0:
+        raise doc.error(key, f"must be > 0; got {x}")
+    return x
+
+
+def _weights(doc, w, m):
+    key = "front.weights"
+    if isinstance(w, int) and not isinstance(w, bool):
+        if not 2 <= w <= 256:
+            raise doc.error(key, f"must be a count in [2, 256] or a list of weight vectors; got {w}")
+        return weight_vectors(m, w)
+    if not isinstance(w, list) or not w:
+        raise doc.error(key, f"must be a count or a list of {m}-element weight vectors; got {type_name(w)}")
+    rows = []
+    for i, row in enumerate(w):
+        if not isinstance(row, list) or len(row) != m:
+            raise doc.error(f"{key}[{i}]", f"must be a list of {m} weights (one per objective); got {row!r}")
+        row = [float(number(doc, f"{key}[{i}]", x)) for x in row]
+        if min(row) < 0 or sum(row) <= 0:
+            raise doc.error(f"{key}[{i}]", f"weights must be >= 0 with a positive sum; got {row}")
+        rows.append(np.asarray(row) / sum(row))
+    return np.asarray(rows)
+
+
+def _validate(doc, v):
+    if v is None:
+        return None
+    check_keys(doc, v, VALIDATE_KEYS, "front.validate")
+    axes = {str(k): _axis(doc, f"front.validate.axes.{k}", str(k), a) for k, a in (v.get("axes") or {}).items()}
+    base = flatten(doc, v.get("base"), "", "front.validate.base")
+    for path, (value, key) in base.items():
+        _check_values(doc, key, path, value)
+    t_end = _positive(doc, "front.validate.t_end", v.get("t_end", 26.0))
+    lines = number(doc, "front.validate.road_lines", v.get("road_lines", P.Static.road_lines), integer=True)
+    if not 1 <= lines <= 64:
+        raise doc.error("front.validate.road_lines", f"must be in [1, 64]; got {lines}")
+    return dict(axes=axes, base={p: val for p, (val, _) in base.items()}, t_end=t_end, road_lines=lines)
+
+
+def parse(doc, d, spec) -> dict:
+    """{settings, weights (k, m), knobs, validate (None or dict)} from the file's data d."""
+    f = d.get("front")
+    check_keys(doc, f, KEYS, "front")
+    static = spec.static
+    if static.controller == "afc" and static.loop == "sampled":
+        raise doc.error("loop", "the sampled AFC loop has no single transfer function: a spectral front "
+                        "needs loop filtered or ideal")
+    if spec.limits or spec.weights != {"itae": 1.0}:
+        raise doc.error("objective", "a file with front: takes its objectives and limits from front:")
+    objs = f.get("objectives")
+    if not isinstance(objs, list) or not 2 <= len(objs) <= 3 or len(set(objs)) != len(objs):
+        raise doc.error("front.objectives", f"must list 2 or 3 different objectives of {', '.join(OBJECTIVES)}; "
+                        f"got {objs!r}")
+    for i, o in enumerate(objs):
+        _choice(doc, f"front.objectives[{i}]", o, OBJECTIVES)
+    limits = f.get("limits") or {}
+    check_keys(doc, limits, LIMITS, "front.limits")
+    lim = tuple((k, _positive(doc, f"front.limits.{k}", v)) for k, v in limits.items())
+    if any(k == "liftoff_probability" and not b < 1 for k, b in lim):
+        raise doc.error("front.limits.liftoff_probability", "must be in (0, 1)")
+    opt = {k: spec.optimizer[k] for k in (d.get("optimizer") or {})}  # a front's own defaults elsewhere
+    settings = Settings(objectives=tuple(objs), limits=lim,
+                        aggregate=_choice(doc, "front.aggregate", f.get("aggregate", "mean"), ("mean", "worst")),
+                        temperature=_positive(doc, "front.temperature", f.get("temperature", 0.01)),
+                        augmentation=float(number(doc, "front.augmentation", f.get("augmentation", 0.01))),
+                        penalty=_positive(doc, "front.penalty", f.get("penalty", 1.0e4)),
+                        steps=opt.get("steps", 60), method=opt.get("name", "lbfgs"),
+                        learning_rate=spec.optimizer["learning_rate"], tol=opt.get("tol", 1e-9))
+    if settings.augmentation < 0:
+        raise doc.error("front.augmentation", f"must be >= 0; got {settings.augmentation}")
+    return dict(settings=settings, weights=_weights(doc, f.get("weights", 16), len(objs)),
+                knobs=knobs(doc, d.get("tune"), static), validate=_validate(doc, f.get("validate")))

@@ -1,0 +1,140 @@
+"""Trade-off fronts (afcjax.front, docs/MODEL.md 9.4) against independent references: the spectral
+metrics of a fresh spectral.analyse call, a brute-force grid over the same two gains, the same
+problems solved one at a time, and a hand-checked dominance rule."""
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from afcjax import core, front as Fr, params as P, spectral
+
+BASE = {"disturbance.road.gd0": float(P.class_gd0(2)), "disturbance.road.speed": 20.0,
+        "disturbance.constant.on": 0.0, "disturbance.harmonic.on": 0.0}
+PAYLOADS = [0.0, 300.0]
+KNOBS = (Fr.Knob("gains.kp", 0.3, 1e-3, 30.0, True), Fr.Knob("gains.kd", 0.05, 1e-3, 5.0, True))
+SETTINGS = Fr.Settings(objectives=("spectral_aw", "spectral_tyre_load_rms"),
+                       limits=(("spectral_travel_rms", 0.0104), ("spectral_force_rms", 3300.0)), steps=60)
+
+
+def _front(knobs=KNOBS, settings=SETTINGS, controller="pd"):
+    static = P.Static(controller, "filtered", "fixed", "bump_hole", 20.0, 1e-3)
+    p, _ = core.batch_params({**BASE, "vehicle.payload": PAYLOADS})
+    return Fr.Front(core.finalize_static(static, p), p, knobs, settings, bucket=4)
+
+
+@pytest.fixture(scope="module")
+def pd_front():
+    fr = _front()
+    W = Fr.weight_vectors(2, 4)
+    a, f, ideal, nadir = fr.anchors_and_front(W)
+    return fr, W, a, f, ideal, nadir
+
+
+def test_knob_maps_its_bounds_onto_the_unit_box():
+    for k in (Fr.Knob("gains.kp", 0.3, 1e-3, 30.0, True), Fr.Knob("gains.c_gnd", 0.0, -2500.0, 2500.0, False)):
+        x = np.array([k.lo, k.init, k.hi])
+        u = k.to_unit(x)
+        assert u[0] == pytest.approx(0.0, abs=1e-15) and u[2] == pytest.approx(1.0, rel=1e-14)
+        np.testing.assert_allclose(np.asarray(k.from_unit(u)), x, rtol=1e-13, atol=1e-12)
+
+
+def test_weight_vectors_are_the_simplex_lattice():
+    W2 = Fr.weight_vectors(2, 5)
+    np.testing.assert_allclose(W2, [[1, 0], [0.75, 0.25], [0.5, 0.5], [0.25, 0.75], [0, 1]], atol=1e-15)
+    W3 = Fr.weight_vectors(3, 10)  # h = 3: C(5, 2) = 10 vectors
+    assert W3.shape == (10, 3) and np.allclose(W3.sum(1), 1) and len({tuple(r) for r in W3}) == 10
+    assert np.all(np.isin(np.round(3 * W3), [0, 1, 2, 3]))
+
+
+def test_front_values_equal_a_fresh_spectral_call(pd_front):
+    """A point's objectives and limits are those of spectral.analyse at its gains (mean and worst)."""
+    fr, W, a, f, *_ = pd_front
+    G = fr.gains(f["u"])
+    for i in (0, len(W) - 1):
+        m = spectral.analyse("pd", overrides={**BASE, "vehicle.payload": PAYLOADS, "gains.kp": G[i, 0],
+                                              "gains.kd": G[i, 1]}, road="rational")
+        np.testing.assert_allclose(f["F"][i], [m.spectral_aw.mean(), m.spectral_tyre_load_rms.mean()], rtol=1e-10)
+        np.testing.assert_allclose(f["L"][i], [m.spectral_travel_rms.max(), m.spectral_force_rms.max()], rtol=1e-9)
+
+
+def test_batched_problems_equal_the_same_problems_one_at_a_time(pd_front):
+    fr, W, a, f, ideal, nadir = pd_front
+    one = jax.jit(fr.run_one)  # the same problem from the same start, unbatched
+    for i in (1, 2):
+        u, j, _, _ = one(jnp.asarray(f["start"][i]), jnp.asarray(W[i]), jnp.asarray(ideal), jnp.asarray(nadir), False)
+        np.testing.assert_allclose(np.asarray(u), f["u"][i], rtol=0, atol=1e-8)
+        np.testing.assert_allclose(float(j), f["J"][i], rtol=1e-8)  # measured: 3.5e-10
+
+
+def test_weights_do_not_recompile(pd_front):
+    """Weights, ideal and nadir points are arguments: a new set of the same shape reuses the program."""
+    fr, W, a, f, ideal, nadir = pd_front
+    before = fr.run._cache_size()
+    fr.solve(np.full(2, 0.5), W[::-1] * 0.9 + 0.05, ideal * 0.99, nadir * 1.01, False)
+    assert fr.run._cache_size() == before
+
+
+def _cheb(F, w, ideal, nadir, L, s):
+    """The file's objective in numpy, written from docs/MODEL.md 9.4 (independent of afcjax.front)."""
+    f = (F - ideal) / (nadir - ideal)
+    cheb = s.temperature * np.logaddexp.reduce(w * f / s.temperature, axis=-1)
+    bounds = np.array([b for _, b in s.limits])
+    broken = np.maximum(L / (bounds * (1 - 1e-3)) - 1.0, 0.0)
+    return cheb + s.augmentation * (w * f).sum(-1) + s.penalty * (broken**2).sum(-1)
+
+
+def test_front_point_beats_a_brute_force_grid(pd_front):
+    """On PD's two gains, each front point's objective is no worse than the best of a 41 x 41 grid
+    over the same unit box (the same ideal and nadir points)."""
+    fr, W, a, f, ideal, nadir = pd_front
+    g = np.linspace(0, 1, 41)
+    U = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+    F, L, ok = fr.metrics(U)
+    assert ok.mean() > 0.9  # the stiffest corner's loops fail the stability check; they cost FAILED_COST
+    for i in range(1, len(W) - 1):
+        grid = np.where(ok, _cheb(F, W[i], ideal, nadir, L, SETTINGS), np.inf)
+        mine = _cheb(f["F"][i], W[i], ideal, nadir, f["L"][i], SETTINGS)
+        assert mine == pytest.approx(f["J"][i], rel=1e-9)  # the numpy objective is the solver's
+        assert mine <= grid.min() + 1e-9 * abs(grid.min()), (i, mine, grid.min())
+
+
+def test_ideal_point_bounds_the_front(pd_front):
+    fr, W, a, f, ideal, nadir = pd_front
+    assert np.all(f["F"][f["ok"]] >= ideal - 1e-6 * np.abs(ideal))
+    assert np.all(nadir >= ideal)
+
+
+def test_nondominated_by_hand():
+    F = np.array([[1.0, 5.0], [2.0, 3.0], [2.5, 3.5], [4.0, 1.0], [0.5, 0.5], [3.0, 3.0]])
+    feasible = np.array([True, True, True, True, False, True])
+    # row 4 dominates everything but is infeasible; row 2 is dominated by row 1, row 5 by row 1 too
+    np.testing.assert_array_equal(Fr.nondominated(F, feasible), [True, True, False, True, False, False])
+    # ties: equal rows do not dominate each other
+    np.testing.assert_array_equal(Fr.nondominated(np.ones((2, 2)), np.ones(2, bool)), [True, True])
+
+
+def test_points_that_break_a_limit_are_infeasible_and_off_the_front(pd_front):
+    """The stiffest corner of the box drives the force RMS far past 3.3 kN: infeasible, so never
+    non-dominated, although its tyre load is the lowest of the set."""
+    fr, *_ = pd_front
+    U = np.array([[0.0, 0.0], [0.5, 0.5], [1.0, 1.0], [0.0, 1.0]])
+    F, L, ok = fr.metrics(U)
+    feasible = Fr.feasible(L, ok, SETTINGS.limits)
+    assert L[2, 1] > 3300 and not feasible[2] and feasible[0]
+    nd = Fr.nondominated(F, feasible)
+    assert not nd[~feasible].any() and nd.any()
+
+
+def test_passive_damping_has_a_gradient_although_its_force_is_zero():
+    """The passive car's force RMS is exactly 0: a force limit must not turn the gradient in c into
+    NaN (sqrt at 0). The objective's derivative equals a central difference."""
+    static = P.Static("passive", "filtered", "fixed", "bump_hole", 20.0, 1e-3)
+    p, _ = core.batch_params({**BASE, "vehicle.payload": PAYLOADS})
+    knobs = (Fr.Knob("vehicle.c", 3000.0, 300.0, 30000.0, True),)
+    J = Fr.objective(Fr.evaluator(core.finalize_static(static, p), p, knobs), SETTINGS)
+    args = (jnp.array([1.0, 0.0]), jnp.zeros(2), jnp.ones(2), False)
+    f = jax.jit(lambda u: J(u, *args)[0])
+    g = jax.jit(jax.grad(f))(jnp.array([0.4]))
+    h = 1e-5
+    fd = (f(jnp.array([0.4 + h])) - f(jnp.array([0.4 - h]))) / (2 * h)
+    assert np.isfinite(float(g[0])) and float(g[0]) == pytest.approx(float(fd), rel=1e-6)
