@@ -1,4 +1,4 @@
-"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare | linear | ilc FILE | envelope."""
+"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare | linear | ilc FILE | envelope | fronts."""
 from __future__ import annotations
 
 import sys
@@ -12,6 +12,7 @@ COMMANDS = {
     "linear": ("afcjax.linear_report", "linear analysis: modes, frequency responses, Bode and pole figures, band"),
     "ilc": ("afcjax.ilc", "learning over trials (mass ilc-trial): learning curves, convergence maps"),
     "envelope": ("afcjax.envelope_report", "the LQ envelope against every controller (comfort vs road holding)"),
+    "fronts": ("afcjax.front_study", "every shipped trade-off front (tune sweeps/front_*.yaml) against the envelope"),
 }
 
 

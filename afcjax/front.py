@@ -33,6 +33,7 @@ UNITS = {"spectral_accel_rms": "m/s^2", "spectral_aw": "m/s^2", "spectral_tyre_l
          "spectral_travel_rms": "m", "spectral_force_rms": "N", "liftoff_probability": "1"}
 BOUND_TOL = 1e-6  # a parameter within this share of its range from a bound sits on it
 LIMIT_MARGIN = 1e-3  # the penalty starts this share inside each limit (an exterior penalty overshoots a little)
+GRAD_TOL = 1e-6  # a projected gradient (unit box) this small, relative to max(1, |J|), is a KKT point
 STARTS = 8  # anchor runs per objective: the file's start and 7 Halton points
 
 
@@ -66,6 +67,7 @@ class Settings:
     method: str = "lbfgs"  # or "adam" (cosine-decayed learning rate)
     learning_rate: float = 0.05
     tol: float = 1e-6
+    caps: tuple = ()  # ((objective, bound), ...): epsilon constraints on aggregated objectives (the API's)
 
 
 def weight_vectors(m: int, count: int) -> np.ndarray:
@@ -123,6 +125,8 @@ def objective(values, s: Settings):
         L = jnp.stack([_aggregate(v[name], ok, "worst") for name, _ in s.limits]) if s.limits else jnp.zeros(0)
         bounds = jnp.asarray([b for _, b in s.limits])
         total = total + s.penalty * jnp.sum(excess(L, bounds) ** 2)
+        for name, cap in s.caps:  # epsilon constraints on the aggregated objectives
+            total = total + s.penalty * excess(F[s.objectives.index(name)], cap) ** 2
         all_ok = jnp.all(ok)
         return jnp.where(all_ok, total, FAILED_COST), (F, L, all_ok)
 
@@ -137,6 +141,7 @@ class Front:
         import optax
 
         self.knobs, self.settings, self.bucket = knobs, s, bucket
+        self.static_config, self.batch = static, batch
         self.values = evaluator(static, batch, knobs)
         J = objective(self.values, s)
 
@@ -200,7 +205,9 @@ class Front:
         # steps: the first iterate within tol of the best; converged: the last tenth of the run stays there
         steps = np.argmax(hist <= (j + s.tol * scale)[:, None], 1) + 1
         tail = hist[:, -max(1, s.steps // 10):]
-        converged = np.all(np.abs(tail - j[:, None]) <= 10 * s.tol * scale[:, None], 1) & (j < FAILED_COST)
+        # or a KKT point: on a bound, every gradient component pushing out through it (clipped away)
+        kkt = gnorm <= GRAD_TOL * np.maximum(1.0, np.abs(j))
+        converged = (np.all(np.abs(tail - j[:, None]) <= 10 * s.tol * scale[:, None], 1) | kkt) & (j < FAILED_COST)
         out = dict(u=u, J=j, grad_norm=gnorm, steps=steps, converged=converged, history=hist, start=rows[:, :n])
         out["F"], out["L"], out["ok"] = self.metrics(u)
         return out
@@ -217,6 +224,19 @@ class Front:
         F = np.stack([agg(v[o], s.aggregate) for o in s.objectives], 1)
         L = np.stack([agg(v[n], "worst") for n, _ in s.limits], 1) if s.limits else np.zeros((len(U), 0))
         return F, L, np.all(ok, 1)
+
+    def best_under_caps(self, objective: str):
+        """The epsilon-constraint problem: `objective` alone under the settings' caps, from every
+        start; the best run (a solve() dict of one row)."""
+        m = len(self.settings.objectives)
+        U0 = self.starts()
+        F0 = self.metrics(U0[:1])[0][0]
+        w = np.eye(m)[self.settings.objectives.index(objective)]
+        runs = self.solve(U0, np.tile(w, (len(U0), 1)), np.zeros(m), F0, True)
+        good = runs["ok"] & feasible(runs["L"], runs["ok"], self.settings.limits) & np.all(
+            [runs["F"][:, self.settings.objectives.index(n)] <= c for n, c in self.settings.caps], 0)
+        i = int(np.argmin(np.where(good, runs["J"], np.inf))) if good.any() else int(np.argmin(runs["J"]))
+        return {k: v[i:i + 1] for k, v in runs.items()} | {"feasible": good[i:i + 1]}
 
     def starts(self) -> np.ndarray:
         """The file's start and STARTS - 1 Halton points of the unit box (deterministic)."""
@@ -272,7 +292,11 @@ def chebyshev(F, w, ideal, nadir, L, s: Settings):
     top = z.max(-1, keepdims=True)
     cheb = s.temperature * (top[..., 0] + np.log(np.exp(z - top).sum(-1))) + s.augmentation * (w * f).sum(-1)
     bounds = np.array([b for _, b in s.limits], float)
-    return cheb + s.penalty * (np.asarray(excess(L, bounds)) ** 2).sum(-1) if s.limits else cheb
+    if s.limits:
+        cheb = cheb + s.penalty * (np.asarray(excess(L, bounds)) ** 2).sum(-1)
+    for name, cap in s.caps:
+        cheb = cheb + s.penalty * np.asarray(excess(F[..., s.objectives.index(name)], cap)) ** 2
+    return cheb
 
 
 def nondominated(F: np.ndarray, feasible: np.ndarray) -> np.ndarray:

@@ -1,10 +1,12 @@
-"""`python -m afcjax.front_study`: every controller's trade-off front in one figure against the LQ
-envelope, and the table of what each controller gives at the passive car's road holding
-(docs/MODEL.md 9.4). Reads the front.csv files that `python -m afcjax.tune sweeps/front_*.yaml`
-wrote under results/tune-front_*/."""
+"""`python -m afcjax.front_study` (`afcjax fronts`): every controller's trade-off front in one figure
+against the LQ envelope, and the table of the best comfort each controller reaches at the passive
+car's road holding and travel (docs/MODEL.md 9.4). The figure reads the front.csv files that
+`python -m afcjax.tune sweeps/front_*.yaml` wrote under results/tune-front_*/; the table solves one
+epsilon-constraint problem per file (a_w alone, the tyre load's mean capped at passive's)."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -45,21 +47,29 @@ def envelope_curve(base: dict, payloads, travel: float) -> pd.DataFrame:
     return g[["aw", "tyre_load_rms"]].mean()[full].sort_values("tyre_load_rms")
 
 
-def at_tyre(front: pd.DataFrame, tyre: float) -> dict:
-    """The non-dominated front read at a tyre load: interpolated a_w and eta_aw, the nearest point's
-    gains and validation; `within` False where the front does not reach that tyre load."""
-    nd = front[front.nondominated].sort_values("spectral_tyre_load_rms")
-    t = nd.spectral_tyre_load_rms.to_numpy()
-    within = bool(t.min() <= tyre <= t.max())
-    near = nd.iloc[int(np.argmin(np.abs(t - tyre)))]
-    aw = float(np.interp(tyre, t, nd.spectral_aw)) if within else float(near.spectral_aw)
-    eta = float(np.interp(tyre, t, nd.envelope_efficiency_aw)) if within else float(near.envelope_efficiency_aw)
-    out = dict(within_front=within, front_tyre_range=f"{t.min():.4f}-{t.max():.4f}", aw=aw, envelope_efficiency_aw=eta,
-               nearest_point=int(near.point), nearest_tyre=float(near.spectral_tyre_load_rms))
-    out.update({g: float(near[g]) for g in GAIN_COLUMNS if g in near and np.isfinite(near[g])})
-    for v in ("val_aw", "val_ride_tyre_load_rms", "val_liftoff_share", "val_failed"):
-        if v in near:
-            out[v] = float(near[v])
+def at_passive(sweeps: Path, name: str, ref: dict, say=print) -> dict:
+    """The best comfort at the passive car's road holding: spectral_aw alone, with the file's limits
+    (travel at the passive car's worst lane, force) and the tyre load's mean capped at passive's
+    (an epsilon constraint, Front.best_under_caps, 8 starts); its gains, efficiency and validation."""
+    from . import front as Fr, front_report, tunefile
+
+    spec = tunefile.load(sweeps / f"{name}.yaml")
+    static, batch = front_report.lanes(spec)
+    s = dataclasses.replace(spec.front["settings"], caps=(("spectral_tyre_load_rms", ref["tyre"]),))
+    fr = Fr.Front(static, batch, spec.front["knobs"], s)
+    best = fr.best_under_caps("spectral_aw")
+    row = pd.DataFrame({front_report.short(k.path): fr.gains(best["u"])[:, i] for i, k in enumerate(spec.front["knobs"])})
+    row = front_report.effective_gains(row, batch, static)
+    out = dict(feasible=bool(best["feasible"][0]), converged=bool(best["converged"][0]),
+               aw=float(best["F"][0, 0]), tyre_load=float(best["F"][0, 1]),
+               travel_worst=float(best["L"][0, 0]), force_rms_worst=float(best["L"][0, 1]),
+               on_bound=fr.on_bound(best["u"])[0])
+    out.update(front_report.efficiency(fr, best["u"], batch))
+    out.update({g: float(row[g].iloc[0]) for g in GAIN_COLUMNS if g in row})
+    if spec.front["validate"] is not None:
+        val = front_report.validate(spec, row, say).iloc[0]
+        out.update({k: float(v) for k, v in val.items() if k in ("val_aw", "val_ride_tyre_load_rms",
+                                                                  "val_liftoff_share", "val_failed")})
     return out
 
 
@@ -80,6 +90,7 @@ def figure(fronts: dict, env: pd.DataFrame, ref: dict, travel: float, path: Path
         ax.set_xlabel("road holding: dynamic tyre load RMS / F_st" + (" (simulated)" if x.startswith("val") else ""))
         ax.set_ylabel("comfort: a_w RMS (m/s²)" + (" (simulated)" if y.startswith("val") else ""))
         ax.set_title(what, fontsize=9)
+        ax.ticklabel_format(useOffset=False)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
     fig.suptitle("Non-dominated trade-off fronts, class C road at 20 m/s (docs/MODEL.md 9.4); right: the same gains "
@@ -90,11 +101,14 @@ def figure(fronts: dict, env: pd.DataFrame, ref: dict, travel: float, path: Path
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afcjax.front_study", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="afcjax fronts", description=__doc__.split("\n\n")[0],
+                                 epilog="Writes fronts.png, fronts.csv and reference.yaml under --out.")
     ap.add_argument("--results", type=Path, default=Path("results"), help="where the tune-front_* folders are (results)")
     ap.add_argument("--sweeps", type=Path, default=Path("sweeps"), help="where the front_*.yaml files are (sweeps)")
     ap.add_argument("--out", type=Path, default=Path("results/fronts"), help="output folder (results/fronts)")
+    ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     a = ap.parse_args(argv)
+    say = (lambda *_: None) if a.quiet else (lambda m: print(m, flush=True))
     fronts = {}
     for name in STUDY:
         path = a.results / f"tune-{name}" / "front.csv"
@@ -105,9 +119,13 @@ def main(argv=None) -> int:
     base, payloads, travel = study_base(a.sweeps, STUDY[0])
     ref = passive_reference(base, payloads)
     env = envelope_curve(base, payloads, travel)
-    rows = [dict(controller=name.removeprefix("front_"), **at_tyre(f, ref["tyre"])) for name, f in fronts.items()]
+    rows = []
+    for name in fronts:
+        say(f"  {name}: best a_w at passive's tyre load ...")
+        rows.append(dict(controller=name.removeprefix("front_"), **at_passive(a.sweeps, name, ref, say)))
     table = pd.DataFrame(rows)
     table.insert(3, "aw_vs_passive", table.aw / ref["aw"])
+    table["envelope_efficiency_aw"] = table.pop("envelope_efficiency_aw")
     a.out.mkdir(parents=True, exist_ok=True)
     io.atomic_write(a.out / "fronts.csv", lambda p: table.to_csv(p, index=False, float_format="%.5g"))
     figure(fronts, env, ref, travel, a.out / "fronts.png")

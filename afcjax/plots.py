@@ -356,6 +356,7 @@ def front_figure(points, settings, title):
         ax.set_xlabel(FRONT_LABELS.get(x, x) if cx == x else f"{FRONT_LABELS.get(x, x)} (simulated)")
         ax.set_ylabel(FRONT_LABELS.get(y, y) if cy == y else f"{FRONT_LABELS.get(y, y)} (simulated)")
         ax.set_title(what, fontsize=9)
+        ax.ticklabel_format(useOffset=False)  # a narrow front reads in its own units, not as an offset
         ax.grid(alpha=0.3)
     fig.colorbar(sc, ax=axes[0, -1], label=f"weight on {y}")
     axes[0, 0].legend(fontsize=7)

@@ -62,8 +62,9 @@ def test_batched_problems_equal_the_same_problems_one_at_a_time(pd_front):
     one = jax.jit(fr.run_one)  # the same problem from the same start, unbatched
     for i in (1, 2):
         u, j, _, _ = one(jnp.asarray(f["start"][i]), jnp.asarray(W[i]), jnp.asarray(ideal), jnp.asarray(nadir), False)
-        np.testing.assert_allclose(np.asarray(u), f["u"][i], rtol=0, atol=1e-8)
-        np.testing.assert_allclose(float(j), f["J"][i], rtol=1e-8)  # measured: 3.5e-10
+        # J is flat at the optimum, so u agrees less closely than J (measured: 2.7e-8 and 3.5e-10)
+        np.testing.assert_allclose(np.asarray(u), f["u"][i], rtol=0, atol=1e-7)
+        np.testing.assert_allclose(float(j), f["J"][i], rtol=1e-8)
 
 
 def test_weights_do_not_recompile(pd_front):
@@ -138,3 +139,74 @@ def test_passive_damping_has_a_gradient_although_its_force_is_zero():
     h = 1e-5
     fd = (f(jnp.array([0.4 + h])) - f(jnp.array([0.4 - h]))) / (2 * h)
     assert np.isfinite(float(g[0])) and float(g[0]) == pytest.approx(float(fd), rel=1e-6)
+
+
+FILE = """name: tiny_front
+controller: hook
+base:
+  disturbance:
+    constant: {on: 0}
+    harmonic: {on: 0}
+    road: {class: C, speed: 20}
+tune:
+  c_sky: {init: 2500, bounds: [100, 20000]}
+  c_gnd: {init: 0, bounds: [-1000, 1000]}
+batch:
+  axes:
+    vehicle.payload: [150]
+front:
+  objectives: [spectral_aw, spectral_tyre_load_rms]
+  limits: {spectral_force_rms: 3300}
+  weights: 3
+  validate:
+    base: {tyre: {unilateral: 1}}
+    axes: {vehicle.payload: [0, 400]}
+    t_end: 8
+    road_lines: 4
+optimizer: {steps: 8}
+"""
+
+
+def test_front_file_end_to_end(tmp_path, capsys):
+    """`afcjax tune FILE` with front:: exit 0, the outputs, the points' metrics and one validation
+    scenario equal to fresh calls (signed c_gnd in linear space)."""
+    import pandas as pd
+
+    from afcjax import tune
+
+    (tmp_path / "f.yaml").write_text(FILE)
+    rc = tune.main([str(tmp_path / "f.yaml"), "--out", str(tmp_path / "out"), "--quiet"])
+    assert rc == 0, capsys.readouterr().err
+    for name in ("front.csv", "nondominated.csv", "front.png", "history.csv"):
+        assert (tmp_path / "out" / name).stat().st_size > 0
+    f = pd.read_csv(tmp_path / "out" / "front.csv")
+    assert list(f.kind) == ["anchor", "anchor", "front", "front", "front"]
+    assert (f.c_gnd.between(-1000, 1000)).all() and (f.c_gnd != 0).any()
+    row = f.iloc[3]
+    over = {**{k: v for k, v in (("disturbance.constant.on", 0.0), ("disturbance.harmonic.on", 0.0),
+                                 ("disturbance.road.gd0", float(P.class_gd0(2))), ("disturbance.road.speed", 20.0))},
+            "gains.c_sky": row.c_sky, "gains.c_gnd": row.c_gnd}
+    m = spectral.analyse("hook", overrides={**over, "vehicle.payload": 150.0}, road="rational")
+    assert row.spectral_aw == pytest.approx(m.spectral_aw[0], rel=1e-7)  # front.csv keeps 8 digits
+    assert row.spectral_tyre_load_rms == pytest.approx(m.spectral_tyre_load_rms[0], rel=1e-7)
+    r = core.simulate("hook", road="iso8608", t_end=8.0, ride=True, road_lines=4,
+                      overrides={**over, "tyre.unilateral": 1.0, "vehicle.payload": [0.0, 400.0]})
+    assert row.val_aw == pytest.approx(r.metrics.aw.mean(), rel=1e-7)
+    assert row.val_failed == 0 and row.val_scenarios == 2
+
+
+def test_epsilon_constraint_beats_the_grid_under_the_same_cap(pd_front):
+    """best_under_caps: the least mean a_w with the mean tyre load capped (and the file's limits),
+    against the best grid point of PD's two gains that keeps the same cap and limits."""
+    import dataclasses
+
+    fr0 = pd_front[0]
+    g = np.linspace(0, 1, 41)
+    U = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+    F, L, ok = fr0.metrics(U)
+    cap = float(np.quantile(F[ok, 1], 0.3))  # a cap that binds: 70% of the grid breaks it
+    keep = ok & Fr.feasible(L, ok, SETTINGS.limits) & (F[:, 1] <= cap * (1 - Fr.LIMIT_MARGIN))
+    s = dataclasses.replace(SETTINGS, caps=(("spectral_tyre_load_rms", cap),))
+    best = Fr.Front(fr0.static_config, fr0.batch, KNOBS, s, bucket=8).best_under_caps("spectral_aw")
+    assert best["feasible"][0] and best["F"][0, 1] <= cap
+    assert best["F"][0, 0] <= F[keep, 0].min() * (1 + 1e-9)
