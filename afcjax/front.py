@@ -67,7 +67,6 @@ class Settings:
     method: str = "lbfgs"  # or "adam" (cosine-decayed learning rate)
     learning_rate: float = 0.05
     tol: float = 1e-6
-    caps: tuple = ()  # ((objective, bound), ...): epsilon constraints on aggregated objectives (the API's)
 
 
 def weight_vectors(m: int, count: int) -> np.ndarray:
@@ -113,9 +112,10 @@ def _aggregate(x, ok, how):
 
 
 def objective(values, s: Settings):
-    """J(u, w, ideal, nadir, anchor) -> (J, (F, limit values, all lanes ok))."""
+    """J(u, w, ideal, nadir, anchor, cap) -> (J, (F, limit values, all lanes ok)); cap (m,): an
+    epsilon constraint on each aggregated objective (inf: none), data like the weights."""
 
-    def J(u, w, ideal, nadir, anchor):
+    def J(u, w, ideal, nadir, anchor, cap):
         v, ok = values(u)
         F = jnp.stack([_aggregate(v[o], ok, s.aggregate) for o in s.objectives])
         f = (F - ideal) / (nadir - ideal)
@@ -125,8 +125,7 @@ def objective(values, s: Settings):
         L = jnp.stack([_aggregate(v[name], ok, "worst") for name, _ in s.limits]) if s.limits else jnp.zeros(0)
         bounds = jnp.asarray([b for _, b in s.limits])
         total = total + s.penalty * jnp.sum(excess(L, bounds) ** 2)
-        for name, cap in s.caps:  # epsilon constraints on the aggregated objectives
-            total = total + s.penalty * excess(F[s.objectives.index(name)], cap) ** 2
+        total = total + s.penalty * jnp.sum(excess(F, cap) ** 2)
         all_ok = jnp.all(ok)
         return jnp.where(all_ok, total, FAILED_COST), (F, L, all_ok)
 
@@ -145,10 +144,10 @@ class Front:
         self.values = evaluator(static, batch, knobs)
         J = objective(self.values, s)
 
-        def run(u0, w, ideal, nadir, anchor):
+        def run(u0, w, ideal, nadir, anchor, cap):
             """Projected L-BFGS (or Adam) on the unit box: the objective is read at the clipped
             point and every iterate is clipped; the best iterate is returned."""
-            fun = lambda u: J(jnp.clip(u, 0.0, 1.0), w, ideal, nadir, anchor)
+            fun = lambda u: J(jnp.clip(u, 0.0, 1.0), w, ideal, nadir, anchor, cap)
             if s.method == "lbfgs":
                 opt = optax.lbfgs()
                 vg = optax.value_and_grad_from_state(lambda u: fun(u)[0])
@@ -189,17 +188,19 @@ class Front:
         parts = [fn(jnp.asarray(Xp[i:i + self.bucket])) for i in range(0, len(Xp), self.bucket)]
         return jax.tree_util.tree_map(lambda *xs: np.concatenate([np.asarray(x) for x in xs])[:k], *parts)
 
-    def solve(self, u0, W, ideal, nadir, anchor) -> dict:
-        """Every problem (rows of W) from u0 (one start, or one per row); numpy results: u, J, grad_norm, steps, converged,
-        history (J per step), and F, L, ok at the returned u."""
+    def solve(self, u0, W, ideal, nadir, anchor, cap=None) -> dict:
+        """Every problem (rows of W) from u0 (one start, or one per row), with the objectives capped
+        at cap (m,) (None: no cap); numpy results: u, J, grad_norm, steps, converged, history (J
+        per step), start, and F, L, ok at the returned u."""
         s, k = self.settings, W.shape[0]
         n, m = np.shape(u0)[-1], W.shape[1]
         rows = np.concatenate([np.broadcast_to(np.asarray(u0, float), (k, n)), np.asarray(W, float),
                                np.broadcast_to(np.asarray(ideal, float), W.shape),
                                np.broadcast_to(np.asarray(nadir, float), W.shape),
+                               np.broadcast_to(np.inf if cap is None else np.asarray(cap, float), W.shape),
                                np.broadcast_to(np.asarray(anchor, float), (k,))[:, None]], 1)
         split = lambda r: self.run(r[:, :n], r[:, n:n + m], r[:, n + m:n + 2 * m], r[:, n + 2 * m:n + 3 * m],
-                                   r[:, -1] > 0.5)
+                                   r[:, -1] > 0.5, r[:, n + 3 * m:n + 4 * m])
         u, j, gnorm, hist = self._chunks(split, rows)
         scale = np.maximum(np.abs(j), 1e-12)
         # steps: the first iterate within tol of the best; converged: the last tenth of the run stays there
@@ -225,16 +226,18 @@ class Front:
         L = np.stack([agg(v[n], "worst") for n, _ in s.limits], 1) if s.limits else np.zeros((len(U), 0))
         return F, L, np.all(ok, 1)
 
-    def best_under_caps(self, objective: str):
-        """The epsilon-constraint problem: `objective` alone under the settings' caps, from every
-        start; the best run (a solve() dict of one row)."""
-        m = len(self.settings.objectives)
+    def best_under_caps(self, objective: str, caps: dict):
+        """The epsilon-constraint problem: `objective` alone with the aggregated objectives in caps
+        ({name: bound}) held below their bounds, from every start; the best feasible run (a solve()
+        dict of one row, with `feasible`). Caps are data: no recompile."""
+        names = self.settings.objectives
+        m = len(names)
+        cap = np.array([caps.get(n, np.inf) for n in names], float)
         U0 = self.starts()
         F0 = self.metrics(U0[:1])[0][0]
-        w = np.eye(m)[self.settings.objectives.index(objective)]
-        runs = self.solve(U0, np.tile(w, (len(U0), 1)), np.zeros(m), F0, True)
-        good = runs["ok"] & feasible(runs["L"], runs["ok"], self.settings.limits) & np.all(
-            [runs["F"][:, self.settings.objectives.index(n)] <= c for n, c in self.settings.caps], 0)
+        w = np.eye(m)[names.index(objective)]
+        runs = self.solve(U0, np.tile(w, (len(U0), 1)), np.zeros(m), F0, True, cap)
+        good = runs["ok"] & feasible(runs["L"], runs["ok"], self.settings.limits) & np.all(runs["F"] <= cap, 1)
         i = int(np.argmin(np.where(good, runs["J"], np.inf))) if good.any() else int(np.argmin(runs["J"]))
         return {k: v[i:i + 1] for k, v in runs.items()} | {"feasible": good[i:i + 1]}
 
@@ -294,8 +297,6 @@ def chebyshev(F, w, ideal, nadir, L, s: Settings):
     bounds = np.array([b for _, b in s.limits], float)
     if s.limits:
         cheb = cheb + s.penalty * (np.asarray(excess(L, bounds)) ** 2).sum(-1)
-    for name, cap in s.caps:
-        cheb = cheb + s.penalty * np.asarray(excess(F[..., s.objectives.index(name)], cap)) ** 2
     return cheb
 
 

@@ -6,7 +6,6 @@ epsilon-constraint problem per file (a_w alone, the tyre load's mean capped at p
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from pathlib import Path
 
@@ -55,9 +54,8 @@ def at_passive(sweeps: Path, name: str, ref: dict, say=print) -> dict:
 
     spec = tunefile.load(sweeps / f"{name}.yaml")
     static, batch = front_report.lanes(spec)
-    s = dataclasses.replace(spec.front["settings"], caps=(("spectral_tyre_load_rms", ref["tyre"]),))
-    fr = Fr.Front(static, batch, spec.front["knobs"], s)
-    best = fr.best_under_caps("spectral_aw")
+    fr = Fr.Front(static, batch, spec.front["knobs"], spec.front["settings"])
+    best = fr.best_under_caps("spectral_aw", {"spectral_tyre_load_rms": ref["tyre"]})
     row = pd.DataFrame({front_report.short(k.path): fr.gains(best["u"])[:, i] for i, k in enumerate(spec.front["knobs"])})
     row = front_report.effective_gains(row, batch, static)
     out = dict(feasible=bool(best["feasible"][0]), converged=bool(best["converged"][0]),

@@ -1,4 +1,5 @@
-"""`python -m afcjax.tune FILE`: gradient-based gain tuning over a scenario batch (optax).
+"""`python -m afcjax.tune FILE`: gradient-based gain tuning over a scenario batch (optax); a file
+with a `front:` section runs a trade-off front instead (afcjax.front, front_report).
 
 Gains are optimised in log space (so they stay positive) and projected onto their
 bounds after every step. Gradients are forward mode through the adaptive integrator.
@@ -121,7 +122,10 @@ def write_outputs(spec, hist, gains, info, out: Path):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="afcjax tune", description="Tune gains by gradient descent through the "
-                                 "simulation, robust over a scenario batch; writes results/tune-<name>/.")
+                                 "simulation, robust over a scenario batch; or, for a file with a front: section, "
+                                 "a comfort / road-holding / working-space trade-off front on the spectral ride "
+                                 "metrics, validated in simulation (README: Trade-off fronts; docs/MODEL.md 9.4). "
+                                 "Writes results/tune-<name>/.")
     ap.add_argument("file", help="tune file (YAML), e.g. sweeps/tune_pd.yaml")
     ap.add_argument("--out", type=Path, help="output folder (default results/tune-<name>)")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -46,7 +46,7 @@ def scipy_peer(fr, W, f, ideal, nadir, count=8):
     from scipy.optimize import minimize
 
     J = Fr.objective(fr.values, fr.settings)
-    vg = jax.jit(jax.value_and_grad(lambda u, w: J(u, w, jnp.asarray(ideal), jnp.asarray(nadir), False)[0]))
+    vg = jax.jit(jax.value_and_grad(lambda u, w: J(u, w, jnp.asarray(ideal), jnp.asarray(nadir), False, jnp.full(len(ideal), jnp.inf))[0]))
     vg(jnp.asarray(f["start"][0]), jnp.asarray(W[0]))  # compile outside the timing
     t0 = time.perf_counter()
     gaps = []

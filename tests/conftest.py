@@ -8,6 +8,11 @@ sys.path.insert(0, os.path.dirname(__file__))
 import afcjax  # noqa: E402,F401  (turns on x64 before any test builds arrays)
 
 
+def pytest_xdist_auto_num_workers(config):
+    """`-n auto`: the cores afcjax itself would use (cgroup quotas honoured), not the host's count."""
+    return max(1, afcjax._cpu_count())
+
+
 @pytest.fixture(scope="session")
 def paper_runs():
     """Passive, PD and AFC on the paper's scenario (tight tolerance, 1 ms trajectory), shared."""

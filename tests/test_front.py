@@ -61,7 +61,8 @@ def test_batched_problems_equal_the_same_problems_one_at_a_time(pd_front):
     fr, W, a, f, ideal, nadir = pd_front
     one = jax.jit(fr.run_one)  # the same problem from the same start, unbatched
     for i in (1, 2):
-        u, j, _, _ = one(jnp.asarray(f["start"][i]), jnp.asarray(W[i]), jnp.asarray(ideal), jnp.asarray(nadir), False)
+        u, j, _, _ = one(jnp.asarray(f["start"][i]), jnp.asarray(W[i]), jnp.asarray(ideal), jnp.asarray(nadir), False,
+                         jnp.full(2, jnp.inf))
         # J is flat at the optimum, so u agrees less closely than J (measured: 2.7e-8 and 3.5e-10)
         np.testing.assert_allclose(np.asarray(u), f["u"][i], rtol=0, atol=1e-7)
         np.testing.assert_allclose(float(j), f["J"][i], rtol=1e-8)
@@ -133,7 +134,7 @@ def test_passive_damping_has_a_gradient_although_its_force_is_zero():
     p, _ = core.batch_params({**BASE, "vehicle.payload": PAYLOADS})
     knobs = (Fr.Knob("vehicle.c", 3000.0, 300.0, 30000.0, True),)
     J = Fr.objective(Fr.evaluator(core.finalize_static(static, p), p, knobs), SETTINGS)
-    args = (jnp.array([1.0, 0.0]), jnp.zeros(2), jnp.ones(2), False)
+    args = (jnp.array([1.0, 0.0]), jnp.zeros(2), jnp.ones(2), False, jnp.full(2, jnp.inf))
     f = jax.jit(lambda u: J(u, *args)[0])
     g = jax.jit(jax.grad(f))(jnp.array([0.4]))
     h = 1e-5
@@ -197,16 +198,16 @@ def test_front_file_end_to_end(tmp_path, capsys):
 
 def test_epsilon_constraint_beats_the_grid_under_the_same_cap(pd_front):
     """best_under_caps: the least mean a_w with the mean tyre load capped (and the file's limits),
-    against the best grid point of PD's two gains that keeps the same cap and limits."""
-    import dataclasses
-
-    fr0 = pd_front[0]
+    against the best grid point of PD's two gains that keeps the same cap and limits; the cap is
+    data, so the same program runs it."""
+    fr = pd_front[0]
     g = np.linspace(0, 1, 41)
     U = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
-    F, L, ok = fr0.metrics(U)
+    F, L, ok = fr.metrics(U)
     cap = float(np.quantile(F[ok, 1], 0.3))  # a cap that binds: 70% of the grid breaks it
     keep = ok & Fr.feasible(L, ok, SETTINGS.limits) & (F[:, 1] <= cap * (1 - Fr.LIMIT_MARGIN))
-    s = dataclasses.replace(SETTINGS, caps=(("spectral_tyre_load_rms", cap),))
-    best = Fr.Front(fr0.static_config, fr0.batch, KNOBS, s, bucket=8).best_under_caps("spectral_aw")
+    before = fr.run._cache_size()
+    best = fr.best_under_caps("spectral_aw", {"spectral_tyre_load_rms": cap})
+    assert fr.run._cache_size() == before
     assert best["feasible"][0] and best["F"][0, 1] <= cap
     assert best["F"][0, 0] <= F[keep, 0].min() * (1 + 1e-9)
