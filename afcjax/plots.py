@@ -348,8 +348,8 @@ def front_figure(points, settings, title):
         bad = front[~front.feasible]
         if len(bad):
             ax.scatter(bad[cx], bad[cy], marker="x", color="tab:red", zorder=3, label="infeasible (breaks a limit)")
-        nd = front[front.nondominated].sort_values(cx)
-        ax.plot(nd[cx], nd[cy], color="0.3", lw=1, zorder=2, label="non-dominated (tuning)")
+        nd = front[front.nondominated].sort_values(x)  # in the tuning's order on both panels
+        ax.plot(nd[cx], nd[cy], color="0.3", lw=1, zorder=2, label="non-dominated, in the tuning's order")
         anchors = points[points.kind == "anchor"]
         ax.scatter(anchors[cx], anchors[cy], marker="*", s=120, color="tab:orange", edgecolor="k", zorder=4,
                    label="anchors (one objective each)")
