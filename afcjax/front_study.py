@@ -62,7 +62,7 @@ def at_passive(sweeps: Path, name: str, ref: dict, say=print) -> dict:
                aw=float(best["F"][0, 0]), tyre_load=float(best["F"][0, 1]),
                travel_worst=float(best["L"][0, 0]), force_rms_worst=float(best["L"][0, 1]),
                on_bound=fr.on_bound(best["u"])[0])
-    out.update(front_report.efficiency(fr, best["u"], batch))
+    out.update({k: float(v[0]) for k, v in front_report.efficiency(fr, best["u"], batch).items()})
     out.update({g: float(row[g].iloc[0]) for g in GAIN_COLUMNS if g in row})
     if spec.front["validate"] is not None:
         val = front_report.validate(spec, row, say).iloc[0]
