@@ -13,7 +13,7 @@ from .sweepfile import static_of
 def possible_values(spec, ctrl, path) -> np.ndarray:
     """Every value `path` takes in the sweep (a drawn parameter: the ends of its range); a path set
     by a derived axis (actuator.tau from actuator.bandwidth) takes the values that axis gives it."""
-    for d, (target, _, reads) in P.DERIVED.items():
+    for d, (target, _, reads, _spec) in P.DERIVED.items():
         swept = d in spec.axes or (spec.samples and d in spec.samples["ranges"])
         if target == path and swept:
             inputs = {r: possible_values(spec, ctrl, r).reshape(-1, 1) for r in reads}

@@ -17,16 +17,26 @@ COMMANDS = {
 
 
 def usage() -> str:
-    lines = ["usage: afcjax COMMAND [options]   (afcjax COMMAND --help for each)", "", "commands:"]
+    lines = ["usage: afcjax COMMAND [options]   (afcjax COMMAND --help for each; afcjax --version)", "", "commands:"]
     lines += [f"  {name:<8} {text}" for name, (_, text) in COMMANDS.items()]
+    lines += ["", "Files: README.md 'Sweep files' and 'Tuning'; every parameter: docs/PARAMETERS.md "
+              "(afcjax sweep --list-params).", "Exit codes: 0 done, 1 a run failed, 2 bad input or usage, 130 interrupted."]
     return "\n".join(lines)
 
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if not argv or argv[0] in ("-h", "--help"):
+    if argv and argv[0] in ("-h", "--help"):
         print(usage())
         return 0
+    if argv and argv[0] in ("-V", "--version"):
+        from importlib.metadata import version
+
+        print(f"afcjax {version('afcjax')}")
+        return 0
+    if not argv:  # a usage error, as argparse treats a missing argument
+        print(usage(), file=sys.stderr)
+        return 2
     if argv[0] not in COMMANDS:
         print(f"afcjax: unknown command {argv[0]!r}\n\n{usage()}", file=sys.stderr)
         return 2

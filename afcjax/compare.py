@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from . import core, io, params as P, tunefile
 from .objective import FAILED_COST, aggregate, scenario_costs
@@ -60,6 +59,34 @@ def run_one(spec, gains: dict) -> dict:
     return row
 
 
+def tuned_gains(path: Path, spec) -> dict:
+    """base.gains of a tuned.yaml, checked as a tune file is: known gains this controller reads, physical values."""
+    doc = io.Doc(path)
+    base = (doc.data or {}).get("base") if isinstance(doc.data, dict) else None
+    if not isinstance(base, dict) or not isinstance(base.get("gains"), dict):
+        raise doc.error("base.gains", "must map the tuned gains to their values (as afcjax tune writes it)")
+    out = {}
+    static = P.Static(spec.controller, loop=spec.loop, mass=spec.mass, outer=spec.outer)
+    for p_, (v, key) in io.flatten(doc, {"gains": base["gains"]}, "", "base").items():
+        if not P.uses(static, p_):
+            raise doc.error(key, f"{label(spec)} does not read {p_}; this file's tuned gains must be ones it reads")
+        try:
+            P.check_value(p_, v)
+        except ValueError as e:
+            raise doc.error(key, str(e)) from None
+        out[p_.partition(".")[2]] = float(v)
+    return out
+
+
+def _ride_window_fits(spec):
+    """The ride columns (aw, power_mean) need a window [onset + fade + delay, t_end] that is not empty."""
+    start = sum(float(spec.base.get(p, P.get_path(P.Params(), p)))
+                for p in ("disturbance.road.onset", "disturbance.road.fade", "ride.delay"))
+    if not start < spec.model["t_end"]:
+        raise io.FileError(spec.file, "model.t_end", None, f"is {spec.model['t_end']:g} s, but compare's ride columns "
+                           f"are measured from t_w = onset + fade + ride.delay = {start:g} s; lengthen t_end")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="afcjax compare", description="Tuned against tuned: run each tune file's tuned "
                                  "gains on the shared batch and nominal scenario; writes tuned_vs_tuned.csv.")
@@ -71,10 +98,11 @@ def main(argv=None):
         _same_task(specs)
         gains = []
         for s in specs:
+            _ride_window_fits(s)
             path = Path("results") / f"tune-{s.name}" / "tuned.yaml"
             if not path.is_file():
                 raise ValueError(f"{path} is missing: run `python -m afcjax.tune {s.file}` first")
-            gains.append(yaml.safe_load(path.read_text())["base"]["gains"])
+            gains.append(tuned_gains(path, s))
         io.check_out(args.out)
     except (io.FileError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)

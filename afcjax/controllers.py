@@ -1,8 +1,11 @@
-"""Outer control laws as small pure functions in one table (docs/MODEL.md sections 4 and 8.4).
+"""Outer control laws (docs/MODEL.md sections 4, 8.4 and 9.3), declared once in LAWS.
 
-A law maps the measured state to a force. Adding one touches this table (and params.USES for
-its gains): model.py asks the table for the law's extra states and its force, and never branches
-on the law's name.
+A law declares its force, its extra states, the gains it reads, its integral gain (for
+anti-windup) and anything it computes once per lane before the loop. Everything else is derived
+from this table: the controller names a file accepts, which gains each configuration reads
+(the "does not read" warnings), the gains a tuner may move. model.py asks the table for a law's
+states and force and never branches on its name. A law with gains of its own declares them
+(`declares`, with their unit and range) and is added by `register` (docs/CONTRIBUTING.md).
 """
 from __future__ import annotations
 
@@ -11,18 +14,21 @@ from typing import Callable, NamedTuple
 
 class Measured(NamedTuple):
     """What an outer law sees: errors from the measured z_s, z_s' (sensors.py), the wheel states
-    (LQI only) and the integral of the measured error (laws with an `integ` state)."""
+    and the integral of the measured error (laws with an `integ` state)."""
     e: object  # r - z_s,m, m
     de: object  # e' = -z_s',m (the reference is a step at t = 0), m/s
-    zu: object  # wheel position (LQI), m
-    vu: object  # wheel velocity (LQI, hook's groundhook term), m/s
+    zu: object  # wheel position, m
+    vu: object  # wheel velocity, m/s
     integ: object  # int e dt, m s (0 where the law has no integral state)
 
 
 class Law(NamedTuple):
-    states: tuple  # extra state rows the law needs, by name (model.layout)
     force: Callable  # (Params, Measured) -> F, N
-    integral_gain: Callable | None  # (Params) -> dF/d(int e), for anti-windup; None: no integrator
+    gains: tuple  # the gains.* it reads, by name
+    states: tuple = ()  # extra state rows the law needs, by name (model.layout)
+    integral_gain: Callable | None = None  # (Params) -> dF/d(int e), for anti-windup; None: no integrator
+    prepare: Callable | None = None  # (Params, dtype) -> (data, ok) once per lane (p.law_k, p.law_ok); ok False: failed
+    declares: dict = {}  # new gains: {name: declare.param(...)}, added to params.Gains
 
 
 def pd(p, m: Measured):
@@ -36,8 +42,8 @@ def pid(p, m: Measured):
 
 
 def lqi(p, m: Measured):
-    """u = -K x, x = (zs - r, zs', zu, zu', int e); K from lqi.gain, computed once per solve."""
-    k = p.lqi_k
+    """u = -K x, x = (zs - r, zs', zu, zu', int e); K from lqi.gain, computed once per lane."""
+    k = p.law_k
     return k[0] * m.e + k[1] * m.de - k[2] * m.zu - k[3] * m.vu - k[4] * m.integ
 
 
@@ -47,9 +53,38 @@ def hook(p, m: Measured):
     return g.ka * g.kp * m.e + g.c_sky * m.de + g.c_gnd * m.vu
 
 
+def _lqi_gain(p, dtype):
+    from . import lqi as _lqi  # lqi reads params, which reads this table
+
+    return _lqi.gain(p, dtype)
+
+
 LAWS = {
-    "pd": Law((), pd, None),
-    "pid": Law(("integ",), pid, lambda p: p.gains.ka * p.gains.ki),
-    "lqi": Law(("integ",), lqi, lambda p: -p.lqi_k[4]),
-    "hook": Law((), hook, None),
+    "pd": Law(pd, ("kp", "kd", "ka")),
+    "pid": Law(pid, ("kp", "kd", "ka", "ki", "antiwindup"), ("integ",), lambda p: p.gains.ka * p.gains.ki),
+    "lqi": Law(lqi, ("q1", "q2", "q3", "q4", "q5", "ru", "antiwindup"), ("integ",), lambda p: -p.law_k[4], _lqi_gain),
+    "hook": Law(hook, ("kp", "ka", "c_sky", "c_gnd")),
 }
+
+
+def register(name: str, law: Law) -> None:
+    """Add an outer law: it becomes a controller of its own and an `outer` for AFC, and the
+    gains it declares become parameters (params.rebuild regenerates every table)."""
+    from . import params
+
+    if name in LAWS or name in ("passive", "afc"):
+        raise ValueError(f"a law named {name!r} exists already")
+    LAWS[name] = law
+    try:
+        params.rebuild()
+    except ValueError:
+        del LAWS[name]
+        raise
+
+
+def unregister(name: str) -> None:
+    """Remove a law added by `register` (and the gains it declared)."""
+    from . import params
+
+    del LAWS[name]
+    params.rebuild()

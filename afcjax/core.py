@@ -21,7 +21,7 @@ def default_max_steps(static: P.Static, ts_min: float, speed_max: float = 0.0) -
     base = int(2000 * static.t_end) + 1000
     if static.road == "iso8608":
         base += int(20 * static.t_end * speed_max * roads.N_MAX)
-    if static.controller == "afc" and static.loop == "sampled":
+    if static.sampled:
         base += int(1.2 * static.t_end / ts_min) + 1000
     return base
 
@@ -33,7 +33,7 @@ def solve_one(static: P.Static, p: P.Params, *, observe=None, mhat_spline=None) 
     observe: what a trajectory records (default model.observe); mhat_spline: under `ilc-trial`,
     the trial's M^_j(t) (learning.coefficients)."""
     dtype = jnp.dtype(static.dtype)
-    sampled = static.controller == "afc" and static.loop == "sampled"
+    sampled = static.sampled
     grid = dopri.Grid(static.t_end, static.n_grid, static.save_stride, static.points_per_step)
     lay = model.layout(static)
     p = model.prepare(static, p, mhat_spline)
@@ -48,8 +48,8 @@ def solve_one(static: P.Static, p: P.Params, *, observe=None, mhat_spline=None) 
         diverged=model.diverged(static), error_mask=lay.error_mask, max_steps=static.max_steps,
         dynamic_rows=lay.n_dynamic,
     )
-    if p.lqi_ok is not None:
-        sol = sol._replace(status=jnp.where(p.lqi_ok, sol.status, metrics.RICCATI_FAILED).astype(sol.status.dtype))
+    if p.law_ok is not None:
+        sol = sol._replace(status=jnp.where(p.law_ok, sol.status, metrics.RICCATI_FAILED).astype(sol.status.dtype))
     return sol
 
 
@@ -109,7 +109,7 @@ def resolve_auto(static: P.Static, value) -> P.Static:
     fastest with 11 points (h < 10.9 ms); AFC's 10 Hz wheel ring bounds its steps by accuracy,
     and it runs fastest with 5 (h < 4.95 ms), where the recording costs less.
     """
-    if not (static.controller == "afc" and static.loop == "sampled"):
+    if not (static.sampled):
         static = dataclasses.replace(static, delay=False)  # only the sampled AFC loop has it
     if static.law is None:
         static = dataclasses.replace(static, lag=False, saturation=False, slew=False, sensors=False)

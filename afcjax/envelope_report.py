@@ -127,7 +127,7 @@ def figure(env: pd.DataFrame, pts: pd.DataFrame, path: Path, title: str):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m afcjax.envelope", description=__doc__.split("\n\n")[0],
+    ap = argparse.ArgumentParser(prog="afcjax envelope", description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="Writes envelope.png, envelope.csv (the slices) and points.csv (controllers) "
                                         "under --out. docs/MODEL.md 9.2 defines every quantity.")

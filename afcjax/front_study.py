@@ -110,6 +110,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=Path("results/fronts"), help="output folder (results/fronts)")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     a = ap.parse_args(argv)
+    if io.refuse_out(a.out):
+        return 2
     say = (lambda *_: None) if a.quiet else (lambda m: print(m, flush=True))
     fronts = {}
     for name in STUDY:

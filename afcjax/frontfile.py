@@ -7,7 +7,6 @@ import numpy as np
 from . import params as P
 from .front import LIMITS, OBJECTIVES, Knob, Settings, weight_vectors
 from .io import check_keys, flatten, number, type_name
-from .objective import GAINS
 from .sweepfile import _axis, _check_values, _choice
 
 KEYS = ("objectives", "limits", "weights", "aggregate", "temperature", "augmentation", "penalty", "validate")
@@ -21,7 +20,7 @@ OTHER = ("vehicle.c", "afc.tau_f")  # tunable beyond the gains: the passive damp
 
 
 def _tunable(static):
-    gains = [f"gains.{g}" for g in GAINS if g not in REDUNDANT and P.uses(static, f"gains.{g}")]
+    gains = [f"gains.{g}" for g in P.tunable_gains() if g not in REDUNDANT and P.uses(static, f"gains.{g}")]
     return tuple(gains + [p for p in OTHER if P.uses(static, p)])
 
 
@@ -111,7 +110,7 @@ def parse(doc, d, spec) -> dict:
     f = d.get("front")
     check_keys(doc, f, KEYS, "front")
     static = spec.static
-    if static.controller == "afc" and static.loop == "sampled":
+    if static.sampled:
         raise doc.error("loop", "the sampled AFC loop has no single transfer function: a spectral front "
                         "needs loop filtered or ideal")
     if spec.limits or spec.weights != {"itae": 1.0}:

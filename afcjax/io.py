@@ -40,19 +40,29 @@ def _lines(node, prefix="", out=None):
 
 
 class Loader(yaml.SafeLoader):
-    """SafeLoader with YAML 1.2 booleans and floats. YAML 1.1 reads on/off/yes/no as booleans,
-    which turns the key `on:` (disturbance.constant.on) into True, and 1e-6 as a string."""
+    """SafeLoader with the YAML 1.2 core schema's booleans, integers and floats. YAML 1.1 (PyYAML)
+    reads on/off/yes/no as booleans (the key `on:` of disturbance.constant.on would become True),
+    1e-6 as a string, 010 as octal 8 and 1:40 as the base-60 number 100."""
+
+    def construct_yaml_int(self, node):  # decimal (010 is 10), 0o octal, 0x hexadecimal; no _, 0b or base 60
+        text = self.construct_scalar(node)
+        sign, body = (-1 if text[0] == "-" else 1, text[1:]) if text[0] in "+-" else (1, text)
+        base = {"0o": 8, "0x": 16}.get(body[:2], 10)
+        return sign * int(body[2:] if base != 10 else body, base)
 
 
+_CORE = "tag:yaml.org,2002:"
 Loader.yaml_implicit_resolvers = {
-    ch: [(tag, rx) for tag, rx in rs if tag != "tag:yaml.org,2002:bool"]
+    ch: [(tag, rx) for tag, rx in rs if tag not in (_CORE + "bool", _CORE + "int", _CORE + "float")]
     for ch, rs in yaml.SafeLoader.yaml_implicit_resolvers.items()
 }
-Loader.add_implicit_resolver("tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
-                             list("tTfF"))
-# YAML 1.1 reads 1e-6 (no dot) as a string; engineers write tolerances that way.
-Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+Loader.add_implicit_resolver(_CORE + "bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
+Loader.add_implicit_resolver(_CORE + "int", re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$"),
                              list("-+0123456789"))
+Loader.add_implicit_resolver(_CORE + "float", re.compile(
+    r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"),
+    list("-+0123456789."))
+Loader.add_constructor(_CORE + "int", Loader.construct_yaml_int)
 
 MAX_FILE_BYTES = 1 << 20  # a sweep or tune file is a page of YAML; anything bigger is not one
 
@@ -192,8 +202,14 @@ def flatten(doc: Doc, mapping, prefix, key_prefix) -> dict:
     for k, v in mapping.items():
         path = f"{prefix}.{k}" if prefix else str(k)
         key = f"{key_prefix}.{k}"
+        inner = flatten(doc, v, path, key) if isinstance(v, dict) else {}
+        for p_, (_, k_) in inner.items():
+            if p_ in out:  # a dotted and a nested key for one parameter
+                raise doc.error(k_, f"sets {p_} a second time (also {out[p_][1]}); give it once")
         if isinstance(v, dict):
-            out.update(flatten(doc, v, path, key))
+            out.update(inner)
+        elif path in out:
+            raise doc.error(key, f"sets {path} a second time (also {out[path][1]}); give it once")
         elif path in P.PATHS:
             out[path] = (number(doc, key, v, finite=False), key)
         elif path in P.LABELS:  # a road class letter, stored as its index
@@ -201,7 +217,17 @@ def flatten(doc: Doc, mapping, prefix, key_prefix) -> dict:
         else:
             hint = P.closest(path, P.PATHS)
             raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))
+    if not prefix:
+        refuse_two_ways(doc, {p: k for p, (_, k) in out.items()})
     return out
+
+
+def refuse_two_ways(doc: Doc, keys: dict) -> None:
+    """A derived axis and the parameter it sets (actuator.bandwidth and actuator.tau) in one mapping:
+    one would silently win. keys: {path: the file key that sets it}."""
+    for d, derived in P.DERIVED.items():
+        if d in keys and derived.target in keys:
+            raise doc.error(keys[d], f"{d} sets {derived.target}, which {keys[derived.target]} also sets; give one")
 
 
 def run_or_refuse(file, fn):
@@ -219,13 +245,30 @@ def run_or_refuse(file, fn):
 
 
 def check_out(out: Path):
-    """An output folder must be a folder, or a path whose existing part is one; checked before any work."""
+    """An output folder must be a folder we can write, or a path whose existing part is one; checked
+    before any work, so that a run never computes and then fails to save."""
     out = Path(out)
     for p in [out, *out.parents]:
+        if p.is_symlink() and not p.exists():
+            raise FileError(out, "--out", None, f"{p} is a symbolic link to {os.readlink(p)}, which does not exist")
         if p.exists():
             if not p.is_dir():
                 raise FileError(out, "--out", None, f"{p} is an existing file, not a folder; give a folder")
+            if not os.access(p, os.W_OK | os.X_OK):
+                raise FileError(out, "--out", None, f"cannot write into {p} (permission denied); give another folder")
             return
+
+
+def refuse_out(out: Path) -> int:
+    """check_out for the commands without an input file: 0, or 2 after printing why."""
+    import sys
+
+    try:
+        check_out(out)
+    except FileError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
 
 
 def atomic_write(path: Path, write):

@@ -65,7 +65,7 @@ def linearise(static: P.Static, p: P.Params) -> Linearised:
     static = analysis_static(static)
     lay, names = _rows(static)
     cont = np.array([n not in HELD for n in names])
-    sampled = static.controller == "afc" and static.loop == "sampled"
+    sampled = static.sampled
     p = P.set_path(p, "disturbance.harmonic.on", jnp.zeros_like(p.disturbance.harmonic.on))
     p = model.prepare(static, p)
     A, B, C, D, x, cmd, res, J_U = (np.asarray(a) for a in _compiled(static)(p))
@@ -92,7 +92,7 @@ def lane_jacobians(static: P.Static, solve=jnp.linalg.solve):
     idx = np.array([lay.row(n) for n in names])
     cont = np.array([n not in HELD for n in names])
     f_u = model.vector_field_inputs(static)
-    sampled = static.controller == "afc" and static.loop == "sampled"
+    sampled = static.sampled
     update = model.sample_update(static) if sampled else None
 
     def full(x, q):
@@ -153,6 +153,9 @@ def participation(V) -> np.ndarray:
     return np.abs(V * np.swapaxes(W, -1, -2))
 
 
+ROUNDING = 64 * np.finfo(float).eps  # relative to ||A||_F: eig's backward error is a few eps ||A||
+
+
 def modes(lin: Linearised) -> dict:
     """Per lane and mode: eigenvalue (continuous-time equivalent for `sampled`), natural frequency
     (Hz), damping ratio, label (the state group with the largest participation) and, for `sampled`,
@@ -165,13 +168,16 @@ def modes(lin: Linearised) -> dict:
     ok = np.all(np.isfinite(mat), axis=(1, 2))
     mu, V = np.linalg.eig(np.where(ok[:, None, None], mat, 0.0))
     s = np.log(mu.astype(complex)) / lin.Ts[:, None] if sampled else mu
+    if not sampled:  # a real part within the eigensolver's rounding (~eps ||A||) is 0: an undamped mode, not unstable
+        tol = ROUNDING * np.linalg.norm(np.where(ok[:, None, None], mat, 0.0), axis=(1, 2))[:, None]
+        s = np.where(np.abs(s.real) <= tol, 1j * s.imag + 0.0, s)  # + 0.0: no -0.0
     part = participation(V)
     groups = sorted(set(GROUPS[n] for n in names))
     share = np.stack([part[:, [i for i, n in enumerate(names) if GROUPS[n] == g], :].sum(1) for g in groups], 1)
     label = np.asarray(groups, object)[np.argmax(share, 1)]
     wn = np.abs(s)
     with np.errstate(invalid="ignore", divide="ignore"):
-        zeta = np.where(wn > 0, -s.real / wn, np.nan)
+        zeta = np.where(wn > 0, -s.real / wn, np.nan) + 0.0
     bad = ~ok[:, None]
     return dict(eig=np.where(bad, np.nan, s), freq_hz=np.where(bad, np.nan, wn / (2 * np.pi)),
                 damping=np.where(bad, np.nan, zeta), label=label, wheel_share=share[:, groups.index("wheel hop")],

@@ -33,7 +33,9 @@ def tables(controllers=CONTROLLERS, overrides=None):
     """(modes DataFrame, FRF DataFrame, {label: (Linearised, modes)}) at one operating point each."""
     rows, frf, out = [], [], {}
     for label, kw in controllers.items():
-        lin, _ = linear.analyse(overrides=overrides, **kw)
+        kw = dict(kw)
+        own = kw.pop("base", {})  # a sweep file's controller base (its tuned gains)
+        lin, _ = linear.analyse(overrides={**(overrides or {}), **own}, **kw)
         m = linear.modes(lin)
         out[label] = (lin, m)
         for i, s in enumerate(m["eig"][0]):
@@ -159,9 +161,14 @@ def _selection(args):
         from . import sweepfile
 
         spec = sweepfile.load(args.file)
-        ctrls = {c.label: dict(controller=c.controller, loop=c.loop, mass=c.mass, outer=c.outer) for c in spec.controllers}
+        ctrls = {c.label: dict(controller=c.controller, loop=c.loop, mass=c.mass, outer=c.outer,
+                               base=P.resolve_derived(dict(c.base))) for c in spec.controllers}
         return ctrls, P.resolve_derived(dict(spec.base))
     if args.controller:
+        for flag, default in (("loop", "filtered"), ("mass", "ilc"), ("outer", "pd")):
+            if getattr(args, flag) != default and args.controller != "afc":
+                raise io.FileError("command line", f"--{flag}", None, f"chooses AFC's {flag}; --controller "
+                                   f"{args.controller} has none (use --controller afc)")
         kw = dict(controller=args.controller, loop=args.loop, mass=args.mass, outer=args.outer)
         return {args.controller if args.controller != "afc" else f"afc ({args.loop})": kw}, {}
     return CONTROLLERS, {}

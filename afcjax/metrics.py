@@ -65,7 +65,7 @@ def compute(sol: dopri.Solution, params, static) -> dict:
         "zs_max": hi["zs"],
         "zs_final": y[..., ZS],
         "e_rms": jnp.sqrt(q(Mo.E2) / T),
-        "e_max_after_2s": hi["e_abs_after_2s"],
+        "e_max_after_2s": hi["e_abs_after_2s"] if T > 2.0 else jnp.full_like(y[..., ZS], jnp.nan),  # no window: no value
         "e_ss": q(Mo.ESS) / min(2.0, T),
         "itae": q(Mo.TE),
         "accel_rms": jnp.sqrt(q(Mo.A2) / T),

@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import jax.numpy as jnp
 
-from . import learning, lqi, ride, sensors
+from . import learning, ride, sensors
 from .controllers import LAWS, Measured
 from .params import Params, Static, _pytree, ride_on
 from .roads import external_force, iso_coefficients, road_height
@@ -94,12 +94,12 @@ ERROR_MASK = layout().error_mask
 class Prepared(Params):
     """Params plus what a solve computes once per lane, before the loop: the iso8608 road's
     Clenshaw coefficients (roads.iso_coefficients), the sensor noise's (sensors.coefficients),
-    the LQI gain with its solve's success (lqi.gain), and under `mass: ilc-trial` the trial's
+    what the outer law computes once per lane (the LQI gain and its solve's success), and under `mass: ilc-trial` the trial's
     M^_j(t) as spline coefficients (learning.coefficients); None where unused."""
     lines: object = None
     noise: object = None
-    lqi_k: object = None
-    lqi_ok: object = None
+    law_k: object = None  # what the outer law computes once per lane (controllers.Law.prepare)
+    law_ok: object = None
     mhat_spline: object = None
 
 
@@ -107,13 +107,14 @@ def prepare(static: Static, p: Params, mhat_spline=None) -> Prepared:
     dtype = jnp.result_type(p.vehicle.ms0)
     lines = iso_coefficients(p.disturbance.road, static.road_lines) if static.road == "iso8608" else None
     channels = noise_channels(static)
-    sampled = static.controller == "afc" and static.loop == "sampled"
+    sampled = static.sampled
     noise = sensors.coefficients(p.sensors, dtype, channels) if channels and not sampled else None
-    k, ok = lqi.gain(p, dtype) if static.law == "lqi" else (None, None)
+    law = LAWS[static.law] if static.law is not None else None
+    k, ok = law.prepare(p, dtype) if law is not None and law.prepare is not None else (None, None)
     if static.mass == "ilc-trial" and mhat_spline is None:  # trial 0 unless the trial loop says otherwise
         mhat_spline = learning.coefficients(learning.initial_knots(p, 2, dtype))
     return Prepared(**{f: getattr(p, f) for f in Params.__dataclass_fields__}, lines=lines, noise=noise,
-                    lqi_k=k, lqi_ok=ok, mhat_spline=mhat_spline)
+                    law_k=k, law_ok=ok, mhat_spline=mhat_spline)
 
 
 def noise_channels(static: Static) -> tuple:

@@ -6,9 +6,6 @@ import jax.numpy as jnp
 
 from . import core, dopri, params as P
 
-# Tunable gains; a configuration tunes those it reads (params.USES). LQI's ru stays fixed (only
-# the ratio of Q to R sets K).
-GAINS = ("kp", "kd", "ka", "ki", "A", "B", "q1", "q2", "q3", "q4", "q5", "c_sky", "c_gnd")
 AGGREGATES = ("mean", "smoothmax", "cvar")
 WEIGHTABLE = ("itae", "e_rms", "e_ss", "accel_rms", "fa_rms", "tyre_load_rms", "travel_max", "fa_peak",
               "e_max_after_2s", "accel_peak")

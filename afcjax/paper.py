@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from . import io
 from .core import simulate
 
 SUMMARY_COLUMNS = ["controller", "zs_min", "zs_max", "zs_final", "e_rms", "e_max_after_2s", "e_ss", "itae",
@@ -51,6 +52,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="afcjax paper", description=__doc__.split(":", 1)[1].strip())
     ap.add_argument("--out", type=Path, default=Path("results/paper"), help="output folder (default results/paper)")
     args = ap.parse_args(argv)
+    if io.refuse_out(args.out):
+        return 2
     t0 = time.perf_counter()
     results = run()
     summary = write(results, args.out)

@@ -13,13 +13,30 @@ from dataclasses import dataclass, field
 import jax
 import numpy as np
 
-CONTROLLERS = ("passive", "pd", "pid", "lqi", "hook", "afc")
-OUTERS = ("pd", "pid", "lqi", "hook")  # the law AFC adds its estimate to (Static.outer); pd, pid, lqi alone are these laws
+from typing import NamedTuple
+
+from .controllers import LAWS
+from .declare import FINITE, NONNEGATIVE, POSITIVE, SWITCH, UNIT_INTERVAL, Rule, Spec, above, group, integer, param
+
 LOOPS = ("filtered", "ideal", "sampled")
 MASS_LAWS = ("fixed", "ilc", "ilc-trial")  # ilc-trial: afcjax.ilc only (docs/MODEL.md 8.6)
 ROADS = ("bump_hole", "step", "half_cosine", "flat", "iso8608", "sine")
 SPECTRAL_ROADS = ("band", "rational")  # the road models of the spectral metrics (docs/MODEL.md 9.1)
 ROAD_CLASSES = "ABCDEFGH"  # ISO 8608 classes; G_d(n0) geometric means 16e-6 * 4**k m^3 (FIELD_NOTES.md)
+SEED_LIMIT = 2**24  # seeds are exact integers in float32 below this
+SEED = integer(0, SEED_LIMIT - 1)
+
+# Who reads what ({Static field: values}; see `applies`). "law" is the outer control law
+# (Static.law: a controller's own, or AFC's `outer`); "driven" is any controller with an actuator.
+_DRIVEN = {"driven": (True,)}
+_AFC = {"controller": ("afc",)}
+_ILC = {"controller": ("afc",), "mass": ("ilc",)}
+_TRIAL = {"controller": ("afc",), "mass": ("ilc-trial",)}
+_LEARNING = {"controller": ("afc",), "mass": ("ilc", "ilc-trial")}  # the clamp
+_SAMPLED = {"controller": ("afc",), "loop": ("sampled",)}
+_CONTINUOUS = ({"driven": (True,), "controller_is_afc": (False,)}, {"controller": ("afc",), "loop": ("filtered",)})
+_ISO = {"road": ("iso8608",)}
+_RIDE = {"ride": (True,)}
 
 
 def _pytree(cls):
@@ -30,100 +47,112 @@ def _pytree(cls):
 
 @_pytree
 class Vehicle:
-    ms0: float = 290.0  # nominal sprung mass, kg
-    payload: float = 0.0  # payload on the body, kg
-    mu: float = 59.0  # unsprung mass, kg
-    ks: float = 18812.0  # suspension stiffness, N/m
-    c: float = 3000.0  # suspension damping, N s/m
-    kt: float = 250000.0  # tyre stiffness, N/m
-    g: float = 9.81  # gravity, m/s^2
-    payload_weight: float = 1.0  # 1: payload adds weight as well as inertia; 0: inertia only
+    ms0: float = param(290.0, "kg", POSITIVE, "nominal sprung mass")
+    payload: float = param(0.0, "kg", NONNEGATIVE, "payload on the body")
+    mu: float = param(59.0, "kg", POSITIVE, "unsprung mass")
+    ks: float = param(18812.0, "N/m", POSITIVE, "suspension stiffness")
+    c: float = param(3000.0, "N s/m", NONNEGATIVE, "suspension damping")
+    kt: float = param(250000.0, "N/m", POSITIVE, "tyre stiffness")
+    g: float = param(9.81, "m/s^2", POSITIVE, "gravity")
+    payload_weight: float = param(1.0, "1", SWITCH, "1: the payload adds weight as well as inertia; 0: inertia only")
 
 
 @_pytree
 class Constant:
-    on: float = 1.0  # switch, 0 or 1
-    force: float = 3500.0  # downward on the body, N
-    onset: float = 0.0  # s
+    on: float = param(1.0, "1", SWITCH, "1: the constant force acts; 0: off (the paper's 3 500 N stays on by default)")
+    force: float = param(3500.0, "N", FINITE, "downward on the body")
+    onset: float = param(0.0, "s", NONNEGATIVE, "when it starts", linear=False)  # linearised with F_c on
 
 
 @_pytree
 class Harmonic:
-    on: float = 1.0  # switch, 0 or 1
-    amplitude: float = 100.0  # downward on the body, N
-    freq: float = 1.0  # Hz (the paper shows it only in a figure)
-    onset: float = 0.0  # s
+    on: float = param(1.0, "1", SWITCH, "1: the harmonic force acts; 0: off (the paper's 100 N stays on by default)")
+    amplitude: float = param(100.0, "N", FINITE, "downward on the body")
+    freq: float = param(1.0, "Hz", NONNEGATIVE, "the paper shows it only in a figure")
+    onset: float = param(0.0, "s", NONNEGATIVE, "when it starts")
+
+
+_BUMPS = {"road": ("bump_hole", "half_cosine")}
 
 
 @_pytree
 class Road:
-    height: float = 0.08  # bump peak (bump_hole, half_cosine) or step height, m
-    onset: float = 5.0  # s
-    duration: float = 4.0  # one period of the bump, s
+    height: float = param(0.08, "m", FINITE, "bump peak (bump_hole, half_cosine), step height, or sine amplitude",
+                          reads={"road": ("bump_hole", "half_cosine", "step", "sine")})
+    onset: float = param(5.0, "s", NONNEGATIVE, "when the road starts",
+                         reads=({"road": ("bump_hole", "half_cosine", "step", "iso8608", "sine")}, _RIDE))
+    duration: float = param(4.0, "s", POSITIVE, "one period of the bump", reads=_BUMPS)
     # iso8608 (docs/MODEL.md section 8.1): G_d(n) = gd0 (n / 0.1)^-waviness, n in cycles/m
-    gd0: float = 256e-6  # m^3; class C's geometric mean
-    waviness: float = 2.0  # w, 1
-    speed: float = 20.0  # m/s
-    seed: float = 0.0  # integer 0 .. 2**24 - 1 (exact in float32); one seed is one spatial road
-    fade: float = 1.0  # raised-cosine fade-in after the onset, s; also starts the ride window
-    freq: float = 1.0  # sine road: z_r = height sin(2 pi freq (t - onset)) from the onset, Hz
+    gd0: float = param(256e-6, "m^3", NONNEGATIVE, "G_d(n0) of the ISO 8608 road; class C's geometric mean")
+    waviness: float = param(2.0, "1", POSITIVE, "the PSD's slope w")
+    speed: float = param(20.0, "m/s", POSITIVE, "driving speed")
+    seed: float = param(0.0, "1", SEED, "one seed is one spatial road (exact in float32)")
+    fade: float = param(1.0, "s", NONNEGATIVE, "raised-cosine fade-in after the onset; also starts the ride window",
+                        reads=(_ISO, _RIDE))
+    freq: float = param(1.0, "Hz", POSITIVE, "sine road: z_r = height sin(2 pi freq (t - onset)) from the onset",
+                        reads={"road": ("sine",)})
 
 
 @_pytree
 class Disturbance:
-    constant: Constant = field(default_factory=Constant)
-    harmonic: Harmonic = field(default_factory=Harmonic)
-    road: Road = field(default_factory=Road)
+    constant: Constant = group(Constant)
+    harmonic: Harmonic = group(Harmonic, linear=False)
+    road: Road = group(Road, reads=_ISO, linear=False)  # gd0, waviness, speed, seed (and class)
 
 
 @_pytree
 class Gains:
-    kp: float = 0.3  # proportional gain, 1/m * m (dimensionless command per metre of error)
-    kd: float = 0.05  # derivative gain, s
-    ka: float = 29500.0  # actuator gain, N/m
-    A: float = 600.0  # ILC proportional constant, kg/(m s)
-    B: float = 550.0  # ILC derivative constant, kg/m
-    ki: float = 0.5  # PID integral gain, 1/s (F = ka (kp e + ki int e + kd e'))
+    """Controller gains. Which law reads which gain is declared by the law (controllers.LAWS)."""
+    kp: float = param(0.3, "1", FINITE, "proportional gain (command per metre of error)", tunable=True)
+    kd: float = param(0.05, "s", FINITE, "derivative gain", tunable=True)
+    ka: float = param(29500.0, "N/m", NONNEGATIVE, "actuator gain", tunable=True)
+    A: float = param(600.0, "kg/(m s)", FINITE, "ILC proportional constant", reads=_ILC, linear=False, tunable=True)
+    B: float = param(550.0, "kg/m", FINITE, "ILC derivative constant", reads=_ILC, linear=False, tunable=True)
+    ki: float = param(0.5, "1/s", NONNEGATIVE, "PID integral gain: F = ka (kp e + ki int e + kd e')", tunable=True)
     # LQI weights Q = diag(q1..q5) on x = (zs - r, zs', zu, zu', int e) and R = ru (docs/MODEL.md 8.4);
     # K is invariant when Q and R scale together, so ru stays fixed and the q's are tuned.
-    q1: float = 1.0e4  # 1/m^2
-    q2: float = 100.0  # s^2/m^2
-    q3: float = 100.0  # 1/m^2
-    q4: float = 1.0  # s^2/m^2
-    q5: float = 1.0e5  # 1/(m s)^2
-    ru: float = 1.0e-6  # 1/N^2
-    antiwindup: float = 1.0  # PID, LQI: 1 stops the integrator while the clipped command would drive it further
+    q1: float = param(1.0e4, "1/m^2", NONNEGATIVE, "LQI weight on z_s - r", tunable=True)
+    q2: float = param(100.0, "s^2/m^2", NONNEGATIVE, "LQI weight on z_s'", tunable=True)
+    q3: float = param(100.0, "1/m^2", NONNEGATIVE, "LQI weight on z_u", tunable=True)
+    q4: float = param(1.0, "s^2/m^2", NONNEGATIVE, "LQI weight on z_u'", tunable=True)
+    q5: float = param(1.0e5, "1/(m s)^2", POSITIVE, "LQI weight on int e", tunable=True)
+    ru: float = param(1.0e-6, "1/N^2", POSITIVE, "LQI weight on the force")
+    antiwindup: float = param(1.0, "1", SWITCH, "1 stops the integrator while the clipped command would drive it further")
     # skyhook/groundhook (docs/MODEL.md 9.3): F = ka kp e - c_sky zs' + c_gnd zu', absolute velocities
-    c_sky: float = 2500.0  # N s/m
-    c_gnd: float = 0.0  # N s/m, any sign
+    c_sky: float = param(2500.0, "N s/m", NONNEGATIVE, "skyhook damping", tunable=True)
+    c_gnd: float = param(0.0, "N s/m", FINITE, "groundhook damping, any sign", tunable=True)
 
 
 @_pytree
 class AFC:
-    mass0: float = 290.0  # initial (or fixed) estimated mass M^_0, kg
-    tau_f: float = 0.005  # `filtered` loop low-pass time constant, s
-    Ts: float = 0.001  # `sampled` loop sample period, s
-    mass_min: float = -math.inf  # ILC clamp, kg (off by default)
-    mass_max: float = math.inf  # ILC clamp, kg (off by default)
-    delay: float = 0.0  # `sampled` loop: 1 = F_a[k] acts from t_{k+1} (a one-sample computation delay)
+    mass0: float = param(290.0, "kg", POSITIVE, "initial (or fixed) estimated mass M^_0", reads=_AFC)
+    tau_f: float = param(0.005, "s", POSITIVE, "`filtered` loop low-pass time constant", reads={**_AFC, "loop": ("filtered",)})
+    Ts: float = param(0.001, "s", POSITIVE, "`sampled` loop sample period", reads=_SAMPLED)
+    mass_min: float = param(-math.inf, "kg", FINITE, "ILC clamp (off by default)", infinite=True, reads=_LEARNING,
+                            linear=False)
+    mass_max: float = param(math.inf, "kg", FINITE, "ILC clamp (off by default)", infinite=True, reads=_LEARNING,
+                            linear=False)
+    delay: float = param(0.0, "1", SWITCH, "`sampled` loop: 1 = F_a[k] acts from t_{k+1} (one sample of computation delay)",
+                         reads=_SAMPLED)
 
 
 @_pytree
 class Trial:
     """Iteration-domain learning (`mass: ilc-trial`, docs/MODEL.md 8.6): after trial j,
     M^_{j+1}(t) = clamp((1 - gamma) Q[M^_j + A_T e_j + B_T e_j'] + gamma M^_0) for t >= t_l."""
-    A_T: float = 600.0  # per-trial gain on e, kg/m
-    B_T: float = 550.0  # per-trial gain on e', kg s/m
-    f_Q: float = 5.0  # -3 dB point of the zero-phase Butterworth Q (combined response), Hz (at most 50)
-    t_l: float = 2.0  # start of the learning window, s (M^ keeps its previous value before it)
-    gamma: float = 0.0  # forgetting factor, 0 to 1 (1: every trial is trial 0)
+    A_T: float = param(600.0, "kg/m", FINITE, "per-trial gain on e")
+    B_T: float = param(550.0, "kg s/m", FINITE, "per-trial gain on e'")
+    f_Q: float = param(5.0, "Hz", above(0.0, 50.0), "-3 dB point of the zero-phase Butterworth Q (combined response)")
+    t_l: float = param(2.0, "s", NONNEGATIVE, "start of the learning window (M^ keeps its previous value before it)")
+    gamma: float = param(0.0, "1", UNIT_INTERVAL, "forgetting factor (1: every trial is trial 0)")
 
 
 @_pytree
 class Actuator:
-    tau: float = 0.0  # first-order lag, s; 0 means no lag
-    f_max: float = math.inf  # saturation |F_a| <= f_max, N; inf means none
-    slew: float = math.inf  # slew-rate limit |dF_a/dt| of the lag state, N/s; inf means none (needs tau > 0)
+    tau: float = param(0.0, "s", NONNEGATIVE, "first-order lag; 0 means no lag")
+    f_max: float = param(math.inf, "N", POSITIVE, "saturation |F_a| <= f_max; inf means none", infinite=True)
+    slew: float = param(math.inf, "N/s", POSITIVE, "slew-rate limit |dF_a/dt| of the lag state; inf means none "
+                        "(needs tau > 0)", infinite=True, linear=False)
 
 
 @_pytree
@@ -132,31 +161,32 @@ class Sensors:
     F_m = (1 + force_scale) F_a + force_bias + n_f(t) in AFC's estimate; position and velocity
     errors on the outer controller's z_s and z_s'. Noise: Gaussian with the given RMS, from `seed`;
     band-limited to `bandwidth` in continuous loops, one draw per sample in the `sampled` loop."""
-    accel_scale: float = 0.0  # 1
-    accel_bias: float = 0.0  # m/s^2
-    accel_noise: float = 0.0  # RMS, m/s^2
-    force_scale: float = 0.0  # 1
-    force_bias: float = 0.0  # N
-    force_noise: float = 0.0  # RMS, N
-    position_bias: float = 0.0  # m
-    position_noise: float = 0.0  # RMS, m
-    velocity_bias: float = 0.0  # m/s
-    velocity_noise: float = 0.0  # RMS, m/s
-    bandwidth: float = 50.0  # continuous-loop noise bandwidth, Hz (at most 200)
-    seed: float = 0.0  # integer 0 .. 2**24 - 1
+    accel_scale: float = param(0.0, "1", above(-1.0), "accelerometer scale error", reads=_AFC)
+    accel_bias: float = param(0.0, "m/s^2", FINITE, "accelerometer bias", reads=_AFC)
+    accel_noise: float = param(0.0, "m/s^2", NONNEGATIVE, "accelerometer noise RMS", reads=_AFC)
+    force_scale: float = param(0.0, "1", above(-1.0), "force-sensor scale error", reads=_AFC)
+    force_bias: float = param(0.0, "N", FINITE, "force-sensor bias", reads=_AFC)
+    force_noise: float = param(0.0, "N", NONNEGATIVE, "force-sensor noise RMS", reads=_AFC)
+    position_bias: float = param(0.0, "m", FINITE, "bias of the measured z_s")
+    position_noise: float = param(0.0, "m", NONNEGATIVE, "noise RMS of the measured z_s")
+    velocity_bias: float = param(0.0, "m/s", FINITE, "bias of the measured z_s'")
+    velocity_noise: float = param(0.0, "m/s", NONNEGATIVE, "noise RMS of the measured z_s'")
+    # the sampled loop draws white noise per sample instead; above 200 Hz noise would set the step size alone
+    bandwidth: float = param(50.0, "Hz", above(0.0, 200.0), "continuous-loop noise bandwidth", reads=_CONTINUOUS)
+    seed: float = param(0.0, "1", SEED, "the noise's seed", reads={**_DRIVEN, "noisy": (True,)})
 
 
 @_pytree
 class Reference:
-    height: float = 0.04  # step reference at t = 0, m
+    height: float = param(0.04, "m", FINITE, "step reference at t = 0")
 
 
 @_pytree
 class Solver:
-    rtol: float = 1e-6
-    atol: float = 1e-9
-    h_min: float = 0.0  # s; a step this small is accepted whatever its error
-    h_max: float = math.inf  # s; also capped by the save grid (see Static)
+    rtol: float = param(1e-6, "1", POSITIVE, "relative tolerance")
+    atol: float = param(1e-9, "1", POSITIVE, "absolute tolerance")
+    h_min: float = param(0.0, "s", NONNEGATIVE, "a step this small is accepted whatever its error")
+    h_max: float = param(math.inf, "s", POSITIVE, "largest step; also capped by the save grid", infinite=True)
 
 
 @_pytree
@@ -167,42 +197,44 @@ class Bounds:
     so a heavy load may compress the spring 0.5 m and still be a valid (if poor) answer. A wheel
     that runs away from the body is caught by the travel bound even while the body stays put.
     """
-    body_travel: float = 1.0  # |z_s|, m
-    suspension_travel: float = 1.0  # |z_s - z_u|, m
-    tyre_deflection: float = 0.5  # |z_u - z_r|, m (0.5 m is 125 kN on the paper's tyre, 36x its static load)
+    body_travel: float = param(1.0, "m", POSITIVE, "|z_s|", infinite=True)
+    suspension_travel: float = param(1.0, "m", POSITIVE, "|z_s - z_u|", infinite=True)
+    tyre_deflection: float = param(0.5, "m", POSITIVE, "|z_u - z_r| (0.5 m is 125 kN on the paper's tyre, 36x its "
+                                   "static load)", infinite=True)
 
 
 @_pytree
 class Tyre:
-    unilateral: float = 0.0  # 1: the contact force F_t is floored at 0 (the wheel can leave the road)
+    unilateral: float = param(0.0, "1", SWITCH, "1: the contact force F_t is floored at 0 (the wheel can leave the road)")
 
 
 @_pytree
 class Stops:
-    gap: float = math.inf  # suspension travel |z_s - z_u| at which the bump stop engages, m; inf: none
-    k: float = 200000.0  # bump-stop stiffness beyond the gap, N/m
+    gap: float = param(math.inf, "m", POSITIVE, "suspension travel |z_s - z_u| at which the bump stop engages; inf: none",
+                       infinite=True)
+    k: float = param(200000.0, "N/m", NONNEGATIVE, "bump-stop stiffness beyond the gap", reads={"stops": (True, None)})
 
 
 @_pytree
 class Ride:
-    delay: float = 0.0  # the ride window starts at t_w = road.onset + road.fade + delay, s
+    delay: float = param(0.0, "s", NONNEGATIVE, "the ride window starts at t_w = road.onset + road.fade + delay")
 
 
 @_pytree
 class Params:
-    vehicle: Vehicle = field(default_factory=Vehicle)
-    disturbance: Disturbance = field(default_factory=Disturbance)
-    gains: Gains = field(default_factory=Gains)
-    afc: AFC = field(default_factory=AFC)
-    actuator: Actuator = field(default_factory=Actuator)
-    reference: Reference = field(default_factory=Reference)
-    solver: Solver = field(default_factory=Solver)
-    bounds: Bounds = field(default_factory=Bounds)
-    tyre: Tyre = field(default_factory=Tyre)
-    stops: Stops = field(default_factory=Stops)
-    ride: Ride = field(default_factory=Ride)
-    sensors: Sensors = field(default_factory=Sensors)
-    trial: Trial = field(default_factory=Trial)
+    vehicle: Vehicle = group(Vehicle)
+    disturbance: Disturbance = group(Disturbance)
+    gains: Gains = group(lambda: Gains())  # looked up when called: a registered law may add gains (rebuild)
+    afc: AFC = group(AFC)
+    actuator: Actuator = group(Actuator, reads=_DRIVEN)
+    reference: Reference = group(Reference)
+    solver: Solver = group(Solver, linear=False)
+    bounds: Bounds = group(Bounds, linear=False)
+    tyre: Tyre = group(Tyre, linear=False)
+    stops: Stops = group(Stops, linear=False)
+    ride: Ride = group(Ride, reads=_RIDE, linear=False)
+    sensors: Sensors = group(Sensors, reads=_DRIVEN, linear=False)  # position and velocity errors, seed
+    trial: Trial = group(Trial, reads=_TRIAL, linear=False)
 
 
 @dataclass(frozen=True)
@@ -241,6 +273,16 @@ class Static:
         return self.outer if self.controller == "afc" else None if self.controller == "passive" else self.controller
 
     @property
+    def afc(self) -> bool:
+        """AFC wraps the outer law."""
+        return self.controller == "afc"
+
+    @property
+    def sampled(self) -> bool:
+        """AFC's sampled-data loop (zero-order hold at afc.Ts)."""
+        return self.controller == "afc" and self.loop == "sampled"
+
+    @property
     def n_grid(self) -> int:
         return int(round(self.t_end / self.dt_save))
 
@@ -254,14 +296,22 @@ def leaf_paths(tree=None) -> list[str]:
     out = []
     for f in dataclasses.fields(tree):
         v = getattr(tree, f.name)
-        if dataclasses.is_dataclass(v):
-            out += [f"{f.name}.{p}" for p in leaf_paths(v)]
-        else:
-            out.append(f.name)
+        out += [f"{f.name}.{p}" for p in leaf_paths(v)] if dataclasses.is_dataclass(v) else [f.name]
     return out
 
 
-PATHS = tuple(leaf_paths())
+def declarations(tree=None, prefix: str = "") -> dict:
+    """{dotted path: Spec} of every group and parameter, groups before their members."""
+    tree = Params() if tree is None else tree
+    out = {}
+    for f in dataclasses.fields(tree):
+        path, v = prefix + f.name, getattr(tree, f.name)
+        if dataclasses.is_dataclass(v):
+            out[path] = f.metadata["group"]
+            out.update(declarations(v, path + "."))
+        else:
+            out[path] = f.metadata["spec"]
+    return out
 
 
 def get_path(tree, path: str):
@@ -300,74 +350,20 @@ def with_overrides(params: Params, overrides: dict) -> Params:
 
 # ---------------------------------------------------------------- checks
 
-_POSITIVE = {
-    "vehicle.ms0", "vehicle.mu", "vehicle.ks", "vehicle.kt", "vehicle.g",
-    "afc.tau_f", "afc.Ts", "solver.rtol", "solver.atol", "disturbance.road.duration",
-    "afc.mass0", "actuator.f_max", "solver.h_max",
-    "bounds.body_travel", "bounds.suspension_travel", "bounds.tyre_deflection",
-    "disturbance.road.speed", "disturbance.road.waviness", "stops.gap", "disturbance.road.freq",
-    "gains.q5", "gains.ru", "actuator.slew",
-    "actuator.bandwidth", "afc.mass0_ratio",  # derived axes with their own rule
-}
-_NONNEGATIVE = {
-    "vehicle.payload", "vehicle.c", "gains.ka", "actuator.tau", "disturbance.harmonic.freq",
-    "solver.h_min", "disturbance.constant.onset", "disturbance.harmonic.onset",
-    "disturbance.road.onset", "disturbance.road.gd0", "disturbance.road.fade", "stops.k", "ride.delay",
-    "gains.ki", "gains.c_sky", "gains.q1", "gains.q2", "gains.q3", "gains.q4",
-    "sensors.accel_noise", "sensors.force_noise", "sensors.position_noise", "sensors.velocity_noise",
-    "trial.t_l",
-}
-SEED_LIMIT = 2**24  # seeds are exact integers in float32 below this
-_INTEGER = {"disturbance.road.seed": (0, SEED_LIMIT - 1), "sensors.seed": (0, SEED_LIMIT - 1)}
-MAY_BE_INFINITE = {"afc.mass_min", "afc.mass_max", "actuator.f_max", "solver.h_max", "bounds.body_travel",
-                   "bounds.suspension_travel", "bounds.tyre_deflection", "stops.gap", "actuator.slew"}
-_SWITCH = {"vehicle.payload_weight", "disturbance.constant.on", "disturbance.harmonic.on", "tyre.unilateral",
-           "afc.delay", "gains.antiwindup"}
-# (low, high): low < value <= high. Noise above 200 Hz would set the step size alone; a scale
-# error of -1 or below would make the sensor read zero or flip its sign.
-_RANGE = {"sensors.bandwidth": (0.0, 200.0), "sensors.accel_scale": (-1.0, math.inf),
-          "sensors.force_scale": (-1.0, math.inf), "trial.f_Q": (0.0, 50.0)}
-_UNIT = {"trial.gamma"}  # closed [0, 1]
+def rule(path: str) -> tuple[Rule, bool]:
+    """(allowed values, whether inf is allowed) of a parameter or derived axis."""
+    spec = DERIVED[path].spec if path in DERIVED else SPECS[path]
+    return spec.rule, spec.infinite
 
 
 def allowed(path: str) -> str:
-    if path in _POSITIVE:
-        return "a number > 0"
-    if path in _NONNEGATIVE:
-        return "a number >= 0"
-    if path in _SWITCH:
-        return "0 or 1"
-    if path in _INTEGER:
-        return "an integer from {} to {:,}".format(*_INTEGER[path])
-    if path in _UNIT:
-        return "a number from 0 to 1"
-    if path in _RANGE:
-        lo, hi = _RANGE[path]
-        return f"a number > {lo:g}" + (f" and <= {hi:g}" if np.isfinite(hi) else "")
-    return "a finite number"
+    return rule(path)[0].text
 
 
 def unphysical(path: str, value) -> np.ndarray:
     """Bool mask, True where an entry of `value` is not allowed for parameter `path`."""
-    a = np.asarray(value, dtype=float)
-    bad = np.isnan(a)
-    if path in _POSITIVE:
-        bad |= a <= 0
-    elif path in _NONNEGATIVE:
-        bad |= a < 0
-    elif path in _SWITCH:
-        bad |= ~np.isin(a, (0.0, 1.0))
-    elif path in _INTEGER:
-        lo, hi = _INTEGER[path]
-        bad |= (a != np.round(a)) | (a < lo) | (a > hi)
-    elif path in _UNIT:
-        bad |= (a < 0) | (a > 1)
-    elif path in _RANGE:
-        lo, hi = _RANGE[path]
-        bad |= (a <= lo) | (a > hi)
-    if path not in MAY_BE_INFINITE:
-        bad |= np.isinf(a)
-    return bad
+    r, infinite = rule(path)
+    return r.bad(np.asarray(value, dtype=float), infinite)
 
 
 def check_value(path: str, value) -> None:
@@ -379,7 +375,7 @@ def check_value(path: str, value) -> None:
     if bad.any():
         x = a[bad].flat[0]
         what = "it is NaN" if np.isnan(x) else "it is infinite" if np.isinf(x) else (
-            "got values other than 0 and 1" if path in _SWITCH else f"got {x:g}")
+            "got values other than 0 and 1" if rule(path)[0].kind == "switch" else f"got {x:g}")
         raise ValueError(f"parameter {path!r} must be {allowed(path)}; {what}")
 
 
@@ -425,7 +421,9 @@ def applies(where, static: Static) -> bool:
     a tuple of such dicts applies if any of them does."""
     if isinstance(where, tuple):
         return any(applies(w, static) for w in where)
-    special = {"ride": lambda: ride_on(static), "law": lambda: static.law}  # ride: the automatic choice too
+    special = {"ride": lambda: ride_on(static), "law": lambda: static.law,  # ride: the automatic choice too
+               "driven": lambda: static.law is not None, "controller_is_afc": lambda: static.afc,
+               "noisy": lambda: static.noise is None or bool(static.noise)}  # noise: resolved by core.resolve_auto
     field_of = lambda k: special[k]() if k in special else getattr(static, k)
     return all(field_of(k) in v for k, v in where.items())
 
@@ -435,57 +433,18 @@ def ride_on(static: Static) -> bool:
     return static.road == "iso8608" if static.ride is None else bool(static.ride)
 
 
-_DRIVEN = {"controller": ("pd", "pid", "lqi", "hook", "afc")}  # an actuator and a tracking law
-_AFC = {"controller": ("afc",)}
-_ILC = {"controller": ("afc",), "mass": ("ilc",)}
-_TRIAL = {"controller": ("afc",), "mass": ("ilc-trial",)}
-_LEARNING = {"controller": ("afc",), "mass": ("ilc", "ilc-trial")}  # the clamp
-_SAMPLED = {"controller": ("afc",), "loop": ("sampled",)}
-_CONTINUOUS = ({"controller": ("pd", "pid", "lqi", "hook")}, {"controller": ("afc",), "loop": ("filtered",)})
-_LQI = {"law": ("lqi",)}
-# Which configurations read each parameter: a path or a group, most specific entry first;
-# a parameter under no entry is read by every configuration. A swept parameter that a
-# controller does not read gets a warning (its rows would only repeat), not an error: several
-# controllers share a sweep. New controllers, loops, mass laws and roads extend this table.
-# "law" is the outer control law (Static.law): a controller's own, or AFC's `outer`.
-USES = {
-    "gains.kp": {"law": ("pd", "pid", "hook")}, "gains.kd": {"law": ("pd", "pid")},
-    "gains.ka": {"law": ("pd", "pid", "hook")}, "gains.c_sky": {"law": ("hook",)}, "gains.c_gnd": {"law": ("hook",)},
-    "gains.ki": {"law": ("pid",)}, "gains.antiwindup": {"law": ("pid", "lqi")},
-    **{f"gains.{q}": _LQI for q in ("q1", "q2", "q3", "q4", "q5", "ru")},
-    "gains.A": _ILC, "gains.B": _ILC, "afc.mass_min": _LEARNING, "afc.mass_max": _LEARNING, "trial": _TRIAL,
-    "afc.mass0": _AFC,
-    "afc.tau_f": {**_AFC, "loop": ("filtered",)},
-    "afc.Ts": _SAMPLED, "afc.delay": _SAMPLED,
-    "actuator": _DRIVEN,
-    "sensors": _DRIVEN,  # position and velocity errors, seed
-    "sensors.accel_scale": _AFC, "sensors.accel_bias": _AFC, "sensors.accel_noise": _AFC,
-    "sensors.force_scale": _AFC, "sensors.force_bias": _AFC, "sensors.force_noise": _AFC,
-    "sensors.bandwidth": _CONTINUOUS,  # the sampled loop draws white noise per sample instead
-    "disturbance.road.duration": {"road": ("bump_hole", "half_cosine")},
-    "disturbance.road.height": {"road": ("bump_hole", "half_cosine", "step", "sine")},
-    "disturbance.road.freq": {"road": ("sine",)},
-    "disturbance.road.onset": ({"road": ("bump_hole", "half_cosine", "step", "iso8608", "sine")}, {"ride": (True,)}),
-    # the fade also starts the ride window (t_w = onset + fade + ride.delay)
-    "disturbance.road.fade": ({"road": ("iso8608",)}, {"ride": (True,)}),
-    "disturbance.road": {"road": ("iso8608",)},  # gd0, waviness, speed, seed (and class)
-    "ride": {"ride": (True,)},
-    "stops.k": {"stops": (True, None)},
-}
-
-
-# What the linear analysis (afcjax.linear, docs/MODEL.md 8.5) does not read: it linearises with M^
-# fixed, at z_r = 0 and F_d = F_c, without the harmonic force, sensor errors, stops, unilateral tyre
-# or integrator settings. A sweep of linear metrics only warns for these, as for USES.
 # The spectral and envelope metrics (docs/MODEL.md 9.1-9.2) also read the ISO road's parameters.
 SPECTRAL_READS = ("disturbance.road.gd0", "disturbance.road.waviness", "disturbance.road.speed", "disturbance.road.class")
-LINEAR_UNREAD = ("gains.A", "gains.B", "afc.mass_min", "afc.mass_max", "disturbance.harmonic", "disturbance.road",
-                 "sensors", "stops", "tyre", "ride", "solver", "bounds", "actuator.slew", "trial")
+
+
+def _law_reads(name: str):
+    """A gain without its own `reads` is read by the laws that declare it (controllers.LAWS)."""
+    return {"law": tuple(law for law, d in LAWS.items() if name in d.gains)}
 
 
 def uses(static: Static, path: str) -> bool:
     """Does this configuration read parameter `path` (a derived path: the one it sets)?"""
-    path = DERIVED[path][0] if path in DERIVED else path
+    path = DERIVED[path].target if path in DERIVED else path
     while path:
         if path in USES:
             return applies(USES[path], static)
@@ -547,33 +506,23 @@ CONSTRAINTS = (
 
 # ---------------------------------------------------------------- units and derived axes
 
-UNITS = {
-    "vehicle.ms0": "kg", "vehicle.payload": "kg", "vehicle.mu": "kg", "vehicle.ks": "N/m", "vehicle.c": "N s/m",
-    "vehicle.kt": "N/m", "vehicle.g": "m/s^2", "vehicle.payload_weight": "1",
-    "disturbance.constant.on": "1", "disturbance.constant.force": "N", "disturbance.constant.onset": "s",
-    "disturbance.harmonic.on": "1", "disturbance.harmonic.amplitude": "N", "disturbance.harmonic.freq": "Hz",
-    "disturbance.harmonic.onset": "s", "disturbance.road.height": "m", "disturbance.road.onset": "s",
-    "disturbance.road.duration": "s", "gains.kp": "1", "gains.kd": "s", "gains.ka": "N/m", "gains.A": "kg/(m s)",
-    "gains.B": "kg/m", "afc.mass0": "kg", "afc.tau_f": "s", "afc.Ts": "s", "afc.mass_min": "kg",
-    "afc.mass_max": "kg", "actuator.tau": "s", "actuator.f_max": "N", "reference.height": "m",
-    "solver.rtol": "1", "solver.atol": "1", "solver.h_min": "s", "solver.h_max": "s",
-    "bounds.body_travel": "m", "bounds.suspension_travel": "m", "bounds.tyre_deflection": "m",
-    "afc.mass0_ratio": "1", "disturbance.road.gd0": "m^3", "disturbance.road.waviness": "1",
-    "disturbance.road.speed": "m/s", "disturbance.road.seed": "1", "disturbance.road.fade": "s",
-    "disturbance.road.class": "", "tyre.unilateral": "1", "stops.gap": "m", "stops.k": "N/m",
-    "ride.delay": "s", "gains.ki": "1/s", "gains.q1": "1/m^2", "gains.q2": "s^2/m^2", "gains.q3": "1/m^2",
-    "gains.q4": "s^2/m^2", "gains.q5": "1/(m s)^2", "gains.ru": "1/N^2", "gains.antiwindup": "1", "gains.c_sky": "N s/m", "gains.c_gnd": "N s/m", "afc.delay": "1", "actuator.slew": "N/s",
-    "actuator.bandwidth": "Hz", "disturbance.road.freq": "Hz", "sensors.accel_scale": "1", "sensors.accel_bias": "m/s^2",
-    "sensors.accel_noise": "m/s^2", "sensors.force_scale": "1", "sensors.force_bias": "N", "sensors.force_noise": "N",
-    "sensors.position_bias": "m", "sensors.position_noise": "m", "sensors.velocity_bias": "m/s",
-    "sensors.velocity_noise": "m/s", "sensors.bandwidth": "Hz", "sensors.seed": "1",
-    "trial.A_T": "kg/m", "trial.B_T": "kg s/m", "trial.f_Q": "Hz", "trial.t_l": "s", "trial.gamma": "1",
-}
+class Derived(NamedTuple):
+    """An axis computed per scenario into the parameter `target` (resolve_derived)."""
+    target: str
+    description: str
+    reads: tuple  # the other parameters it reads
+    spec: Spec
 
-# name -> (target path, description, the other parameters it reads). Computed per scenario.
-DERIVED = {"afc.mass0_ratio": ("afc.mass0", "M^_0 / m_s, with m_s = ms0 + payload", ("vehicle.ms0", "vehicle.payload")),
-           "disturbance.road.class": ("disturbance.road.gd0", "ISO 8608 road class, G_d(n0) its geometric mean", ()),
-           "actuator.bandwidth": ("actuator.tau", "actuator bandwidth 1 / (2 pi tau_a)", ())}
+
+DERIVED = {
+    "afc.mass0_ratio": Derived("afc.mass0", "M^_0 / m_s, with m_s = ms0 + payload", ("vehicle.ms0", "vehicle.payload"),
+                               Spec("1", POSITIVE, "M^_0 / m_s", False, None, True, False)),
+    "disturbance.road.class": Derived("disturbance.road.gd0", "ISO 8608 road class, G_d(n0) its geometric mean", (),
+                                      Spec("", Rule("a class letter A to H", lo=0, hi=len(ROAD_CLASSES) - 1, kind="letter"),
+                                           "ISO 8608 class", False, None, True, False)),
+    "actuator.bandwidth": Derived("actuator.tau", "actuator bandwidth 1 / (2 pi tau_a)", (),
+                                  Spec("Hz", POSITIVE, "1 / (2 pi actuator.tau)", False, None, True, False)),
+}
 # Derived axes whose values are labels: stored as their index, shown as the label.
 LABELS = {"disturbance.road.class": tuple(ROAD_CLASSES)}
 
@@ -596,3 +545,52 @@ def resolve_derived(overrides: dict) -> dict:
     if "disturbance.road.class" in out:
         out["disturbance.road.gd0"] = class_gd0(out.pop("disturbance.road.class"))
     return out
+
+
+# ---------------------------------------------------------------- tables generated from the declarations
+
+_DECLARED_GAINS = Gains
+
+
+def _gains_class(extra: dict):
+    """Gains with the fields a registered law declares (controllers.register) after the built-in ones."""
+    if not extra:
+        return _DECLARED_GAINS
+    fields_ = [(f.name, f.default, f.metadata) for f in dataclasses.fields(_DECLARED_GAINS)]
+    fields_ += [(name, f.default, f.metadata) for name, f in extra.items()]
+    ns = {"__annotations__": {n: "float" for n, _, _ in fields_}, "__module__": __name__, "__qualname__": "Gains",
+          "__doc__": _DECLARED_GAINS.__doc__, **{n: field(default=d, metadata=m) for n, d, m in fields_}}
+    return _pytree(type("Gains", (), ns))
+
+
+def tunable_gains() -> tuple:
+    """The gains a tuner may move (declared `tunable`); a configuration tunes those it reads."""
+    return tuple(f.name for f in dataclasses.fields(Gains) if f.metadata["spec"].tunable)
+
+
+def rebuild() -> None:
+    """Generate the tables (paths, units, rules, the use table, controller names) from the
+    declarations above and controllers.LAWS; run at import and by controllers.register."""
+    global Gains, PATHS, SPECS, UNITS, USES, LINEAR_UNREAD, CONTROLLERS, OUTERS
+    extra = {name: f for law in LAWS.values() for name, f in law.declares.items()}
+    clash = set(extra) & {f.name for f in dataclasses.fields(_DECLARED_GAINS)}
+    if clash:
+        raise ValueError(f"a registered law declares gains that exist already: {', '.join(sorted(clash))}")
+    Gains = _gains_class(extra)
+    decl = declarations()
+    PATHS = tuple(leaf_paths())
+    SPECS = {p: decl[p] for p in PATHS}
+    UNITS = {**{p: s.unit for p, s in SPECS.items()}, **{p: d.spec.unit for p, d in DERIVED.items()}}
+    USES = {}
+    for path, spec in decl.items():
+        reads = spec.reads
+        if reads is None and path.startswith("gains.") and path in SPECS:
+            reads = _law_reads(path.partition(".")[2])
+        if reads is not None:
+            USES[path] = reads
+    LINEAR_UNREAD = tuple(p for p, s in decl.items() if not s.linear)
+    OUTERS = tuple(LAWS)  # the laws AFC may wrap (Static.outer); each is also a controller of its own
+    CONTROLLERS = ("passive", *LAWS, "afc")
+
+
+rebuild()

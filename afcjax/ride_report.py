@@ -10,13 +10,14 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from scipy.signal import welch
 
-from . import params as P, plots, roads
+from . import io, params as P, plots, roads
 from .core import simulate
 
 plt = plots.plt
@@ -127,12 +128,14 @@ def response_psd_figure(runs, t_w=6.0):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description="Write the ride figures (road PSD, comfort vs road holding, "
+    ap = argparse.ArgumentParser(prog="afcjax ride", description="Write the ride figures (road PSD, comfort vs road holding, "
                                  "a class C trace, response PSDs).")
     ap.add_argument("--sweep", type=Path, default=Path("results/ride"),
                     help="a finished ride sweep's folder, for comfort_vs_holding.png (default results/ride)")
     ap.add_argument("--out", type=Path, default=Path("results/ride"), help="where the PNGs go (default results/ride)")
     a = ap.parse_args(argv)
+    if io.refuse_out(a.out):
+        return 2
     a.out.mkdir(parents=True, exist_ok=True)
     figs = {"road_psd": road_psd_figure()}
     table = a.sweep / "results.parquet"
@@ -147,7 +150,8 @@ def main(argv=None):
         fig.savefig(a.out / f"{name}.png", dpi=110)
         plt.close(fig)
         print(a.out / f"{name}.png")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 
+from . import params as P
+
 BLOCK = 4096  # draws are made in blocks of this many scenarios, one generator each
 
 
@@ -57,7 +59,14 @@ def _draws(s: dict, idx: np.ndarray) -> dict:
     if s["method"] == "lhs":
         for a in range(len(names)):
             u[:, a] = (permute_index(idx, n, (s["seed"], a)) + u[:, a]) / n
-    return {k: lo + (hi - lo) * u[:, i] for i, (k, (lo, hi)) in enumerate(s["ranges"].items())}
+    return {k: _scale(k, lo, hi, u[:, i]) for i, (k, (lo, hi)) in enumerate(s["ranges"].items())}
+
+
+def _scale(path: str, lo: float, hi: float, u: np.ndarray) -> np.ndarray:
+    """A uniform in [0, 1) onto [lo, hi]; an integer parameter (a seed) draws the integers lo..hi evenly."""
+    if path in P.SPECS and P.SPECS[path].rule.kind == "integer":
+        return np.minimum(np.floor(lo + (hi - lo + 1) * u), hi)
+    return lo + (hi - lo) * u
 
 
 _M64 = np.uint64(0xFFFFFFFFFFFFFFFF)

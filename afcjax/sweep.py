@@ -168,9 +168,10 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     )
     io.atomic_json(out / "meta.json", meta)
     write_summary(spec, df, out)
-    write_cells(spec, df, out)
-    for metric in spec.metrics:
-        plots.save_heatmap(spec, df, metric, out)
+    if spec.plot["x"] is not None:  # no axis (one scenario, or samples only): no map to draw
+        write_cells(spec, df, out)
+        for metric in spec.metrics:
+            plots.save_heatmap(spec, df, metric, out)
     if spec.trajectories["scenarios"] or spec.trajectories["worst"]:
         save_trajectories(spec, df, out)
     if failed:
@@ -298,12 +299,16 @@ def load_results(folder) -> tuple[pd.DataFrame, dict]:
 def main(argv=None):
     ap = argparse.ArgumentParser(
         prog="afcjax sweep", description="Run a sweep file: scenarios x controllers, in parallel, "
-        "into results/<name>/ (results.parquet/csv, summary.csv, meta.json, heatmaps).")
-    ap.add_argument("file", help="sweep file (YAML), e.g. sweeps/payload.yaml")
+        "into results/<name>/ (results.parquet/csv, summary.csv, meta.json, heatmaps).",
+        epilog="File keys: README.md 'Sweep files'; every parameter: docs/PARAMETERS.md (or --list-params).")
+    ap.add_argument("file", nargs="?", help="sweep file (YAML), e.g. sweeps/payload.yaml")
+    ap.add_argument("--list-params", action="store_true", help="print every parameter (unit, default, allowed "
+                    "values, who reads it) as a Markdown table and exit")
     ap.add_argument("--out", type=Path, help="output folder (default results/<name>)")
     ap.add_argument("--overwrite", action="store_true", help="replace results of a changed sweep file")
-    ap.add_argument("--quiet", action="store_true", help="no progress bar")
-    ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default from the file, else 2048)")
+    ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default from the file, else 1 024 "
+                    "per CPU device, 32 768 per GPU)")
     ap.add_argument("--dask", type=int, metavar="N", help="run chunks on a local Dask cluster of N worker processes")
     ap.add_argument("--scheduler", metavar="ADDR", help="run chunks on an existing Dask cluster, e.g. tcp://host:8786")
     ap.add_argument("--cache-dir", help="persistent JAX compilation cache for this process and the workers")
@@ -312,6 +317,13 @@ def main(argv=None):
     ap.add_argument("--force", action="store_true",
                     help=f"run a sweep of more than {sweepfile.MAX_ROWS:,} rows (scenarios x controllers)")
     args = ap.parse_args(argv)
+    if args.list_params:
+        from . import paramdoc
+
+        print(paramdoc.markdown(), end="")
+        return 0
+    if args.file is None:
+        ap.error("a sweep file is required (or --list-params)")
     try:
         if args.chunk_size is not None and args.chunk_size < 1:
             raise io.FileError(args.file, "--chunk-size", None, f"must be >= 1; got {args.chunk_size}")

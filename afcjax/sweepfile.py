@@ -2,13 +2,14 @@
 from __future__ import annotations
 
 import hashlib
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from . import checks, metrics as M, params as P
-from .io import Doc, check_keys, flatten, label_index, number, type_name
+from .io import Doc, check_keys, flatten, label_index, number, refuse_two_ways, type_name
 from .scenarios import Space
 
 TOP = ("name", "description", "base", "model", "controllers", "axes", "samples", "metrics", "plot",
@@ -19,7 +20,6 @@ ILC_TOP = ("name", "description", "base", "model", "controllers", "axes", "sampl
 MAX_TRIALS = 1000
 CTRL_KEYS = ("label", "controller", "loop", "mass", "outer", "base_file", "base")
 REDUCE = ("max", "mean", "min")
-AXIS_PATHS = P.PATHS + tuple(P.DERIVED)
 # Rows (scenarios x controllers) a sweep may have without --force: about 2 h at the measured
 # 1 500-1 900 rows/s on 2 cores, and a results table of a few GB that is read back whole.
 MAX_ROWS = 10_000_000
@@ -86,8 +86,8 @@ def _check_values(doc, key, path, values):
 
 
 def _axis(doc, key, path, spec):
-    if path not in AXIS_PATHS:
-        hint = P.closest(path, AXIS_PATHS)
+    if path not in P.PATHS + tuple(P.DERIVED):
+        hint = P.closest(path, P.PATHS + tuple(P.DERIVED))
         raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))
     if isinstance(spec, list):
         spec = {"values": spec}
@@ -146,6 +146,7 @@ def _controllers(doc, raw, file_kind="sweep"):
             c = {"controller": c}
         check_keys(doc, c, CTRL_KEYS, key)
         kind = _choice(doc, f"{key}.controller", c.get("controller"), P.CONTROLLERS)
+        afc_only(doc, key, c, kind)
         loop = _choice(doc, f"{key}.loop", c.get("loop", "filtered"), P.LOOPS)
         mass = _choice(doc, f"{key}.mass", c.get("mass", "ilc-trial" if ilc else "ilc"), P.MASS_LAWS)
         _trial_checks(doc, key, ilc, kind, mass, loop)
@@ -169,6 +170,14 @@ def _controllers(doc, raw, file_kind="sweep"):
     if len(set(labels)) != len(labels):
         raise doc.error("controllers", f"labels must be unique; got {labels} (add label: to tell them apart)")
     return out, included
+
+
+def afc_only(doc, prefix, c: dict, kind: str) -> None:
+    """`loop:` and `mass:` choose AFC's inner loop and mass law; on another controller they would be ignored."""
+    for k in ("loop", "mass"):
+        if k in c and kind != "afc":
+            raise doc.error(f"{prefix}.{k}" if prefix else k, f"is AFC's {'inner loop' if k == 'loop' else 'mass law'}; "
+                            f"controller {kind!r} has none (use controller: afc, or drop {k}:)")
 
 
 def _trial_checks(doc, key, ilc, controller, mass, loop):
@@ -202,8 +211,8 @@ def _samples(doc, s):
     out = {}
     for path, r in ranges.items():
         key = f"samples.ranges.{path}"
-        if path not in AXIS_PATHS:
-            hint = P.closest(path, AXIS_PATHS)
+        if path not in P.PATHS + tuple(P.DERIVED):
+            hint = P.closest(path, P.PATHS + tuple(P.DERIVED))
             raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))
         if path in P.LABELS:
             raise doc.error(key, f"{path} takes labels ({', '.join(P.LABELS[path])}), which cannot be drawn from a "
@@ -214,6 +223,10 @@ def _samples(doc, s):
         if not lo < hi:
             raise doc.error(key, f"low must be below high; got [{lo}, {hi}]")
         _check_values(doc, key, path, np.array([lo, hi]))
+        kind = P.SPECS[path].rule.kind if path in P.SPECS else "real"
+        if kind == "switch":
+            raise doc.error(key, f"{path} is a switch (0 or 1), which cannot be drawn from a range; sweep it under "
+                            "axes: with values: [0, 1]")
         out[path] = (float(lo), float(hi))
     return dict(n=n, method=method, seed=seed, ranges=out)
 
@@ -278,7 +291,32 @@ def _spectral_checks(doc, d, model, mets, axes, samples, base, controllers):
                             "model.spectral_road: band (spectral metrics) for other wavinesses")
 
 
-def _plot(doc, p, axis_names, metric_names):
+def produced(mets, ride: bool, ilc: bool) -> tuple:
+    """The metric columns a run of this file writes: what a threshold or a worst-case rerun may name.
+    A sweep writes every simulated metric (ride metrics only with the ride states) and the linear
+    metrics it asks for; a linear-only sweep simulates nothing; an ILC file writes its summary."""
+    if ilc:
+        return ILC_SUMMARY
+    lin = tuple(m for m in mets if m in M.LINEAR_METRICS)
+    if set(mets) <= set(M.LINEAR_METRICS):
+        return lin
+    return tuple(m for m in M.METRICS if ride or m not in M.RIDE_METRICS) + lin
+
+
+ILC_SUMMARY = ("e_rms", "e_rms_first", "e_rms_best", "e_max_after_2s", "e_max_after_2s_first", "mhat_min", "mhat_max")
+
+
+def _metric_in(doc, key, metric, made, what):
+    """`metric` must be a known metric (did-you-mean) that this run writes."""
+    metric = _choice(doc, key, metric, M.SWEEP_METRICS + ILC_SUMMARY)
+    if metric not in made:
+        raise doc.error(key, f"{metric!r} is not {what}: this run writes {', '.join(made)}"
+                        + (" (a ride metric needs model.road: iso8608 or model.ride: true)" if metric in M.RIDE_METRICS
+                           else " (a linear metric must be listed under metrics:)" if metric in M.LINEAR_METRICS else ""))
+    return metric
+
+
+def _plot(doc, p, axis_names, metric_names, made=None):
     p = p or {}
     check_keys(doc, p, ("x", "y", "reduce", "threshold", "scale", "clip", "capacity"), "plot")
     x = p.get("x", axis_names[0] if axis_names else None)
@@ -302,7 +340,8 @@ def _plot(doc, p, axis_names, metric_names):
     t = p.get("threshold")
     if t is not None:
         check_keys(doc, t, ("metric", "value"), "plot.threshold")
-        metric = _choice(doc, "plot.threshold.metric", t.get("metric"), M.SWEEP_METRICS)
+        metric = _metric_in(doc, "plot.threshold.metric", t.get("metric"), made or M.SWEEP_METRICS,
+                            "in this run's results")
         value = float(number(doc, "plot.threshold.value", t.get("value")))
         if not np.isfinite(value):
             raise doc.error("plot.threshold.value", f"must be a finite number; got {value}")
@@ -310,7 +349,7 @@ def _plot(doc, p, axis_names, metric_names):
     return out
 
 
-def _trajectories(doc, t, n):
+def _trajectories(doc, t, n, made=None):
     t = t or {}
     check_keys(doc, t, ("worst", "scenarios"), "trajectories")
     out = {"scenarios": [], "worst": None}
@@ -330,7 +369,9 @@ def _trajectories(doc, t, n):
         k = number(doc, "trajectories.worst.n", w.get("n", 3), integer=True)
         if not 1 <= k <= 100:
             raise doc.error("trajectories.worst.n", f"must be 1 to 100 (scenarios rerun per controller); got {k}")
-        out["worst"] = (_choice(doc, "trajectories.worst.metric", w.get("metric"), M.METRICS), k)
+        sim = tuple(m for m in (made or M.METRICS) if m in M.METRICS)
+        out["worst"] = (_metric_in(doc, "trajectories.worst.metric", w.get("metric"), sim, "a simulated metric of this "
+                                   "run"), k)
     return out
 
 
@@ -340,8 +381,9 @@ def header(path, top):
     d = doc.data
     check_keys(doc, d, top, "")
     name = d.get("name")
-    if not isinstance(name, str) or not name.strip() or "/" in name:
-        raise doc.error("name", f"must be a non-empty string without '/'; got {name!r}")
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._+-]*", name):
+        raise doc.error("name", "must be a non-empty string naming the results folder (results/<name>): letters, "
+                        f"digits and . _ + -, starting with a letter or digit; got {name!r}")
     base = flatten(doc, d.get("base"), "", "base")
     for p_, (v, k) in base.items():
         _check_values(doc, k, p_, v)
@@ -362,6 +404,8 @@ def load(path, *, force=False, kind="sweep") -> SweepSpec:
         raise doc.error("samples", "give axes: (a grid) or samples: (random draws), not both")
     axes = {str(k): _axis(doc, f"axes.{k}", str(k), v) for k, v in axes_raw.items()}
     samples = _samples(doc, d["samples"]) if d.get("samples") else None
+    refuse_two_ways(doc, {**{p: f"axes.{p}" for p in axes},
+                          **{p: f"samples.ranges.{p}" for p in (samples or {}).get("ranges", {})}})
     space = Space(axes, samples)
     mets = list(M.TRIAL_METRICS) if ilc else d.get("metrics", ["e_max_after_2s", "e_rms"])
     if not isinstance(mets, list) or not mets:
@@ -382,12 +426,13 @@ def load(path, *, force=False, kind="sweep") -> SweepSpec:
         raise doc.error("trajectories", f"this sweep asks only for linear metrics ({', '.join(mets)}) and runs no "
                         "time integration, so it has no trajectories; add a simulated metric or drop trajectories:")
     _check_size(doc, space, len(controllers), force)
+    made = produced(mets, P.ride_on(P.Static(road=model["road"], ride=model["ride"])), ilc)
     spec = SweepSpec(
         name=name, file=str(path), hash=hashlib.sha256("\0".join([doc.text, *included]).encode()).hexdigest(),
         parsed=d, base={k: v for k, (v, _) in base.items()},
         model=model, controllers=controllers, axes=axes, samples=samples,
-        metrics=mets, plot=_plot(doc, d.get("plot"), space.names, mets), chunk_size=chunk,
-        trajectories=_trajectories(doc, d.get("trajectories"), space.n), space=space,
+        metrics=mets, plot=_plot(doc, d.get("plot"), space.names, mets, made), chunk_size=chunk,
+        trajectories=_trajectories(doc, d.get("trajectories"), space.n, made), space=space,
         trials=_trials(doc, d) if ilc else 0,
     )
     cases = [checks.Case(c.label, static_of(spec, c), {**spec.base, **c.base}, f"controllers[{i}]", tuple(c.base))
@@ -397,7 +442,19 @@ def load(path, *, force=False, kind="sweep") -> SweepSpec:
         if broken:
             raise doc.error(broken.key, broken.message)
     spectral = set(mets) & set(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS)
-    spec.warnings = checks.unused(space, cases, P.SPECTRAL_READS if spectral else ())
+    from .chunks import possible_values, static_for  # the automatic flags decided, as the run will
+
+    if spec.plot["capacity"] and any(not np.all(np.isfinite(possible_values(spec, c, "actuator.f_max")))
+                                     for c in controllers if c.controller != "passive"):
+        raise doc.error("plot.capacity", "draws F* = F_max, but actuator.f_max is not set (inf: no saturation) for "
+                        "every controller; set it in base: or sweep it")
+
+    resolved = [c._replace(static=static_for(spec, ctrl)) for c, ctrl in zip(cases, controllers)]
+    also = P.SPECTRAL_READS if spectral else ()
+    spec.warnings = checks.unused(space, resolved, also)
+    spec.warnings += [f"base.{p} is set but no controller of this sweep ({', '.join(c.label for c in cases)}) reads "
+                      "it: it changes nothing" for p in spec.base
+                      if p not in also and not any(P.uses(c.static, p) for c in resolved)]
     if set(mets) <= set(M.LINEAR_METRICS):
         read = P.SPECTRAL_READS if set(mets) & set(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS) else ()
         spec.warnings += [f"{a} is swept but the linear analysis does not read it (docs/MODEL.md 8.5): its rows repeat"

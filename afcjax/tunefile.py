@@ -5,9 +5,9 @@ from dataclasses import dataclass
 
 from . import checks, frontfile, params as P
 from .io import check_keys, number
-from .objective import AGGREGATES, GAINS, WEIGHTABLE
+from .objective import AGGREGATES, WEIGHTABLE
 from .scenarios import Space
-from .sweepfile import _axis, _choice, _model, _samples, header
+from .sweepfile import _axis, _choice, _model, _samples, afc_only, header
 
 TOP = ("name", "description", "controller", "loop", "mass", "outer", "base", "model", "tune", "objective", "batch",
        "optimizer", "front")
@@ -46,7 +46,7 @@ class TuneSpec:
 
 def _tune(doc, t, static):
     controller, mass = static.controller, static.mass
-    allowed = tuple(g for g in GAINS if P.uses(static, f"gains.{g}"))
+    allowed = tuple(g for g in P.tunable_gains() if P.uses(static, f"gains.{g}"))
     if not isinstance(t, dict) or not t:
         raise doc.error("tune", f"must map gains to tune ({', '.join(allowed)}) to {{init:, bounds: [lo, hi]}}")
     out = {}
@@ -123,6 +123,7 @@ def load(path) -> TuneSpec:
     fronted = "front" in d
     controller = _choice(doc, "controller", d.get("controller"),
                          P.CONTROLLERS if fronted else tuple(c for c in P.CONTROLLERS if c != "passive"))
+    afc_only(doc, "", d, controller)
     loop = _choice(doc, "loop", d.get("loop", "filtered"), P.LOOPS)
     if d.get("mass") == "ilc-trial":  # a tune file's objective is one run per scenario
         raise doc.error("mass", "ilc-trial learns over repeated trials (python -m afcjax.ilc FILE); "

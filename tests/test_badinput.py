@@ -38,3 +38,15 @@ def test_bad_file_is_refused(name, tmp_path, capsys):
     assert not (tmp_path / "out").exists()
     assert out_file.read_text() == "keep me\n"
     assert sorted(p.name for p in HERE.iterdir()) == before
+
+
+def test_yaml_numbers_follow_the_core_schema(tmp_path):
+    """YAML 1.2 core schema, not PyYAML's 1.1: 010 is ten, 0o/0x are octal/hex, base 60 and _ are strings."""
+    from afcjax import io
+
+    f = tmp_path / "n.yaml"
+    f.write_text("a: 010\nb: 0o17\nc: 0x1F\nd: 1:40\ne: 1_000\nf: 0b11\ng: 1e-6\nh: -.inf\ni: on\nj: 12:30:00\n")
+    d = io.Doc(f).data
+    assert d == {"a": 10, "b": 15, "c": 31, "d": "1:40", "e": "1_000", "f": "0b11", "g": 1e-6, "h": -float("inf"),
+                 "i": "on", "j": "12:30:00"}
+    assert type(d["a"]) is int and type(d["g"]) is float

@@ -187,3 +187,17 @@ def test_a_linear_sweep_warns_for_what_the_linearisation_does_not_read(tmp_path)
     warnings = sweepfile.load(f).warnings
     assert any(w.startswith("gains.A is swept but the linear analysis does not read it") for w in warnings)
     assert not any(w.startswith("afc.Ts") for w in warnings)
+
+
+def test_an_undamped_mode_reads_zero_not_unstable():
+    """Ideal AFC (M^ fixed) leaves the wheel-hop pair undamped: its real part comes out of eig at ~1e-15, of
+    either sign. Within eig's rounding (64 eps ||A||) it is reported as exactly 0, not as unstable."""
+    from afcjax import linear
+
+    lin, _ = linear.analyse("afc", loop="ideal", mass="fixed")
+    m = linear.modes(lin)
+    undamped = np.abs(m["eig"][0].real) == 0.0
+    assert undamped.sum() == 2 and np.all(np.abs(m["eig"][0][undamped].imag) > 10)  # one complex pair, ~10 Hz
+    assert linear.metrics(lin)["max_real_pole"][0] == 0.0 and not np.signbit(linear.metrics(lin)["max_real_pole"][0])
+    lin_pd, _ = linear.analyse("pd")  # a damped loop keeps every real part
+    assert np.all(linear.modes(lin_pd)["eig"][0].real < -0.1)

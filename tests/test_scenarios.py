@@ -88,3 +88,12 @@ def test_unused_parameters_are_warned_per_controller():
     w = checks.unused(space, cases)
     said = {(m.split(" is swept")[0], m.split("controller ")[1].split(" ")[0]) for m in w}
     assert said == {("afc.Ts", "'pd'"), ("gains.A", "'pd'"), ("afc.Ts", "'afc'"), ("gains.A", "'afc_s'")}
+
+
+def test_integer_parameters_draw_integers_evenly():
+    """A seed drawn from [0, 9] by LHS takes each integer exactly n/10 times (each stratum maps into one)."""
+    s = Space({}, dict(n=1000, method="lhs", seed=3, ranges={"disturbance.road.seed": (0.0, 9.0),
+                                                             "vehicle.payload": (0.0, 1.0)}))
+    seeds = s.all()["disturbance.road.seed"]
+    assert np.array_equal(np.bincount(seeds.astype(int)), np.full(10, 100)) and np.all(seeds == np.round(seeds))
+    assert len(np.unique(s.all()["vehicle.payload"])) == 1000  # a real parameter still draws reals

@@ -165,3 +165,17 @@ front_with_objective.yaml: {cmd: tune, expect: ["objective", "not both"]}
 front_validate_unknown_axis.yaml: {cmd: tune, expect: ["front.validate.axes.vehicle.paylod", "did you mean 'vehicle.payload'"]}
 front_bad_scale.yaml: {cmd: tune, expect: ["tune.kp.scale", "logarithmic", "log, linear"]}
 front_sampled_loop.yaml: {cmd: tune, expect: ["loop", "sampled", "filtered or ideal"]}
+yaml12_base60_is_a_string.yaml: {expect: ["base.disturbance.road.onset", "a number", "'1:40'"]}
+yaml12_underscore_is_a_string.yaml: {expect: ["base.vehicle.payload", "a number", "'1_000'"]}
+samples_switch.yaml: {expect: ["samples.ranges.tyre.unilateral", "switch", "values: [0, 1]"]}
+two_ways_tau_and_bandwidth.yaml: {expect: ["axes.actuator.bandwidth", "sets actuator.tau", "axes.actuator.tau"]}
+two_ways_dotted_and_nested.yaml: {expect: ["base.afc.mass0", "a second time", "give it once"]}
+two_ways_mass0_and_ratio.yaml: {expect: ["axes.afc.mass0_ratio", "sets afc.mass0", "give one"]}
+loop_on_pd.yaml: {expect: ["controllers[0].loop", "AFC's inner loop", "controller 'pd' has none"]}
+tune_mass_on_pid.yaml: {cmd: tune, expect: ["mass", "AFC's mass law", "controller 'pid' has none"]}
+threshold_ride_metric_on_bump_road.yaml: {expect: ["plot.threshold.metric", "'aw' is not in this run's results", "iso8608"]}
+worst_ride_metric_on_bump_road.yaml: {expect: ["trajectories.worst.metric", "'vdv'", "ride metric"]}
+threshold_linear_metric_not_asked.yaml: {expect: ["plot.threshold.metric", "'max_real_pole'", "listed under metrics"]}
+ilc_threshold_not_in_summary.yaml: {cmd: ilc, expect: ["plot.threshold.metric", "'fa_peak'", "e_rms_best"]}
+name_dotdot.yaml: {expect: ["name", "naming the results folder", "'..'"]}
+capacity_without_f_max.yaml: {expect: ["plot.capacity", "actuator.f_max is not set"]}

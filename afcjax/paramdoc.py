@@ -1,0 +1,69 @@
+"""The parameter reference (docs/PARAMETERS.md, `python -m afcjax.sweep --list-params`), generated
+from the declarations in params.py: every key, its unit, default, allowed values and who reads it."""
+from __future__ import annotations
+
+from . import params as P
+
+_WHO = {"law": "law", "controller": "controller", "mass": "mass", "loop": "loop", "road": "road",
+        "ride": "ride metrics on", "stops": "bump stops on", "driven": "any actuated controller",
+        "controller_is_afc": "not AFC", "noisy": "some sensor noise"}
+
+
+def _where(where) -> str:
+    if isinstance(where, tuple):
+        return " or ".join(_where(w) for w in where)
+    parts = []
+    for key, values in where.items():
+        if key == "driven" and "controller_is_afc" in where:
+            continue
+        if key in ("ride", "stops", "driven", "noisy"):
+            parts.append(_WHO[key])
+        elif key == "controller_is_afc":
+            parts.append("controller afc" if values == (True,) else f"controller {'/'.join(P.OUTERS)}")
+        else:
+            parts.append(f"{_WHO[key]} {'/'.join(map(str, values))}")
+    return ", ".join(parts)
+
+
+def read_by(path: str) -> str:
+    """Who reads `path`, in words: its own entry or its group's; 'all' where no entry limits it."""
+    target = P.DERIVED[path].target if path in P.DERIVED else path
+    while target:
+        if target in P.USES:
+            return _where(P.USES[target])
+        target = target.rpartition(".")[0]
+    return "all"
+
+
+def rows() -> list[dict]:
+    out = []
+    defaults = P.Params()
+    for path in P.PATHS:
+        s = P.SPECS[path]
+        out.append(dict(key=path, unit=s.unit, default=f"{P.get_path(defaults, path):g}",
+                        allowed=("any number (±inf allowed)" if s.rule.text == "a finite number" else s.rule.text + " (inf allowed)")
+                        if s.infinite else s.rule.text, read_by=read_by(path),
+                        linear=_linear(path), doc=s.doc))
+    for path, d in P.DERIVED.items():
+        out.append(dict(key=path, unit=d.spec.unit, default="", allowed=d.spec.rule.text, read_by=read_by(path),
+                        linear=_linear(path), doc=f"axis only: sets {d.target} ({d.description})"))
+    return out
+
+
+def _linear(path: str) -> str:
+    if path in P.SPECTRAL_READS:
+        return "spectral"
+    return "no" if any(path == u or path.startswith(u + ".") for u in P.LINEAR_UNREAD) else "yes"
+
+
+def markdown() -> str:
+    head = ("# Parameter reference\n\nGenerated from the declarations in `afcjax/params.py` by "
+            "`python -m afcjax.sweep --list-params > docs/PARAMETERS.md`; tests/test_registry.py checks it is current.\n"
+            "Every key may be set in a file's `base:` (nested or dotted) or swept as an axis. *Read by* names the "
+            "configurations that read a key: a swept key that a controller does not read gets a warning. *Linear*: "
+            "read by the linear and spectral analysis (docs/MODEL.md 8.5, 9.1); *spectral*: by the spectral metrics "
+            "only.\n\n"
+            "| key | unit | default | allowed | read by | linear | meaning |\n|---|---|---|---|---|---|---|\n")
+    cell = lambda v: str(v).replace("|", "\\|")
+    return head + "".join("| " + " | ".join(cell(r[k]) for k in ("key", "unit", "default", "allowed", "read_by",
+                                                                      "linear", "doc")) + " |\n" for r in rows())

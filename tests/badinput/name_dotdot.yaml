@@ -1,0 +1,3 @@
+name: ".."
+model: {t_end: 0.5}
+controllers: [pd]
