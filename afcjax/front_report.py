@@ -11,7 +11,7 @@ import jax.numpy as jnp
 import numpy as np
 import pandas as pd
 
-from . import core, envelope, front as Fr, io, model, params as P, spectral
+from . import core, envelope, front as Fr, io, params as P
 from .scenarios import Space
 
 VALIDATION = ("aw", "ride_tyre_load_rms", "ride_travel_rms", "liftoff_share", "fa_peak", "power_mean")
@@ -109,9 +109,6 @@ def validate(spec, points: pd.DataFrame, say=print) -> pd.DataFrame:
                       t_end=v["t_end"], overrides=P.resolve_derived(over), ride=True, road_lines=v["road_lines"])
     m = r.metrics
     ok = (m.status == "ok").to_numpy()
-    rescale = np.asarray((model.sprung_mass(r.params) + r.params.vehicle.mu) * r.params.vehicle.g
-                         / spectral.wheel_load(r.params), float)
-    m = m.assign(ride_tyre_load_rms=m.ride_tyre_load_rms * np.broadcast_to(rescale, len(m)))
     out = pd.DataFrame(index=points.index)
     for name in VALIDATION:
         x = np.where(ok, m[name].to_numpy(), np.nan).reshape(k, n_s)

@@ -53,7 +53,8 @@ def summarise(df: pd.DataFrame) -> pd.DataFrame:
     for (label, s), g in df.groupby(keys, sort=False):
         g = g.sort_values("trial")
         e = g.e_rms.to_numpy()
-        conv = bool(T.converged(e[:, None], np.where(g.status.to_numpy() == "ok", 0, 1)[:, None])[0])
+        conv = bool(T.converged(e[:, None], np.where(g.status.to_numpy() == "ok", 0, 1)[:, None],
+                                [g[k].to_numpy()[:, None] for k in ("mhat_min", "mhat_mean", "mhat_max")])[0])
         best = int(np.nanargmin(np.where(np.isfinite(e), e, np.inf)))
         first, last = g.iloc[0], g.iloc[-1]
         extra = {c: first[c] for c in g.columns if c not in keys + ["trial", "status", "steps", *T.TRIAL_METRICS]}
@@ -157,7 +158,7 @@ def main(argv=None):
         "summary.csv (with converged), learning_curves.png and, on a 2-axis grid, heatmaps into results/<name>/.")
     ap.add_argument("file", help="ILC file (YAML): a sweep file plus trials:, e.g. sweeps/ilc_convergence.yaml")
     ap.add_argument("--out", type=Path, help="output folder (default results/<name>)")
-    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default: the file's chunk_size, "
                     f"else what fits {T.MEMORY_BUDGET / 2**30:g} GiB)")
     args = ap.parse_args(argv)
@@ -174,7 +175,12 @@ def main(argv=None):
     if loaded is None:
         return code
     spec, out = loaded
-    df = run(spec, out, quiet=args.quiet, chunk_size=args.chunk_size)
+    try:
+        df = run(spec, out, quiet=args.quiet, chunk_size=args.chunk_size)
+    except KeyboardInterrupt:  # the outputs are written once every trial of every scenario is done
+        print(f"\ninterrupted; nothing written to {out}/ (an ILC run writes when all its trials are done); "
+              "rerun the same command to start again", file=sys.stderr)
+        return 130
     if not args.quiet:
         print(pd.read_csv(out / "summary.csv").head(20).to_string(index=False))
         meta = json.loads((out / "meta.json").read_text())

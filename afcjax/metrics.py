@@ -6,7 +6,7 @@ import numpy as np
 
 from . import dopri
 from . import model as Mo
-from .model import ZS, extreme_names, sprung_mass
+from .model import ZS, extreme_names
 
 UNITS = {
     "zs_min": "m", "zs_max": "m", "zs_final": "m", "e_rms": "m", "e_max_after_2s": "m", "e_ss": "m",
@@ -58,8 +58,7 @@ def compute(sol: dopri.Solution, params, static) -> dict:
     if no_mhat:  # not recorded; NaN below
         hi["mhat"] = hi["mhat_neg"] = jnp.zeros_like(y[..., ZS])
     q = lambda k: y[..., lay.quad + k]
-    v = params.vehicle
-    wheel_load = (sprung_mass(params) + v.mu) * v.g
+    wheel_load = Mo.wheel_load(params)  # F_st
     out = {
         "zs_min": -hi["zs_neg"],
         "zs_max": hi["zs"],
@@ -98,7 +97,9 @@ def compute(sol: dopri.Solution, params, static) -> dict:
 
 # The integrator's statuses, then those a solve sets itself.
 STATUS_NAMES = dopri.STATUS_NAMES + ("riccati_failed", "saturated", "no_equilibrium",
-                                     "sampled_loop", "marginal", "unstable", "dual_failed")  # spectral, envelope
+                                     "sampled_loop", "marginal", "unstable", "dual_failed",  # spectral, envelope
+                                     "mhat_nonpositive")  # ilc-trial: a trial ran with M^ <= 0 somewhere
+MHAT_NONPOSITIVE = STATUS_NAMES.index("mhat_nonpositive")
 RICCATI_FAILED = STATUS_NAMES.index("riccati_failed")  # LQI: no stabilising gain for this lane's weights
 
 

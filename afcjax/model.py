@@ -184,9 +184,18 @@ def stop_force(p: Params, y):
 
 
 def static_wheel_load(p: Params):
-    """(m_s0 + m_u) g: the nominal tyre contact force; payload and constant force act through
-    the tyre deflection, since displacements are from the nominal equilibrium (MODEL.md 8.2)."""
+    """(m_s0 + m_u) g: the nominal tyre contact force, the unilateral tyre's floor; payload and
+    constant force act through the tyre deflection, since displacements are from the nominal
+    equilibrium (MODEL.md 8.2). The tyre loads are normalised by wheel_load (F_st) instead."""
     return (p.vehicle.ms0 + p.vehicle.mu) * p.vehicle.g
+
+
+def wheel_load(p: Params):
+    """F_st = (m_s0 + m_p w_p + m_u) g + F_c (docs/MODEL.md 8.2, 9.1): the tyre's static contact force
+    with the payload's weight and the constant force, which the tyre carries too; the normaliser of
+    every tyre load (tyre_load_rms, ride_tyre_load_rms, the spectral and envelope tyre loads)."""
+    v, c = p.vehicle, p.disturbance.constant
+    return (v.ms0 + v.payload * v.payload_weight + v.mu) * v.g + c.on * c.force
 
 
 def tyre_force(static: Static, p: Params, y, zr):

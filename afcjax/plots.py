@@ -163,7 +163,9 @@ def heatmap_figure(spec, df, metric, title=None):
         cb = fig.colorbar(mesh, ax=axes[0].tolist(), shrink=0.9, extend="max" if clip is not None else "neither")
         cb.set_label(f"{metric} ({unit})" + (f", {red} over other axes" if len(df.columns) and _n_axes(spec) > 2 else "")
                      + ("" if clip is None else f"\n{scale_note}"))
-    handles = [Patch(facecolor=FAILED_COLOR, hatch="xx", edgecolor="0.45", label="failed (diverged or max_steps)")]
+    failed = sorted(set(df.status[df.status != "ok"])) if "status" in df else []
+    handles = [Patch(facecolor=FAILED_COLOR, hatch="xx", edgecolor="0.45",
+                     label=f"failed ({', '.join(failed) if failed else 'diverged or max_steps'})")]
     if spec.plot["threshold"]:
         from matplotlib.lines import Line2D
 

@@ -38,13 +38,7 @@ C_ROWS = {name: linear.OUTPUTS.index(row) for name, row in
           (("accel", "accel"), ("travel", "travel"), ("tyre_load", "tyre_force"), ("force", "fa"))}
 
 
-def wheel_load(p):
-    """F_st = (m_s0 + m_p w_p + m_u) g + F_c (docs/MODEL.md 9.1): the tyre's static contact force with
-    the payload's weight and the constant force, which the tyre carries too; the normaliser of the
-    spectral and envelope tyre loads (model.static_wheel_load is the nominal (m_s0 + m_u) g that
-    the unilateral tyre's floor needs, as displacements are from the nominal equilibrium)."""
-    v, c = p.vehicle, p.disturbance.constant
-    return (v.ms0 + v.payload * v.payload_weight + v.mu) * v.g + c.on * c.force
+wheel_load = model.wheel_load  # F_st, the normaliser of every tyre load (docs/MODEL.md 8.2, 9.1)
 
 
 @functools.lru_cache(maxsize=1)

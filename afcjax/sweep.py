@@ -128,6 +128,10 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     have = {p.name for p in (out / "chunks").iterdir()}
     todo = (j for j in all_jobs(spec, size) if chunk_path(out, j[0], j[1]).name not in have)
     resumed = sum(1 for name in have if _is_job(name, spec, size))  # without listing every job
+    if resumed and not quiet:
+        print(f"{out}: {resumed} of {total} chunk(s) were computed by an earlier run of this file; "
+              + ("nothing to compute" if resumed == total else f"computing the other {total - resumed}")
+              + " (--overwrite recomputes them all)", flush=True)
     # Test hooks: stop after N chunks (deterministic interruption), or pause after each chunk (to kill by PID).
     stop_after = int(os.environ.get("AFCJAX_STOP_AFTER_CHUNKS", "0"))
     pause = float(os.environ.get("AFCJAX_SLOW_CHUNKS_S", "0"))
@@ -166,7 +170,9 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         warnings=spec.warnings,
         status_counts=df.groupby("controller")["status"].value_counts().unstack(fill_value=0).to_dict("index"),
     )
-    io.atomic_json(out / "meta.json", meta)
+    if count["chunks"] or not (out / "meta.json").exists():  # a run that computed nothing keeps the timing it found
+        io.atomic_json(out / "meta.json", meta)
+    df.attrs["computed_chunks"] = count["chunks"]
     write_summary(spec, df, out)
     if spec.plot["x"] is not None:  # no axis (one scenario, or samples only): no map to draw
         write_cells(spec, df, out)
@@ -359,7 +365,10 @@ def main(argv=None):
     meta = json.loads((out / "meta.json").read_text())
     if not args.quiet:
         print(pd.read_csv(out / "summary.csv").to_string(index=False))
-        print(f"{len(df)} rows in {meta['wall_time_s']:.1f} s on {meta['device_count']} device(s) -> {out}/")
+        if df.attrs.get("computed_chunks", 1):
+            print(f"{len(df)} rows in {meta['wall_time_s']:.1f} s on {meta['device_count']} device(s) -> {out}/")
+        else:
+            print(f"{len(df)} rows, all computed by an earlier run (in {meta['wall_time_s']:.1f} s) -> {out}/")
     return 0
 
 

@@ -2,7 +2,8 @@
 solves one trial of a batch and returns the next trial's M^ knots; Python repeats it J times.
 
 The disturbances, road and sensor-noise seeds are parameters of the lane, so every trial sees
-the same ones: the repetition ILC relies on. A lane whose trial fails (diverged, max_steps) keeps
+the same ones: the repetition ILC relies on. A lane whose trial fails (diverged, max_steps, or
+mhat_nonpositive: the trial ran with an estimated mass M^ <= 0 somewhere, which no body has) keeps
 that status, with NaN metrics, for the rest of its trials; its learning stops there.
 """
 from __future__ import annotations
@@ -101,6 +102,7 @@ def run(static: P.Static, p: P.Params, trials: int, f_q_max: float, on_trial=Non
     for j in range(trials):
         out, status, steps, knots = step(p, knots)
         status = np.asarray(status)
+        status = np.where((status == dopri.OK) & ~(np.asarray(out["mhat_min"]) > 0), M.MHAT_NONPOSITIVE, status)
         stopped = failed >= 0
         failed = np.where(~stopped & (status != dopri.OK), status, failed)
         for k in TRIAL_METRICS:
@@ -112,9 +114,19 @@ def run(static: P.Static, p: P.Params, trials: int, f_q_max: float, on_trial=Non
     return {k: np.stack(v) for k, v in hist.items()}
 
 
-def converged(e_rms: np.ndarray, status: np.ndarray, tol: float = 0.05) -> np.ndarray:
+MASS_DRIFT = 0.01  # a settled estimate: its min, mean and max each move by at most 1% over the last trial
+
+
+def converged(e_rms: np.ndarray, status: np.ndarray, mhat=(), tol: float = 0.05) -> np.ndarray:
     """Per lane (columns of (trials, lanes)): the last trial's e_rms within `tol` of the best trial's,
-    with no failed trial (docs/MODEL.md 8.6)."""
+    with no failed trial, and the estimate settled: each of `mhat` (the trials' min, mean and max
+    of M^_j(t)) within MASS_DRIFT of itself from the last trial but one (docs/MODEL.md 8.6). A flat
+    e_rms alone calls a lane converged while M^ still drifts: under forgetting without the window,
+    min M^ still falls by 4% a trial at trial 19 while e_rms moves by 0.05%."""
     ok = (status == dopri.OK).all(axis=0)
     with np.errstate(invalid="ignore"):
-        return ok & (e_rms[-1] <= (1.0 + tol) * np.nanmin(np.where(np.isfinite(e_rms), e_rms, np.inf), axis=0))
+        out = ok & (e_rms[-1] <= (1.0 + tol) * np.nanmin(np.where(np.isfinite(e_rms), e_rms, np.inf), axis=0))
+        for m in mhat:
+            if len(m) > 1:
+                out &= np.abs(m[-1] - m[-2]) <= MASS_DRIFT * np.abs(m[-1])
+    return out

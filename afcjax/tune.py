@@ -55,29 +55,33 @@ def optimise(spec, quiet=False):
     rows, best, prev = [], (np.inf, x), None
     bar = tqdm(range(o["steps"]), desc=f"tune {spec.name}", disable=quiet, dynamic_ncols=True)
     t0 = time.perf_counter()
-    for it in bar:
-        val, grad, _ = vg_c(x)
-        val = float(val)
-        rows.append({"iteration": it, "objective": val, **{g: float(np.exp(x[i])) for i, g in enumerate(names)},
-                     "grad_norm": float(jnp.linalg.norm(grad)), "time_s": time.perf_counter() - t0})
-        bar.set_postfix(objective=f"{val:.5g}")
-        if val < best[0]:
-            best = (val, x)
-        if not np.all(np.isfinite(np.asarray(grad))):
-            break
-        if prev is not None and abs(prev - val) <= o["tol"] * abs(prev):
-            break
-        prev = val
-        if o["name"] == "adam":
-            upd, state = opt.update(grad, state, x)
-        else:
-            upd, state = lbfgs_update(grad, state, x, val)
-        x = jnp.clip(optax.apply_updates(x, upd), lo, hi)  # projection onto the bounds
+    interrupted = False
+    try:  # Ctrl-C keeps the finished iterations
+        for it in bar:
+            val, grad, _ = vg_c(x)
+            val = float(val)
+            rows.append({"iteration": it, "objective": val, **{g: float(np.exp(x[i])) for i, g in enumerate(names)},
+                         "grad_norm": float(jnp.linalg.norm(grad)), "time_s": time.perf_counter() - t0})
+            bar.set_postfix(objective=f"{val:.5g}")
+            if val < best[0]:
+                best = (val, x)
+            if not np.all(np.isfinite(np.asarray(grad))):
+                break
+            if prev is not None and abs(prev - val) <= o["tol"] * abs(prev):
+                break
+            prev = val
+            if o["name"] == "adam":
+                upd, state = opt.update(grad, state, x)
+            else:
+                upd, state = lbfgs_update(grad, state, x, val)
+            x = jnp.clip(optax.apply_updates(x, upd), lo, hi)  # projection onto the bounds
+    except KeyboardInterrupt:
+        interrupted = True
     bar.close()
     hist = pd.DataFrame(rows)
     gains = {g: float(np.exp(best[1][i])) for i, g in enumerate(names)}
     info = dict(compile_s=compile_s, scenarios=n, iterations=len(rows), simulations=len(rows) * n,
-                tangents=len(names), static=static, batch=batch, f=core.jit(f), names=names)
+                tangents=len(names), static=static, batch=batch, f=core.jit(f), names=names, interrupted=interrupted)
     return hist, gains, info
 
 
@@ -128,7 +132,7 @@ def main(argv=None):
                                  "Writes results/tune-<name>/.")
     ap.add_argument("file", help="tune file (YAML), e.g. sweeps/tune_pd.yaml")
     ap.add_argument("--out", type=Path, help="output folder (default results/tune-<name>)")
-    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
 
     def work():
@@ -167,7 +171,15 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("\ninterrupted; nothing written", file=sys.stderr)
         return 130
+    if not len(hist):
+        print("\ninterrupted before the first iteration; nothing written", file=sys.stderr)
+        return 130
     table = write_outputs(spec, hist, gains, info, out)
+    if info["interrupted"]:
+        print(f"\ninterrupted after {info['iterations']} iteration(s): the best gains so far are in {out}/tuned.yaml "
+              "(history.csv holds every finished step); rerun the same command to tune again, or start from them "
+              "(tune.<gain>.init)", file=sys.stderr)
+        return 130
     print(table.to_string(index=False))
     print(f"{info['iterations']} iterations x {info['scenarios']} scenarios = {info['simulations']} simulations "
           f"(forward mode, {info['tangents']} tangents each); compile {info['compile_s']:.1f} s -> {out}/")

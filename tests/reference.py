@@ -248,7 +248,7 @@ def run(controller, loop="filtered", mass="ilc", t_end=20.0, rtol=1e-11, atol=1e
     ms = p["ms0"] + p["payload"]
     var_ft = max(quad["ft2"] / T - (quad["ft"] / T) ** 2, 0.0)
     after = grid >= 2.0
-    wheel = (ms + p["mu"]) * p["g"]
+    wheel = (ms + p["mu"]) * p["g"] + p["Fc"]  # F_st: the static contact force, payload and constant force included
     ride = {}
     if p["ride"]:
         Tw, inw = T - tw, grid >= tw
@@ -261,7 +261,7 @@ def run(controller, loop="filtered", mass="ilc", t_end=20.0, rtol=1e-11, atol=1e
         zs_min=g["zs"].min(), zs_max=g["zs"].max(), zs_final=last[0],
         e_rms=np.sqrt(quad["e2"] / T), e_max_after_2s=np.abs(g["e"][after]).max(), e_ss=quad["ess"] / min(2.0, T),
         itae=quad["te"], accel_rms=np.sqrt(quad["a2"] / T), accel_peak=np.abs(g["acc"]).max(),
-        travel_max=np.abs(g["zs"] - g["zu"]).max(), tyre_load_rms=np.sqrt(var_ft) / ((ms + p["mu"]) * p["g"]),
+        travel_max=np.abs(g["zs"] - g["zu"]).max(), tyre_load_rms=np.sqrt(var_ft) / wheel,
         fa_peak=np.abs(g["fa"]).max(), fa_rms=np.sqrt(quad["f2"] / T),
         mhat_min=g["M"].min(), mhat_max=g["M"].max(), mhat_final=last[5],
     ), g

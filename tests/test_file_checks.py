@@ -108,3 +108,45 @@ def test_compare_refuses_a_run_shorter_than_its_ride_window(tmp_path, capsys):
                     + "model: {t_end: 5.0}\n")
     assert compare.main([str(tune), "--out", str(tmp_path / "out")]) == 2
     assert "t_w = onset + fade + ride.delay = 6 s" in capsys.readouterr().err
+
+
+def test_a_rerun_computes_nothing_says_so_and_keeps_meta(tmp_path, capsys):
+    from afcjax import sweep
+
+    f = tmp_path / "s.yaml"
+    f.write_text("name: two\nmodel: {t_end: 0.5}\ncontrollers: [pd]\naxes:\n  vehicle.payload: {values: [0, 100]}\n")
+    out = tmp_path / "out"
+    assert sweep.main([str(f), "--out", str(out), "-q"]) == 0
+    meta = (out / "meta.json").read_bytes()
+    capsys.readouterr()
+    assert sweep.main([str(f), "--out", str(out)]) == 0
+    said = capsys.readouterr().out
+    assert "1 of 1 chunk(s) were computed by an earlier run" in said and "nothing to compute" in said
+    assert "all computed by an earlier run" in said and (out / "meta.json").read_bytes() == meta
+
+
+def test_ctrl_c_in_tune_keeps_the_finished_steps(tmp_path, monkeypatch, capsys):
+    """A KeyboardInterrupt at the third update (as Ctrl-C would raise it) exits 130 with the best gains so far."""
+    import optax
+    import pandas as pd
+    import yaml
+
+    from afcjax import tune
+
+    f = tmp_path / "t.yaml"
+    f.write_text("name: t\ncontroller: pd\nmodel: {t_end: 1.0}\ntune:\n  kp: {init: 0.3, bounds: [0.1, 1.0]}\n"
+                 "objective: {weights: {e_rms: 1.0}}\noptimizer: {name: adam, learning_rate: 0.1, steps: 10, tol: 0}\n")
+    calls, real = [], optax.apply_updates
+
+    def interrupt_third(x, u):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(x, u)
+
+    monkeypatch.setattr(optax, "apply_updates", interrupt_third)
+    assert tune.main([str(f), "--out", str(tmp_path / "out"), "-q"]) == 130
+    assert "interrupted after 3 iteration(s)" in capsys.readouterr().err
+    hist = pd.read_csv(tmp_path / "out" / "history.csv")
+    tuned = yaml.safe_load((tmp_path / "out" / "tuned.yaml").read_text())["base"]["gains"]["kp"]
+    assert len(hist) == 3 and tuned == pytest.approx(hist.kp[hist.objective.idxmin()], rel=1e-7)  # csv: 8 digits

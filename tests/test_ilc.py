@@ -152,7 +152,11 @@ def test_runaway_learning_is_a_status_not_a_crash(forgetting_batch):
     summary = ilc.summarise(df)
     row = summary[summary.scenario == 5].iloc[0]
     assert not row.converged and row.status == bad.status.iloc[0]
-    assert summary[summary.scenario < 5].converged.all()
+    assert summary[summary.scenario < 2].converged.all()  # gamma = 1: M^ never moves
+    for s in (2, 3, 4):  # still learning after 4 trials: e_rms flat, but M^'s peak still moves by more than 1%
+        g = df[df.scenario == s].sort_values("trial")
+        drift = abs(g.mhat_max.iloc[-1] - g.mhat_max.iloc[-2]) / g.mhat_max.iloc[-1]
+        assert drift > 0.01 and not summary[summary.scenario == s].converged.iloc[0], (s, drift)
 
 
 def test_learning_curve_does_not_depend_on_chunking(forgetting_batch):
@@ -182,8 +186,23 @@ def test_cli_run_and_the_worked_example_of_model_md(tmp_path):
     drops = -np.diff(lit)
     assert np.all((drops > 55) & (drops < 62)), drops
     assert lit[4] > 0 > lit[5]
+    status = df[df.scenario == 0].sort_values("trial").status.to_list()
+    assert status == ["ok"] * 5 + ["mhat_nonpositive"]  # the trial that ran with M^ < 0 says so
     window = df[df.scenario == 1].sort_values("trial").mhat_min.to_numpy()
     assert window.min() > 250
     summary = pd.read_csv(tmp_path / "out" / "summary.csv")
     assert list(summary["trial.t_l"]) == [0.0, 2.0] and "converged" in summary
     assert (tmp_path / "out" / "learning_curves.png").stat().st_size > 10_000
+
+
+def test_converged_needs_a_settled_estimate():
+    """e_rms flat within 5% is not enough: an estimate still moving by 3% a trial has not converged."""
+    from afcjax import trials as T
+
+    e = np.array([[4.0e-3], [3.9e-3], [3.9e-3], [3.9e-3]])
+    ok = np.zeros((4, 1), int)
+    settled, drifting = np.array([[290.0], [250.0], [240.0], [239.0]]), np.array([[290.0], [200.0], [130.0], [126.0]])
+    assert T.converged(e, ok, [settled])[0] and not T.converged(e, ok, [drifting])[0]
+    assert not T.converged(e, ok, [settled, drifting])[0]  # min, mean, max: each must settle
+    assert T.converged(e, ok)[0]  # without M^, the e_rms criterion alone
+    assert not T.converged(e, ok + np.array([[0], [0], [2], [0]]), [settled])[0]  # a failed trial

@@ -1,6 +1,7 @@
 """Physical invariants of the quarter car and its controllers (MODEL.md sections 1-4)."""
 import jax.numpy as jnp
 import numpy as np
+import pytest
 from scipy.integrate import solve_ivp
 
 import afcjax
@@ -111,3 +112,17 @@ def test_fast_sine_matches_numpy():
     f32 = sin2pi(jnp.asarray(s32))
     ref32 = np.sin(2 * np.pi * (s32.astype(float) - np.round(s32.astype(float))))  # same float32 inputs
     assert f32.dtype == jnp.float32 and np.max(np.abs(np.asarray(f32) - ref32)) < 1e-6
+
+
+@pytest.mark.parametrize("controller", ["passive", "pd", "afc"])
+def test_the_tyre_carries_f_st_whatever_the_controller(controller):
+    """F_st (model.wheel_load, the normaliser of every tyre load) against a simulated run: once the car has
+    settled on a flat road, the contact force (m_s0 + m_u) g + k_t (z_r - z_u) is the weight with the payload
+    plus the constant force, whatever the actuator does (its force acts between body and wheel)."""
+    over = {"vehicle.payload": 150.0, "disturbance.harmonic.on": 0.0, "disturbance.constant.force": 3500.0}
+    r = afcjax.simulate(controller, road="flat", t_end=20.0, trajectory_dt=0.01, overrides=over)
+    v = r.params.vehicle
+    contact = (v.ms0 + v.mu) * v.g + v.kt * (np.asarray(r.traj["zr"])[0, -1] - np.asarray(r.traj["zu"])[0, -1])
+    f_st = (290.0 + 150.0 + 59.0) * 9.81 + 3500.0
+    assert float(np.squeeze(model.wheel_load(r.params))) == pytest.approx(f_st, rel=1e-15)
+    assert float(np.squeeze(contact)) == pytest.approx(f_st, rel=1e-6)

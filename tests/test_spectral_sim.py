@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import afcjax
-from afcjax import params as P, spectral
+from afcjax import spectral
 
 SEEDS = np.arange(16.0)
 BASE = {"disturbance.harmonic.on": 0.0, "disturbance.road.gd0": 256e-6, "disturbance.road.speed": 20.0, "ride.delay": 4.0}
@@ -17,11 +17,8 @@ def test_band_metrics_equal_the_seed_mean_of_simulated_roads(controller, kw):
                         **kw).metrics
     assert (r.status == "ok").all()
     band = spectral.analyse(controller, overrides=BASE, road="band", **kw).iloc[0]
-    v = P.Vehicle()
-    # ride_tyre_load_rms is per (m_s + m_u) g (section 8.2); the spectral one per F_st (section 5, 9.1)
-    per_fst = (v.ms0 + v.mu) * v.g / spectral.wheel_load(P.Params())
-    sim = {"spectral_accel_rms": r.ride_accel_rms, "spectral_aw": r.aw,
-           "spectral_tyre_load_rms": r.ride_tyre_load_rms * per_fst, "spectral_travel_rms": r.ride_travel_rms}
+    sim = {"spectral_accel_rms": r.ride_accel_rms, "spectral_aw": r.aw,  # both tyre loads per F_st (MODEL.md 8.2)
+           "spectral_tyre_load_rms": r.ride_tyre_load_rms, "spectral_travel_rms": r.ride_travel_rms}
     for k, x in sim.items():
         x = np.asarray(x)
         se = x.std(ddof=1) / np.sqrt(len(x))
