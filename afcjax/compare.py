@@ -107,7 +107,13 @@ def main(argv=None):
     except (io.FileError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    table = pd.DataFrame([run_one(s, g) for s, g in zip(specs, gains)])
+    rows = []
+    for i, (s, g) in enumerate(zip(specs, gains)):  # each: a compile and the batch, then the nominal run
+        n = len(next(iter(s.scenarios().values()), [0]))
+        print(f"[{i + 1}/{len(specs)}] {label(s)}: tuned gains on the {n}-scenario batch and the nominal scenario ...",
+              flush=True)
+        rows.append(run_one(s, g))
+    table = pd.DataFrame(rows)
     args.out.mkdir(parents=True, exist_ok=True)
     io.atomic_write(args.out / "tuned_vs_tuned.csv", lambda p: table.to_csv(p, index=False, float_format="%.6g"))
     print(table.to_string(index=False))

@@ -29,6 +29,7 @@ class Law(NamedTuple):
     integral_gain: Callable | None = None  # (Params) -> dF/d(int e), for anti-windup; None: no integrator
     prepare: Callable | None = None  # (Params, dtype) -> (data, ok) once per lane (p.law_k, p.law_ok); ok False: failed
     declares: dict = {}  # new gains: {name: declare.param(...)}, added to params.Gains
+    scaled: tuple = ()  # gains that act only through their product with ka (tuning ka with them is redundant)
 
 
 def pd(p, m: Measured):
@@ -60,11 +61,27 @@ def _lqi_gain(p, dtype):
 
 
 LAWS = {
-    "pd": Law(pd, ("kp", "kd", "ka")),
-    "pid": Law(pid, ("kp", "kd", "ka", "ki", "antiwindup"), ("integ",), lambda p: p.gains.ka * p.gains.ki),
+    "pd": Law(pd, ("kp", "kd", "ka"), scaled=("kp", "kd")),
+    "pid": Law(pid, ("kp", "kd", "ka", "ki", "antiwindup"), ("integ",), lambda p: p.gains.ka * p.gains.ki,
+               scaled=("kp", "kd", "ki")),
     "lqi": Law(lqi, ("q1", "q2", "q3", "q4", "q5", "ru", "antiwindup"), ("integ",), lambda p: -p.law_k[4], _lqi_gain),
-    "hook": Law(hook, ("kp", "ka", "c_sky", "c_gnd")),
+    "hook": Law(hook, ("kp", "ka", "c_sky", "c_gnd"), scaled=("kp",)),
 }
+STATES = ("integ",)  # the extra states model.py integrates for a law (int e dt)
+
+
+def _check(name: str, law: Law, known_gains) -> None:
+    if not callable(law.force):
+        raise ValueError(f"law {name!r}: force must be a function (Params, Measured) -> F")
+    unknown = [g for g in law.gains if g not in known_gains and g not in law.declares]
+    if unknown:
+        raise ValueError(f"law {name!r} reads gains that no one declares: {', '.join(unknown)} "
+                         "(declare them in Law.declares)")
+    bad = [s for s in law.states if s not in STATES]
+    if bad:
+        raise ValueError(f"law {name!r}: unknown states {', '.join(bad)}; model.py integrates {', '.join(STATES)}")
+    if "integ" in law.states and law.integral_gain is None:
+        raise ValueError(f"law {name!r} has an integral state and needs integral_gain (for anti-windup)")
 
 
 def register(name: str, law: Law) -> None:
@@ -74,12 +91,15 @@ def register(name: str, law: Law) -> None:
 
     if name in LAWS or name in ("passive", "afc"):
         raise ValueError(f"a law named {name!r} exists already")
+    _check(name, law, {f.name for f in params.dataclasses.fields(params.Gains)})
     LAWS[name] = law
     try:
         params.rebuild()
-    except ValueError:
+    except BaseException:
         del LAWS[name]
+        params.rebuild()
         raise
+    _forget_programs()
 
 
 def unregister(name: str) -> None:
@@ -88,3 +108,14 @@ def unregister(name: str) -> None:
 
     del LAWS[name]
     params.rebuild()
+    _forget_programs()
+
+
+def _forget_programs() -> None:
+    """Compiled programs are cached per static configuration (the law's name): a law registered
+    again under that name must not reuse the old one's."""
+    from . import core, parallel, trials
+
+    for cache in (core.compiled, parallel.sharded, trials.compiled):
+        cache.cache_clear()
+    trials._EXECUTABLES.clear()

@@ -143,6 +143,16 @@ def finalize_static(static: P.Static, p: P.Params) -> P.Static:
     return resolve_auto(static, lambda path: P.get_path(p, path))
 
 
+def configure(static: P.Static, overrides: dict | None = None, dtype: str = "float64"):
+    """The user's choices (`static`) and dotted-path overrides (derived axes allowed) -> (static with
+    its automatic settings decided, batch Params, n), with every check made. The one way in for
+    simulate, ilc.learn, linear.analyse, spectral.analyse and tuning."""
+    P.check_static(static)
+    p, n = batch_params(P.resolve_derived(dict(overrides or {})), dtype=dtype)
+    P.check_params(p, static)
+    return resolve_auto(static, lambda path: P.get_path(p, path)), p, n
+
+
 def batch_params(overrides: dict | None = None, base: P.Params | None = None, dtype="float64"):
     """Params whose leaves are all arrays of one batch shape (n,), from dotted-path overrides."""
     p = P.with_overrides(base or P.Params(), overrides or {})
@@ -198,13 +208,10 @@ def simulate(
         raise ValueError(f"trajectory_dt must be a positive multiple of dt_save={dt_save}; got {trajectory_dt}")
     static = P.Static(controller, loop, mass, road, float(t_end), float(dt_save), stride, max_steps=max_steps,
                       dtype=dtype, ride=ride, road_lines=int(road_lines), outer=outer)
-    P.check_static(static)
     if mass == "ilc-trial":
         raise ValueError("mass 'ilc-trial' repeats the run over trials: use afcjax.ilc.learn(...) or "
                          "python -m afcjax.ilc FILE (docs/MODEL.md 8.6)")
-    p, n = batch_params(overrides, dtype=dtype)
-    P.check_params(p, static)
-    static = finalize_static(static, p)
+    static, p, _ = configure(static, overrides, dtype)
     out = compiled(static)(p)
     return Result(to_frame(out, static), *_trajectory(out, static), p)
 

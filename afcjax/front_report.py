@@ -19,10 +19,8 @@ VALIDATION = ("aw", "ride_tyre_load_rms", "ride_travel_rms", "liftoff_share", "f
 
 def lanes(spec):
     """(static, (lanes,) Params) of the tuning batch."""
-    over = P.resolve_derived({**spec.base, **spec.scenarios()})
-    batch, _ = core.batch_params(over, dtype=spec.model["dtype"])
-    P.check_params(batch, spec.static)
-    return core.finalize_static(spec.static, batch), batch
+    static, batch, _ = core.configure(spec.static, {**spec.base, **spec.scenarios()}, spec.model["dtype"])
+    return static, batch
 
 
 def short(path):

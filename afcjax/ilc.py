@@ -76,10 +76,7 @@ def learn(trials: int = 10, *, loop: str = "filtered", outer: str = "pd", road: 
     overrides = dict(overrides or {})
     overrides.update({k.replace("__", "."): v for k, v in kw.items()})
     static = P.Static("afc", loop, "ilc-trial", road, float(t_end), float(dt_save), dtype=dtype, outer=outer)
-    P.check_static(static)
-    p, n = core.batch_params(overrides, dtype=dtype)
-    P.check_params(p, static)
-    static = core.finalize_static(static, p)
+    static, p, n = core.configure(static, overrides, dtype)
     f_q_max = float(np.max(np.asarray(p.trial.f_Q)))
     size = T.chunk_size(static, n, chunk_size)
     frames = []

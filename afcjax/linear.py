@@ -227,11 +227,7 @@ def to_control(lin: Linearised, lane: int = 0):
 def analyse(controller: str = "afc", *, loop: str = "filtered", mass: str = "ilc", outer: str = "pd",
             overrides: dict | None = None) -> tuple[Linearised, dict]:
     """(Linearised, metrics) for a batch given by dotted-path overrides, like simulate()."""
-    static = P.Static(controller, loop, mass, outer=outer)
-    P.check_static(static)
-    p, _ = core.batch_params(P.resolve_derived(dict(overrides or {})))
-    P.check_params(p, static)
-    static = core.finalize_static(static, p)
+    static, p, _ = core.configure(P.Static(controller, loop, mass, outer=outer), overrides)
     lin = linearise(static, p)
     return lin, metrics(lin)
 

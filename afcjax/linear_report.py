@@ -192,12 +192,14 @@ def main(argv=None):
     from .plots import plt
 
     args.out.mkdir(parents=True, exist_ok=True)
+    print(f"linearising {len(controllers)} configuration(s): modes and frequency responses ...", flush=True)
     modes, frf, models = tables(controllers, overrides)
     io.atomic_write(args.out / "modes.csv", lambda p: modes.to_csv(p, index=False, float_format="%.8g"))
     io.atomic_write(args.out / "frf.csv", lambda p: frf.to_csv(p, index=False, float_format="%.6g"))
     continuous = frf.magnitude.notna().any()  # the sampled loop has no frequency response
     figs = {"bode": bode_figure(frf)} if continuous else {}
     figs["poles"] = pole_figure(models)
+    print("wheel-hop damping over M^_0 / m_s and the filter time constant ...", flush=True)
     figs["wheel_hop_damping"], wh = wheel_hop_figure()
     io.atomic_write(args.out / "wheel_hop_damping.csv", lambda p: wh.to_csv(p, index=False, float_format="%.6g"))
     lin_cells, sim_cells = Path("results/afc_mass_linear/cells.csv"), Path("results/afc_mass/cells.csv")

@@ -122,8 +122,7 @@ def noise_channels(static: Static) -> tuple:
     Static.noise names (the channels with a nonzero RMS somewhere in the batch; None: all)."""
     if static.sensors is False or static.law is None:
         return ()
-    read = sensors.CHANNELS if static.controller == "afc" else ("position", "velocity")
-    return tuple(c for c in read if static.noise is None or c in static.noise)
+    return tuple(c for c in sensors.read_channels(static.afc) if static.noise is None or c in static.noise)
 
 
 def _prepared(static: Static, p: Params) -> Prepared:

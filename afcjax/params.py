@@ -16,6 +16,7 @@ import numpy as np
 from typing import NamedTuple
 
 from .controllers import LAWS
+from .sensors import read_channels
 from .declare import FINITE, NONNEGATIVE, POSITIVE, SWITCH, UNIT_INTERVAL, Rule, Spec, above, group, integer, param
 
 LOOPS = ("filtered", "ideal", "sampled")
@@ -423,9 +424,14 @@ def applies(where, static: Static) -> bool:
         return any(applies(w, static) for w in where)
     special = {"ride": lambda: ride_on(static), "law": lambda: static.law,  # ride: the automatic choice too
                "driven": lambda: static.law is not None, "controller_is_afc": lambda: static.afc,
-               "noisy": lambda: static.noise is None or bool(static.noise)}  # noise: resolved by core.resolve_auto
+               "noisy": lambda: _noisy(static)}
     field_of = lambda k: special[k]() if k in special else getattr(static, k)
     return all(field_of(k) in v for k, v in where.items())
+
+
+def _noisy(static: Static) -> bool:
+    """Some noise the configuration reads is on (Static.noise, resolved by core.resolve_auto; None: maybe)."""
+    return static.noise is None or any(c in static.noise for c in read_channels(static.afc))
 
 
 def ride_on(static: Static) -> bool:
@@ -572,7 +578,14 @@ def rebuild() -> None:
     """Generate the tables (paths, units, rules, the use table, controller names) from the
     declarations above and controllers.LAWS; run at import and by controllers.register."""
     global Gains, PATHS, SPECS, UNITS, USES, LINEAR_UNREAD, CONTROLLERS, OUTERS
-    extra = {name: f for law in LAWS.values() for name, f in law.declares.items()}
+    extra = {}
+    for law in LAWS.values():
+        for name, f in law.declares.items():
+            if name in extra and extra[name].metadata != f.metadata:
+                raise ValueError(f"two registered laws declare gain {name!r} differently; declare it once")
+            if "spec" not in f.metadata:
+                raise ValueError(f"gain {name!r} must be declared with declare.param(...)")
+            extra[name] = f
     clash = set(extra) & {f.name for f in dataclasses.fields(_DECLARED_GAINS)}
     if clash:
         raise ValueError(f"a registered law declares gains that exist already: {', '.join(sorted(clash))}")
@@ -586,6 +599,8 @@ def rebuild() -> None:
         reads = spec.reads
         if reads is None and path.startswith("gains.") and path in SPECS:
             reads = _law_reads(path.partition(".")[2])
+            if not reads["law"]:
+                raise ValueError(f"{path} has no `reads` and no law lists it among its gains: nothing would read it")
         if reads is not None:
             USES[path] = reads
     LINEAR_UNREAD = tuple(p for p, s in decl.items() if not s.linear)

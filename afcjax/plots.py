@@ -8,7 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 STYLE = {"pd": dict(color="tab:red", label="PD"), "afc": dict(color="tab:blue", label="AFC + PD (ILC)"),
-         "passive": dict(color="0.5", ls=":", label="passive")}
+         "passive": dict(color="0.5", ls=":", label="passive"), "hook": dict(color="tab:green", label="hook")}
 
 # name, quantity, y label, time window (s)
 PAPER_FIGURES = [

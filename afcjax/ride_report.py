@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -72,7 +73,7 @@ def comfort_vs_holding_figure(df: pd.DataFrame):
     for label, g in ok.groupby("controller", sort=False):
         style = dict(plots.STYLE.get(label, {"label": label}))
         ax.scatter(g.ride_tyre_load_rms, g.aw, s=10, alpha=0.6, color=style.get("color"), label=style["label"])
-    ax.set_xlabel("tyre-load RMS / static wheel load (window)")
+    ax.set_xlabel("tyre-load RMS / static wheel load $F_{st}$ (window)")
     ax.set_ylabel("$a_w$, ISO 2631-1 Wk-weighted RMS (m/s$^2$)")
     ax.set_title("Comfort against road holding, one point per scenario\n(class C, 10-40 m/s, payload 0-500 kg)")
     ax.axvline(1.0, color="0.4", ls=":", lw=1)
@@ -82,9 +83,14 @@ def comfort_vs_holding_figure(df: pd.DataFrame):
     return fig
 
 
-def traces(t_end=36.0, dt=0.002):
+def traces(t_end=36.0, dt=0.002, say=lambda _: None):
     """Trajectories on the class C road at 20 m/s, seed 0, for each controller."""
-    return {c: simulate(c, road="iso8608", t_end=t_end, overrides=TRACE, trajectory_dt=dt) for c in CONTROLLERS}
+    out = {}
+    for c in CONTROLLERS:
+        t0 = time.perf_counter()
+        out[c] = simulate(c, road="iso8608", t_end=t_end, overrides=TRACE, trajectory_dt=dt)
+        say(f"  {c}: {t_end:g} s on class C in {time.perf_counter() - t0:.0f} s (compile included)")
+    return out
 
 
 def trace_figure(runs, window=(6.0, 10.0)):
@@ -133,7 +139,9 @@ def main(argv=None):
     ap.add_argument("--sweep", type=Path, default=Path("results/ride"),
                     help="a finished ride sweep's folder, for comfort_vs_holding.png (default results/ride)")
     ap.add_argument("--out", type=Path, default=Path("results/ride"), help="where the PNGs go (default results/ride)")
+    ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     a = ap.parse_args(argv)
+    say = (lambda *_: None) if a.quiet else (lambda m: print(m, flush=True))
     if io.refuse_out(a.out):
         return 2
     a.out.mkdir(parents=True, exist_ok=True)
@@ -143,13 +151,14 @@ def main(argv=None):
         figs["comfort_vs_holding"] = comfort_vs_holding_figure(pd.read_parquet(table))
     else:
         print(f"no {table}: run `python -m afcjax.sweep sweeps/ride.yaml` first for comfort_vs_holding.png")
-    runs = traces()
+    say(f"class C traces for {', '.join(CONTROLLERS)} (36 s each, trajectories every 2 ms) ...")
+    runs = traces(say=say)
     figs["trace_class_c"] = trace_figure(runs)
     figs["response_psd"] = response_psd_figure(runs)
     for name, fig in figs.items():
         fig.savefig(a.out / f"{name}.png", dpi=110)
         plt.close(fig)
-        print(a.out / f"{name}.png")
+        say(str(a.out / f"{name}.png"))
     return 0
 
 

@@ -18,8 +18,15 @@ import jax.numpy as jnp
 from .trig import cos2pi, line_sum, sin2pi
 
 CHANNELS = ("accel", "force", "position", "velocity")
+OUTER_CHANNELS = ("position", "velocity")  # what the outer law reads; AFC's estimate reads all CHANNELS
+
 LINES = 32
 _CONTINUOUS = 2**32 - 1  # fold_in tag of the continuous phases; sample indices stay far below it
+
+
+def read_channels(afc: bool) -> tuple:
+    """The sensor channels a configuration reads."""
+    return CHANNELS if afc else OUTER_CHANNELS
 
 
 def _key(seed):

@@ -452,6 +452,9 @@ def load(path, *, force=False, kind="sweep") -> SweepSpec:
     resolved = [c._replace(static=static_for(spec, ctrl)) for c, ctrl in zip(cases, controllers)]
     also = P.SPECTRAL_READS if spectral else ()
     spec.warnings = checks.unused(space, resolved, also)
+    if "metrics" in d and "e_max_after_2s" in mets and model["t_end"] <= 2.0:
+        spec.warnings.append(f"metrics: e_max_after_2s is measured after 2 s; with model.t_end {model['t_end']:g} s it "
+                             "is NaN in every row")
     spec.warnings += [f"base.{p} is set but no controller of this sweep ({', '.join(c.label for c in cases)}) reads "
                       "it: it changes nothing" for p in spec.base
                       if p not in also and not any(P.uses(c.static, p) for c in resolved)]

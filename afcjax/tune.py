@@ -14,17 +14,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import core, io, params as P, tunefile
+from . import core, io, tunefile
 from .objective import make_objective, value_and_grad
 
 
 def build(spec):
     """(static, batch params, jitted value-and-grad, value) for a tune spec (the value is not
     jitted: it is called inside the jitted L-BFGS update, and compiler options go on the outer jit)."""
-    over = P.resolve_derived({**spec.base, **spec.scenarios()})
-    batch, n = core.batch_params(over, dtype=spec.model["dtype"])
-    P.check_params(batch, spec.static)
-    static = core.finalize_static(spec.static, batch)
+    static, batch, n = core.configure(spec.static, {**spec.base, **spec.scenarios()}, spec.model["dtype"])
     names = tuple(spec.tune)
     f = make_objective(static, batch, names, spec.weights, spec.limits, spec.penalty, spec.aggregate,
                        spec.aggregate_param)

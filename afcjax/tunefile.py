@@ -4,6 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from . import checks, frontfile, params as P
+from .controllers import LAWS
 from .io import check_keys, number
 from .objective import AGGREGATES, WEIGHTABLE
 from .scenarios import Space
@@ -145,6 +146,10 @@ def load(path) -> TuneSpec:
     if space.n > 4096:
         raise doc.error("batch", f"{space.n} scenarios; at most 4096 per tuning batch (each step simulates all of them)")
     model = _model(doc, d.get("model"))
+    for part, names in (("weights", weights), ("limits", limits)):
+        if "e_max_after_2s" in names and model["t_end"] <= 2.0:
+            raise doc.error(f"objective.{part}.e_max_after_2s", f"is measured after 2 s, but model.t_end is "
+                            f"{model['t_end']:g} s: it has no value (NaN); lengthen t_end or drop it")
     if "spectral_road" in (d.get("model") or {}):
         raise doc.error("model.spectral_road", "is read by the spectral metrics of linear-only sweeps; a tune file "
                         "simulates its batch; a front: section always uses the rational road (docs/MODEL.md 9.4)")
@@ -156,8 +161,8 @@ def load(path) -> TuneSpec:
     broken = checks.first_broken(space, case, "batch.samples.ranges" if samples else "batch.axes")
     if broken:
         raise doc.error(broken.key, broken.message)
-    scaled = sorted({"kp", "kd", "ki"} & set(tuned))
-    if "ka" in tuned and scaled and static.law in ("pd", "pid", "hook"):
+    scaled = sorted(set(LAWS[static.law].scaled if static.law else ()) & set(tuned))
+    if "ka" in tuned and scaled:
         warnings_ka = [f"tune.ka: only K_a times {', '.join(scaled)} acts under {static.law}, so ka and "
                        f"{', '.join(scaled)} are redundant: the optimiser slides along the redundancy, often to a bound; "
                        "hold ka and tune the others (a front: section does)"]

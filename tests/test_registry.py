@@ -69,7 +69,7 @@ def test_registered_law_in_a_sweep_file_warns_only_for_the_others(law, tmp_path)
     spec = sweepfile.load(f)
     assert len(spec.warnings) == 1 and "gains.c_body" in spec.warnings[0] and "'pd'" in spec.warnings[0]
     f.write_text(f.read_text().replace("[0, 400]", "[0, -1]"))
-    with pytest.raises(Exception, match="gains.c_body"):
+    with pytest.raises(ValueError, match=r"gains.c_body.*must be a number >= 0"):
         sweepfile.load(f)
 
 
@@ -89,6 +89,10 @@ def test_registered_gain_is_tunable(law, tmp_path):
         """))
     spec = tunefile.load(f)
     assert list(spec.tune) == ["c_body"]
+    from afcjax import tune
+
+    hist, gains, _ = tune.optimise(spec, quiet=True)  # the tuner itself moves the new gain
+    assert len(hist) == 2 and hist.c_body[1] != hist.c_body[0] and 40 <= gains["c_body"] <= 4000
     batch, _ = core.batch_params(SHORT)
     static = core.finalize_static(P.Static(law, t_end=2.0), batch)
     obj = make_objective(static, batch, ("c_body",), {"e_rms": 1.0}, {}, 1.0, "mean", 0.0)
@@ -117,10 +121,28 @@ def test_tables_are_generated_from_the_declarations():
 def test_register_refuses_a_name_or_gain_that_exists():
     with pytest.raises(ValueError, match="exists already"):
         controllers.register("pd", LAW)
-    clash = LAW._replace(declares={"kp": declare.param(1.0, "1")})
+    clash = LAW._replace(gains=("kp", "kd", "ka"), declares={"kp": declare.param(1.0, "1")})
     with pytest.raises(ValueError, match="exist already: kp"):
         controllers.register("other", clash)
     assert "other" not in P.CONTROLLERS and "other" not in controllers.LAWS
+    for bad, match in ((LAW._replace(gains=("kp", "typo")), "no one declares: typo"),
+                       (LAW._replace(states=("xstate",)), "unknown states xstate"),
+                       (LAW._replace(states=("integ",)), "needs integral_gain"),
+                       (LAW._replace(declares={"c_body": dataclasses.field(default=1.0)}), "declare.param")):
+        with pytest.raises(ValueError, match=match):
+            controllers.register("other", bad)
+        assert "other" not in controllers.LAWS and "gains.c_body" not in P.PATHS  # rolled back
+
+
+def test_two_laws_may_not_declare_one_gain_differently():
+    controllers.register("first", LAW)
+    try:
+        other = LAW._replace(declares={"c_body": declare.param(1.0, "N s/m", declare.FINITE)})
+        with pytest.raises(ValueError, match="declare it once"):
+            controllers.register("second", other)
+        assert P.UNITS["gains.c_body"] == "N s/m" and P.Gains.c_body == 400.0 and "second" not in controllers.LAWS
+    finally:
+        controllers.unregister("first")
 
 
 def test_parameter_reference_is_current():

@@ -179,3 +179,4 @@ threshold_linear_metric_not_asked.yaml: {expect: ["plot.threshold.metric", "'max
 ilc_threshold_not_in_summary.yaml: {cmd: ilc, expect: ["plot.threshold.metric", "'fa_peak'", "e_rms_best"]}
 name_dotdot.yaml: {expect: ["name", "naming the results folder", "'..'"]}
 capacity_without_f_max.yaml: {expect: ["plot.capacity", "actuator.f_max is not set"]}
+tune_e_max_short_run.yaml: {cmd: tune, expect: ["objective.weights.e_max_after_2s", "measured after 2 s", "NaN"]}
