@@ -6,6 +6,7 @@ import numpy as np
 
 from . import dopri
 from . import model as Mo
+from .integrals import RIDE_ROW, RUN_ROW
 from .model import ZS, extreme_names
 
 UNITS = {
@@ -57,35 +58,35 @@ def compute(sol: dopri.Solution, params, static) -> dict:
     no_mhat = not lay.has("mhat")
     if no_mhat:  # not recorded; NaN below
         hi["mhat"] = hi["mhat_neg"] = jnp.zeros_like(y[..., ZS])
-    q = lambda k: y[..., lay.quad + k]
+    q = lambda name: y[..., lay.quad + RUN_ROW[name]]
     wheel_load = Mo.wheel_load(params)  # F_st
     out = {
         "zs_min": -hi["zs_neg"],
         "zs_max": hi["zs"],
         "zs_final": y[..., ZS],
-        "e_rms": jnp.sqrt(q(Mo.E2) / T),
+        "e_rms": jnp.sqrt(q("e2") / T),
         "e_max_after_2s": hi["e_abs_after_2s"] if T > 2.0 else jnp.full_like(y[..., ZS], jnp.nan),  # no window: no value
-        "e_ss": q(Mo.ESS) / min(2.0, T),
-        "itae": q(Mo.TE),
-        "accel_rms": jnp.sqrt(q(Mo.A2) / T),
+        "e_ss": q("abs_e_last_2s") / min(2.0, T),
+        "itae": q("t_abs_e"),
+        "accel_rms": jnp.sqrt(q("accel2") / T),
         "accel_peak": hi["accel_abs"],
         "travel_max": hi["travel_abs"],
-        "tyre_load_rms": _rms_about_mean(q(Mo.FT), q(Mo.FT2), T, wheel_load),
+        "tyre_load_rms": _rms_about_mean(q("ft"), q("ft2"), T, wheel_load),
         "fa_peak": hi["fa_abs"],
-        "fa_rms": jnp.sqrt(q(Mo.F2) / T),
+        "fa_rms": jnp.sqrt(q("fa2") / T),
         "mhat_min": -hi["mhat_neg"],
         "mhat_max": hi["mhat"],
         "mhat_final": y[..., lay.row("mhat")] if not no_mhat else jnp.zeros_like(y[..., ZS]),
     }
     if lay.ride is not None:
-        w = lambda k: y[..., lay.ride + k]
+        w = lambda name: y[..., lay.ride + RIDE_ROW[name]]
         Tw = T - Mo.ride_start(params)
         out.update({
-            "aw": jnp.sqrt(w(Mo.W_A2) / Tw), "vdv": jnp.sqrt(jnp.sqrt(w(Mo.W_A4))),
-            "liftoff_share": w(Mo.W_LIFT) / Tw, "ride_accel_rms": jnp.sqrt(w(Mo.W_ACC2) / Tw),
-            "ride_tyre_load_rms": _rms_about_mean(w(Mo.W_FT), w(Mo.W_FT2), Tw, wheel_load),
-            "ride_travel_max": hi["ride_travel_abs"], "power_mean": w(Mo.W_POWER) / Tw,
-            "ride_travel_rms": _rms_about_mean(w(Mo.W_D), w(Mo.W_D2), Tw, 1.0),  # RMS of z_s - z_u about its mean
+            "aw": jnp.sqrt(w("aw2") / Tw), "vdv": jnp.sqrt(jnp.sqrt(w("aw4"))),
+            "liftoff_share": w("lifted") / Tw, "ride_accel_rms": jnp.sqrt(w("accel2") / Tw),
+            "ride_tyre_load_rms": _rms_about_mean(w("ft"), w("ft2"), Tw, wheel_load),
+            "ride_travel_max": hi["ride_travel_abs"], "power_mean": w("power") / Tw,
+            "ride_travel_rms": _rms_about_mean(w("travel"), w("travel2"), Tw, 1.0),  # RMS of z_s - z_u about its mean
         })
     ok = sol.status == dopri.OK
     for k, val in out.items():

@@ -12,11 +12,11 @@ states cost the others nothing.
   padded with zero rows to a multiple of 8 (XLA CPU fuses a concatenate of at most 8 operands
   with the arithmetic that feeds it: +18% throughput over one-row stacks, benchmarks/NOTES.md);
   with ride metrics on (params.ride_on), 8 Wk filter states (ride.py), in the error norm;
-  then the quadratures of the metrics (left out of the error norm): int e^2, int t|e|, int accel^2,
-  int fa^2, int Ft, int Ft^2, int |e| over the last 2 s, spare;
-  with ride metrics, two blocks of windowed ride quadratures over [t_w, t_end]: int a_w^2, int a_w^4,
-  int accel^2, int Ft, int Ft^2, liftoff time, int |F_a (vs - vu)|, int d, int d^2 (d = z_s - z_u),
-  then spares.
+  then the quadratures of the metrics (left out of the error norm), one row per integral of
+  integrals.RUN (int e^2, int t|e|, int accel^2, int fa^2, int Ft, int Ft^2, int |e| over the last
+  2 s), padded to a block; with ride metrics, one row per windowed integral of integrals.RIDE over
+  [t_w, t_end] (int a_w^2, int a_w^4, int accel^2, int Ft, int Ft^2, lift-off time,
+  int |F_a (vs - vu)|, int d, int d^2 with d = z_s - z_u), padded to blocks.
 The paper's configuration (AFC, filtered, ILC) has the rows zs vs zu vu q mhat and 16 in all.
 """
 from __future__ import annotations
@@ -25,14 +25,12 @@ from typing import NamedTuple
 
 import jax.numpy as jnp
 
-from . import learning, ride, sensors
+from . import integrals, learning, ride, sensors
 from .controllers import LAWS, Measured
 from .params import Params, Static, _pytree, ride_on
 from .roads import external_force, iso_coefficients, road_height
 
 ZS, VS, ZU, VU = range(4)  # the same rows in every configuration
-E2, TE, A2, F2, FT, FT2, ESS = range(7)  # quadrature rows, from Layout.quad
-W_A2, W_A4, W_ACC2, W_FT, W_FT2, W_LIFT, W_POWER, W_D, W_D2 = range(9)  # ride quadratures, from Layout.ride
 BLOCK = 8
 OBS = ("zs", "zu", "zr", "e", "accel", "fa", "mhat", "e_abs_after_2s", "travel_abs", "fhat")
 
@@ -80,10 +78,22 @@ def layout(static: Static | None = None) -> Layout:
     """The state rows of a configuration: the ride blocks cost nothing where they are off."""
     static = Static() if static is None else static
     names = dynamic_names(static)
-    nd = -(-len(names) // BLOCK) * BLOCK
-    if ride_on(static):
-        return Layout(nd + 4 * BLOCK, nd + BLOCK, nd, nd + BLOCK, nd + 2 * BLOCK, names)  # Wk rows: dynamic
-    return Layout(nd + BLOCK, nd, None, nd, None, names)
+    nd = _rows(len(names))
+    run = _rows(len(integrals.RUN))
+    if ride_on(static):  # the Wk rows are dynamic (in the error norm), then the run and ride quadratures
+        return Layout(nd + BLOCK + run + _rows(len(integrals.RIDE)), nd + BLOCK, nd, nd + BLOCK, nd + BLOCK + run, names)
+    return Layout(nd + run, nd, None, nd, None, names)
+
+
+def _rows(n: int) -> int:
+    """n rows padded to whole blocks."""
+    return -(-n // BLOCK) * BLOCK
+
+
+def _blocks(rows: list, zero) -> list:
+    """Rows padded with zeros to whole blocks, stacked per block."""
+    rows = rows + [zero] * (-len(rows) % BLOCK)
+    return [jnp.stack(rows[i:i + BLOCK]) for i in range(0, len(rows), BLOCK)]
 
 
 N_STATE = layout().n_state  # the paper's configuration (AFC, filtered, ILC): 16
@@ -327,26 +337,17 @@ def vector_field_inputs(static: Static):
         if lay.has("integ"):
             d["integ"] = _integral_rate(static, p, m, u)
         zero = jnp.zeros_like(a_s)
-        nd = lay.wk if lay.wk is not None else lay.n_dynamic  # the state rows before the Wk block
-        rows = [d.get(n, zero) for n in lay.names] + [zero] * (nd - len(lay.names))
-        blocks = [jnp.stack(rows[i:i + BLOCK]) for i in range(0, nd, BLOCK)]
-        in_window = t >= static.t_end - 2.0
-        blocks.append(jnp.stack([
-            e**2, t * jnp.abs(e), a_s**2, fa**2, ft, ft**2, jnp.where(in_window, jnp.abs(e), 0.0), zero,
-        ]))
+        blocks = _blocks([d.get(n, zero) for n in lay.names], zero)
+        sig = integrals.Signals(t, e, a_s, fa, ft, (ft_free > static_wheel_load(p)).astype(a_s.dtype),
+                                y[ZS] - y[ZU], y[VS] - y[VU], static.t_end)
         if ride_on(static):
             dwk, aw = ride.derivatives(y[lay.wk:lay.wk + BLOCK] / ride.SCALE, a_s)
+            blocks.append(jnp.stack([ride.SCALE * x for x in dwk]))
+        blocks += _blocks([i.integrand(sig) for i in integrals.RUN], zero)
+        if ride_on(static):
             w = t >= ride_start(p)
-            win = lambda x: jnp.where(w, x, 0.0)
-            aw2 = aw * aw
-            blocks[-1:-1] = [jnp.stack([ride.SCALE * x for x in dwk])]
-            travel = y[ZS] - y[ZU]
-            blocks.append(jnp.stack([
-                win(aw2), win(aw2 * aw2), win(a_s**2), win(ft), win(ft**2),
-                win((ft_free > static_wheel_load(p)).astype(a_s.dtype)), win(jnp.abs(fa * (y[VS] - y[VU]))),
-                win(travel),
-            ]))
-            blocks.append(jnp.stack([win(travel**2)] + [zero] * (BLOCK - 1)))
+            ride_sig = sig._replace(aw2=aw * aw)
+            blocks += _blocks([jnp.where(w, i.integrand(ride_sig), 0.0) for i in integrals.RIDE], zero)
         return jnp.stack(blocks).reshape((lay.n_state,) + a_s.shape)
 
     return f
@@ -430,10 +431,10 @@ def extremes(static: Static):
 def diverged(static: Static):
     """A runaway test: body travel, suspension travel or tyre deflection past its bound (p.bounds).
     A wheel that runs away from a body held near its reference shows in the last two only.
-    The tyre deflection comes from f's tyre-force row (k_t (z_u - z_r), the integrand of FT),
+    The tyre deflection comes from f's tyre-force row (k_t (z_u - z_r), the integrand of `ft`),
     so the road is not evaluated again: doing so cost 5-13% of the loop (A/B, benchmarks/NOTES.md).
     Under a unilateral tyre that row is floored on the lift-off side, where the travel bound acts."""
-    i_ft = layout(static).quad + FT
+    i_ft = layout(static).quad + integrals.RUN_ROW["ft"]
 
     def test(t, y, dy, p: Params):
         b = p.bounds

@@ -40,6 +40,8 @@ def main(argv=None):
     ap.add_argument("--controller", default="afc")
     ap.add_argument("--loop", default="filtered")
     ap.add_argument("--mass", default="ilc")
+    ap.add_argument("--road", default="bump_hole", help="e.g. iso8608 (a class C ride run, ride metrics on)")
+    ap.add_argument("--t-end", type=float, default=20.0)
     args = ap.parse_args(argv)
     os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=1")
     import afcjax as new  # noqa: F401  (sets jax's configuration)
@@ -50,7 +52,7 @@ def main(argv=None):
     payload = np.random.default_rng(0).uniform(0.0, 300.0, args.n)
     runs = {}
     for label, pkg in (("rev " + args.rev, old), ("working tree", new)):
-        static = pkg.params.Static(args.controller, args.loop, args.mass)
+        static = pkg.params.Static(args.controller, args.loop, args.mass, args.road, args.t_end)
         p, _ = pkg.core.batch_params({"vehicle.payload": payload})
         static = pkg.core.finalize_static(static, p)
         fn = pkg.core.compiled(static)
@@ -69,10 +71,12 @@ def main(argv=None):
         print(f"{label}: {args.n / np.median(w):.0f} scen/s (median of {args.reps}; runs "
               + ", ".join(f"{args.n / x:.0f}" for x in w) + ")")
     same_steps = bool(np.array_equal(np.asarray(oa.steps), np.asarray(ob.steps)))
-    rel = max(float(np.nanmax(np.abs(np.asarray(oa.metrics[k]) - np.asarray(ob.metrics[k]))
-                              / np.maximum(np.abs(np.asarray(oa.metrics[k])), 1e-300)))
-              for k in oa.metrics if k in ob.metrics)
-    print(f"same steps: {same_steps}; max relative metric difference: {rel:.2e}")
+    rel = {k: float(np.nanmax(np.abs(np.asarray(oa.metrics[k]) - np.asarray(ob.metrics[k]))
+                              / np.maximum(np.abs(np.asarray(oa.metrics[k])), 1e-300), initial=0.0))
+           for k in oa.metrics if k in ob.metrics}
+    moved = {k: v for k, v in rel.items() if v > 1e-12}
+    print(f"same steps: {same_steps}; metrics that differ by more than 1e-12 relative: "
+          + (", ".join(f"{k} {v:.3g}" for k, v in moved.items()) or "none"))
     print(f"ratio working tree / rev: {np.median(walls[a]) / np.median(walls[b]):.3f}")
 
 
