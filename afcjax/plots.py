@@ -308,8 +308,9 @@ def learning_curves_figure(df, name):
                         first = int(bad.idxmax())
                         text += f" ({status[s][first]} at trial {first})"
                     line, = ax.plot(wide.index, wide[s], "o-", ms=2.5, lw=1, label=text)
-                    if bad.any() and first > 0:
-                        ax.plot(first - 1, wide[s][first - 1], "X", ms=9, color=line.get_color())
+                    last = wide[s].last_valid_index()  # the failing trial itself where it has values (M^ <= 0)
+                    if bad.any() and last is not None:
+                        ax.plot(last, wide[s][last], "X", ms=9, color=line.get_color())
             else:
                 q = wide.quantile([0.1, 0.5, 0.9], axis=1).T
                 failed = int(wide.iloc[-1].isna().sum())
