@@ -3,6 +3,10 @@
 Every numeric field is a pytree leaf, so any of them can differ across a batch.
 Names that pick code paths (controller, loop, mass law, road shape) live in
 `Static`, which is hashable and fixed per compiled program.
+
+Each field is declared once (declare.param: default, unit, allowed values, who reads it, whether
+the linear analysis does, whether a tuner may move it); `rebuild` generates every table the rest
+of the code reads from those declarations and controllers.LAWS (docs/CONTRIBUTING.md).
 """
 from __future__ import annotations
 
