@@ -201,8 +201,8 @@ def analyse(controller: str = "afc", *, loop: str = "filtered", mass: str = "ilc
             overrides: dict | None = None, road: str = "band") -> pd.DataFrame:
     """Per lane: the four spectral metrics, spectral_force_rms (N), the road model and the status,
     for a batch given by dotted-path overrides (as afcjax.linear.analyse and simulate)."""
-    lin, _ = linear.analyse(controller, loop=loop, mass=mass, outer=outer, overrides=overrides)
-    p, _ = core.batch_params(P.resolve_derived(dict(overrides or {})))
+    static, p, _ = core.configure(P.Static(controller, loop, mass, outer=outer), overrides)
+    lin = linear.linearise(static, p)
     var, status = variances(lin, p, road)
     frame = pd.DataFrame({k: np.sqrt(var[k]) for k in ("accel", "aw", "tyre_load", "travel", "force")})
     frame.columns = [*METRICS, "spectral_force_rms"]

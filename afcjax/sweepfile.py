@@ -67,6 +67,11 @@ class SweepSpec:
         return self.space.n
 
 
+def _axis_paths() -> tuple:
+    """What an axis or a drawn range may name: every parameter and every derived axis."""
+    return P.PATHS + tuple(P.DERIVED)
+
+
 def _choice(doc, key, value, options):
     if value not in options:
         hint = P.closest(str(value), options)
@@ -86,8 +91,8 @@ def _check_values(doc, key, path, values):
 
 
 def _axis(doc, key, path, spec):
-    if path not in P.PATHS + tuple(P.DERIVED):
-        hint = P.closest(path, P.PATHS + tuple(P.DERIVED))
+    if path not in _axis_paths():
+        hint = P.closest(path, _axis_paths())
         raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))
     if isinstance(spec, list):
         spec = {"values": spec}
@@ -211,8 +216,8 @@ def _samples(doc, s):
     out = {}
     for path, r in ranges.items():
         key = f"samples.ranges.{path}"
-        if path not in P.PATHS + tuple(P.DERIVED):
-            hint = P.closest(path, P.PATHS + tuple(P.DERIVED))
+        if path not in _axis_paths():
+            hint = P.closest(path, _axis_paths())
             raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))
         if path in P.LABELS:
             raise doc.error(key, f"{path} takes labels ({', '.join(P.LABELS[path])}), which cannot be drawn from a "
