@@ -28,7 +28,8 @@ def possible_values(spec, ctrl, path) -> np.ndarray:
 
 def static_for(spec, ctrl) -> P.Static:
     """A controller's compiled configuration, with the automatic settings decided over all its scenarios."""
-    return core.resolve_auto(static_of(spec, ctrl), lambda path: possible_values(spec, ctrl, path))
+    drawn = tuple(spec.samples["ranges"]) if spec.samples else ()
+    return core.resolve_auto(static_of(spec, ctrl), lambda path: possible_values(spec, ctrl, path), drawn)
 
 
 def chunk_params(spec, ctrl, cols, size):

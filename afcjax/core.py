@@ -99,11 +99,12 @@ def compiled(static: P.Static):
     return jit(functools.partial(solve_batch, static))
 
 
-def resolve_auto(static: P.Static, value) -> P.Static:
+def resolve_auto(static: P.Static, value, drawn=()) -> P.Static:
     """Fill the automatic settings: max_steps, grid points per step (which caps h), and whether
     the actuator lag, saturation, unilateral tyre and bump stops are compiled in (only if some
     scenario has tau > 0, a finite f_max, tyre.unilateral = 1 or a finite stops.gap).
-    value(path): every value the parameter takes in the batch.
+    value(path): every value the parameter takes in the batch; drawn: the paths drawn at random,
+    whose value() are only their range's ends.
 
     Measured optimum (benchmarks/NOTES.md): PD's smooth response is step-cap bound and runs
     fastest with 11 points (h < 10.9 ms); AFC's 10 Hz wheel ring bounds its steps by accuracy,
@@ -135,7 +136,22 @@ def resolve_auto(static: P.Static, value) -> P.Static:
             c for c, path in zip(CHANNELS, RMS_PATHS) if np.any(np.asarray(value(path), float) != 0)))
     if static.ride is None:
         static = dataclasses.replace(static, ride=P.ride_on(static))
+    if static.road_table is None:
+        static = dataclasses.replace(static, road_table=road_table(static, value, drawn))
     return static
+
+
+def road_table(static: P.Static, value, drawn) -> tuple:
+    """The iso8608 road's table shape: distinct (seed, waviness) pairs at most the product of
+    their distinct values, over x up to speed (t_end - onset); () (the line sum) for another road,
+    a drawn seed or waviness (many roads), or a table over roads.TABLE_BYTES."""
+    seed, wav = "disturbance.road.seed", "disturbance.road.waviness"
+    if static.road != "iso8608" or seed in drawn or wav in drawn:
+        return ()
+    keys = np.unique(np.asarray(value(seed), float)).size * np.unique(np.asarray(value(wav), float)).size
+    onset = min(float(np.min(np.asarray(value("disturbance.road.onset"), float))), 0.0)
+    x_max = float(np.max(np.asarray(value("disturbance.road.speed"), float))) * (static.t_end - onset)
+    return roads.table_shape(keys, x_max)
 
 
 def finalize_static(static: P.Static, p: P.Params) -> P.Static:

@@ -28,7 +28,7 @@ import jax.numpy as jnp
 from . import integrals, learning, ride, sensors
 from .controllers import LAWS, Measured
 from .params import Params, Static, _pytree, ride_on
-from .roads import external_force, iso_coefficients, road_height
+from .roads import external_force, iso_coefficients, iso_table, road_height
 
 ZS, VS, ZU, VU = range(4)  # the same rows in every configuration
 BLOCK = 8
@@ -103,7 +103,7 @@ ERROR_MASK = layout().error_mask
 @_pytree
 class Prepared(Params):
     """Params plus what a solve computes once per lane, before the loop: the iso8608 road's
-    Clenshaw coefficients (roads.iso_coefficients), the sensor noise's (sensors.coefficients),
+    table (roads.iso_table) or Clenshaw coefficients (roads.iso_coefficients), the sensor noise's (sensors.coefficients),
     what the outer law computes once per lane (the LQI gain and its solve's success), and under `mass: ilc-trial` the trial's
     M^_j(t) as spline coefficients (learning.coefficients); None where unused."""
     lines: object = None
@@ -115,7 +115,11 @@ class Prepared(Params):
 
 def prepare(static: Static, p: Params, mhat_spline=None) -> Prepared:
     dtype = jnp.result_type(p.vehicle.ms0)
-    lines = iso_coefficients(p.disturbance.road, static.road_lines) if static.road == "iso8608" else None
+    lines = None
+    if static.road == "iso8608":
+        table = static.road_table  # None (unresolved, a direct call): the line sum
+        lines = (iso_table(p.disturbance.road, static.road_lines, table) if table
+                 else iso_coefficients(p.disturbance.road, static.road_lines))
     channels = noise_channels(static)
     sampled = static.sampled
     noise = sensors.coefficients(p.sensors, dtype, channels) if channels and not sampled else None

@@ -264,6 +264,9 @@ class Static:
     # Ride metrics (Wk filter states and windowed quadratures); None: on for the iso8608 road.
     ride: bool | None = None
     road_lines: int = 16  # iso8608: sinusoids per octave band, 8 bands: N = 128 (NOTES.md: convergence)
+    # iso8608: (keys, cells) of the tabulated road (roads.iso_table), () the line sum at every call;
+    # None: decided from the batch (a table when its distinct roads fit roads.TABLE_BYTES)
+    road_table: tuple | None = None
     outer: str = "pd"  # afc: the outer law its estimate is added to (OUTERS)
     spectral_road: str = "band"  # the spectral metrics' road model (SPECTRAL_ROADS; afcjax.spectral)
     # Compiled in only if some scenario uses them (None: decided from the batch, as lag):

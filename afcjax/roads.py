@@ -5,9 +5,11 @@ Each returns its breakpoints too: the integrator never steps across one.
 from __future__ import annotations
 
 import functools
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from .params import Disturbance
 from .trig import cos2pi, line_sum, sin2pi
@@ -101,14 +103,120 @@ def iso_height(road, coeffs, m: int, t):
     z = 0.0
     for b in range(BANDS):
         z = z + line_sum([ca[k][b] for k in range(m)], [sa[k][b] for k in range(m)], step[b], first[b])
+    return _faded(road, t, z)
+
+
+def _faded(road, t, z):
+    """z times the raised-cosine fade-in from the onset; 0 before it."""
     u = jnp.where(road.fade > 0, (t - road.onset) / jnp.where(road.fade > 0, road.fade, 1.0), 1.0)
     fade = jnp.where(u >= 1, 1.0, 0.5 * (1 - cos2pi(0.5 * jnp.clip(u, 0.0, 1.0))))
     return jnp.where(t >= road.onset, fade * z, 0.0)
 
 
+# The tabulated road (NOTES.md: a table per seed). A ride sweep has few seeds over many lanes, so
+# each distinct (seed, waviness) road is tabulated once per solve, at unit gd0 on x >= 0, as a
+# piecewise quintic Hermite through the exact line sum's value, slope and curvature at the nodes.
+# A lane then reads one cell (6 coefficients, one gather) per call in place of summing 128 lines.
+# The interpolation error is at most h^6 / 46080 max|z^(6)| (table_error_bound): 1.7e-12 m on
+# class C, where a cubic on the same nodes measured 4.8e-9 m and ran no faster (NOTES.md).
+TABLE_CELLS_PER_WAVE = 32  # cells per shortest wavelength 1 / N_MAX
+TABLE_BYTES = 256 * 2**20  # per device; above it the lanes sum their lines (one seed per lane)
+TABLE_CELL_BLOCK = 4096  # lengths round up to this, so nearby road lengths share one program
+_KEY_SEED = 2**24  # seeds are integers below 2**24; a key is seed + 2**24 * (waviness index)
+
+
+def table_spacing() -> float:
+    """h, the table's node spacing, m."""
+    return 1.0 / (N_MAX * TABLE_CELLS_PER_WAVE)
+
+
+def table_shape(n_keys: int, x_max: float) -> tuple:
+    """(keys, cells) of a table of n_keys distinct roads over [0, x_max] m (keys rounded up to a
+    power of 2), or () when it would exceed TABLE_BYTES."""
+    keys = 1 << max(int(n_keys) - 1, 0).bit_length()
+    cells = -(-(int(np.ceil(x_max / table_spacing())) + 1) // TABLE_CELL_BLOCK) * TABLE_CELL_BLOCK
+    return (keys, cells) if keys * cells * 6 * 8 <= TABLE_BYTES else ()
+
+
+class RoadTable(NamedTuple):
+    """Tabulated roads: coeffs (keys, cells, 4), the cubic in u = x / h - j of cell j at unit gd0;
+    key, the lane's road (an index into coeffs); scale, sqrt(gd0 / 1 m^3)."""
+    coeffs: jax.Array
+    key: jax.Array
+    scale: jax.Array
+
+
+class _Keys(NamedTuple):
+    """The road parameters iso_lines reads, one per tabulated road."""
+    seed: jax.Array
+    gd0: jax.Array
+    waviness: jax.Array
+
+
+def line_sum_derivatives(n, a, phase, x):
+    """sum_i a_i sin(2 pi (n_i x + phase_i)) and its first two x-derivatives at x (P,), for K
+    roads: n, a, phase (N, K) -> three (P, K) arrays. The exact line sum, one line at a time."""
+    def add(acc, line):
+        ni, ai, pi = line
+        arg = ni * x[:, None] + pi
+        s, c, w = sin2pi(arg), cos2pi(arg), (2 * np.pi) * ni
+        return (acc[0] + ai * s, acc[1] + ai * w * c, acc[2] - ai * w * w * s), None
+    zero = jnp.zeros((x.shape[0], n.shape[1]), x.dtype)
+    return jax.lax.scan(add, (zero, zero, zero), (n, a, phase))[0]
+
+
+def hermite(z, d, s):
+    """Per-cell coefficients in u in [0, 1] (c[..., k] of u^k) of the quintic matching value z,
+    slope d = h z' and curvature s = h^2 z'' at both nodes: arrays (P, ...) -> (P - 1, ..., 6)."""
+    z0, z1, d0, d1, s0, s1 = z[:-1], z[1:], d[:-1], d[1:], s[:-1], s[1:]
+    dz = z1 - z0
+    return jnp.stack([z0, d0, s0 / 2, 10 * dz - 6 * d0 - 4 * d1 - (3 * s0 - s1) / 2,
+                      -15 * dz + 8 * d0 + 7 * d1 + (3 * s0 - 2 * s1) / 2, 6 * dz - 3 * d0 - 3 * d1 - (s0 - s1) / 2], axis=-1)
+
+
+def iso_table(road, m: int, shape: tuple) -> RoadTable:
+    """Tabulate the lanes' distinct (seed, waviness) roads: at most shape[0] of them (a static
+    bound decided over the batch, core.resolve_auto) on shape[1] cells of table_spacing(). Built in
+    float64 whatever the run's dtype: x reaches 10^3 m, where float32 phases would drift."""
+    keys, cells = shape
+    seed = jnp.atleast_1d(road.seed).astype(jnp.int32)
+    w_keys, w_index = jnp.unique(jnp.atleast_1d(road.waviness), size=keys, return_inverse=True)
+    combined = w_index.reshape(seed.shape) * _KEY_SEED + seed
+    unique, key = jnp.unique(combined, size=keys, return_inverse=True)
+    tabulated = _Keys(seed=(unique % _KEY_SEED).astype(jnp.float64), gd0=jnp.ones(keys, jnp.float64),
+                      waviness=w_keys[unique // _KEY_SEED].astype(jnp.float64))
+    n, a, phase = (v.reshape(m * BANDS, keys) for v in iso_lines(tabulated, m))
+    h = table_spacing()
+    z, dz, d2z = line_sum_derivatives(n, a, phase, jnp.arange(cells + 1, dtype=jnp.float64) * h)
+    c = hermite(z, h * dz, h * h * d2z)  # (cells, keys, 6)
+    dtype = jnp.result_type(road.gd0)
+    return RoadTable(jnp.swapaxes(c, 0, 1).astype(dtype), key.reshape(jnp.shape(road.seed)), jnp.sqrt(road.gd0))
+
+
+def table_height(road, table: RoadTable, t):
+    """z_r(t) from the lane's tabulated road: one cell's quintic, times sqrt(gd0) and the fade-in."""
+    cells = table.coeffs.shape[1]
+    q = road.speed * jnp.maximum(t - road.onset, 0.0) / table_spacing()
+    j = jnp.clip(jnp.floor(q), 0, cells - 1)
+    c = table.coeffs[table.key, j.astype(jnp.int32)]  # one gather of 6 per lane (NOTES.md: other forms no faster)
+    u = q - j
+    z = c[..., 5]
+    for k in range(4, -1, -1):
+        z = z * u + c[..., k]
+    return _faded(road, t, table.scale * z)
+
+
+def table_error_bound(road, m: int):
+    """h^6 / 46080 sum_i a_i (2 pi n_i)^6: a bound on |table - line sum| per lane, m (quintic Hermite)."""
+    n, a, _ = iso_lines(road, m)
+    return table_spacing() ** 6 / 46080 * jnp.sum(a * (2 * np.pi * n) ** 6, axis=(0, 1))
+
+
 def road_height(kind: str, road, t, lines=None, m: int = 0):
-    """z_r(t), m. `lines`: iso_coefficients(road, m) for the iso8608 road."""
+    """z_r(t), m. `lines`: for the iso8608 road, iso_table(...) or iso_coefficients(road, m)."""
     if kind == "iso8608":
+        if isinstance(lines, RoadTable):
+            return table_height(road, lines, t)
         return iso_height(road, lines, m, t)
     s = (t - road.onset) / road.duration
     inside = (s >= 0) & (s <= 1)

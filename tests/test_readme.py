@@ -124,3 +124,32 @@ def test_envelope_paragraph_matches_the_committed_points():
     r = c[c.controller == "hook"].aw.to_numpy() / c[c.controller == "passive"].aw.to_numpy()
     assert f"`aw` within +{100 * (r.min() - 1):.1f}% to +{100 * (r.max() - 1):.1f}% of passive's" in FLAT
     assert c[c.controller == "hook"].liftoff_share.max() == 0
+
+
+def test_payload_hw_paragraph_matches_the_committed_results():
+    """"Inside the line": which controller has the smallest e_max_after_2s per cell of
+    results/payload_hw/cells.csv, with the line from plots.capacity_force and the file's own actuator."""
+    from afcjax import plots
+
+    r = _cells("payload_hw")  # two axes: one cell per scenario, rounded to 6 figures (failed: NaN)
+    base = {f"actuator.{k}": v for k, v in yaml.safe_load((ROOT / "sweeps/payload_hw.yaml").read_text())["base"]["actuator"].items()}
+    r["margin"] = plots.capacity_force(base, r["vehicle.payload"]) - r["disturbance.constant.force"]
+    cells = r[r.margin > 0].pivot_table(index=["vehicle.payload", "disturbance.constant.force"], columns="controller",
+                                        values="e_max_after_2s")
+    margin = r[(r.margin > 0) & (r.controller == "afc")].set_index(cells.index.names).margin.reindex(cells.index)
+    best = cells.idxmin(axis=1)
+    lost = best != "afc"
+    assert set(best[lost]) == {"lqi"}
+    ratio = cells.afc[lost] / cells.lqi[lost]
+    quote = (f"smallest error after 2 s in {(~lost).sum()} of the {len(cells)} cells (in the other {lost.sum()}, at "
+             f"{cells.index.get_level_values(0)[lost].min():.0f} kg and more and {margin[lost].min() / 1e3:.1f}–"
+             f"{margin[lost].max() / 1e3:.1f} kN inside the line, LQI's is {round((ratio.min() - 1) * 100)}–"
+             f"{round((ratio.max() - 1) * 100)}% lower)")
+    assert quote in FLAT, quote
+
+
+def test_actuator_paragraph_matches_the_committed_cells():
+    """"Below 4.5 kN no controller holds (a–b cm)": the range of every controller's cells there."""
+    c = _cells("afc_actuator")
+    low = c[c["actuator.f_max"] < 4500].e_max_after_2s
+    assert f"Below 4.5 kN no controller holds ({low.min() * 100:.1f}–{low.max() * 100:.1f} cm)" in FLAT

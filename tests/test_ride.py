@@ -75,6 +75,65 @@ def test_afcjax_road_is_the_sum_of_its_lines_at_any_batch():
     assert np.max(np.abs(slow - zb[:, 0])) < 1e-14  # seed 3 at 10 m/s over twice the time: the same road
 
 
+def test_tabulated_road_is_the_line_sum_to_its_stated_bound():
+    """The per-seed table (roads.iso_table) against the written-out sum of the lanes' lines over
+    40 s at 5-30 m/s, for repeated and distinct seeds and two wavinesses, at classes C and H: the
+    error stays under roads.table_error_bound, which is 1.7e-12 m on class C (5.6e-11 on H)."""
+    seeds = np.array([0.0, 1.0, 0.0, 9.0, 2**24 - 1, 1.0])
+    w = np.array([2.0, 2.0, 2.0, 3.0, 2.0, 3.0])
+    speed = np.array([20.0, 5.0, 30.0, 20.0, 25.0, 12.0])
+    t = np.linspace(4.0, 40.0, 50_001)[:, None]
+    for gd0, bound in ((256e-6, 2e-12), (262144e-6, 6e-11)):
+        road = Road(seed=jnp.asarray(seeds), gd0=jnp.full(6, gd0), waviness=jnp.asarray(w), speed=jnp.asarray(speed),
+                    onset=jnp.full(6, 5.0), fade=jnp.zeros(6))
+        shape = roads.table_shape(6, 30.0 * 40.0)
+        table = roads.iso_table(road, 16, shape)
+        assert shape[0] == 8 and len(set(np.asarray(table.key).tolist())) == 5  # seed 1 under two wavinesses: two roads
+        z = np.asarray(roads.road_height("iso8608", road, t, table))
+        err = []
+        for lane in range(6):
+            n, a, ph = lines(seeds[lane], gd0, w[lane])
+            x = speed[lane] * np.maximum(t[:, 0] - 5.0, 0.0)
+            direct = np.where(t[:, 0] >= 5.0, np.sin(2 * np.pi * (np.outer(x, n) + ph)) @ a, 0.0)
+            err.append(np.max(np.abs(z[:, lane] - direct)))
+        limit = np.asarray(roads.table_error_bound(road, 16))
+        assert np.all(np.array(err) <= limit) and np.all(limit < bound), (err, limit)
+
+
+def test_tabulated_and_summed_roads_give_the_same_ride():
+    """One batch of 4 seeds over 8 lanes (AFC, ride metrics), with the table and forced to sum its
+    lines: the same statuses and steps, and every ride metric within 1e-10 relative (measured
+    2026-12-17: the same steps, ride metrics within 6.4e-12, e_ss and itae within 9e-10)."""
+    import dataclasses
+
+    from afcjax import core
+
+    over = {"disturbance.road.seed": np.arange(8) % 4.0, "disturbance.road.speed": np.repeat([10.0, 30.0], 4),
+            "vehicle.payload": np.linspace(0, 300, 8), "disturbance.harmonic.on": 0.0}
+    static, p, _ = core.configure(afcjax.params.Static("afc", road="iso8608", t_end=8.0, road_lines=4), over)
+    assert static.road_table == (4, 24576)  # 4 roads over 30 m/s x 8 s = 240 m, 32 cells per 0.35 m
+    tab = core.compiled(static)(p)
+    summed = core.compiled(dataclasses.replace(static, road_table=()))(p)
+    assert np.array_equal(np.asarray(tab.status), np.asarray(summed.status))
+    assert np.array_equal(np.asarray(tab.steps), np.asarray(summed.steps))
+    for k in ("aw", "vdv", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_rms", "ride_travel_max", "zs_final"):
+        np.testing.assert_allclose(np.asarray(tab.metrics[k]), np.asarray(summed.metrics[k]), rtol=1e-10, err_msg=k)
+
+
+def test_table_shape_follows_the_batch():
+    """A table for few roads; the line sum for a drawn seed, for more roads than TABLE_BYTES holds,
+    or off the iso8608 road."""
+    from afcjax import core
+
+    static = afcjax.params.Static("pd", road="iso8608")
+    values = {"disturbance.road.seed": np.arange(8.0), "disturbance.road.waviness": [2.0],
+              "disturbance.road.onset": [5.0], "disturbance.road.speed": [10.0, 20.0]}
+    assert core.road_table(static, values.get, ()) == roads.table_shape(8, 400.0) == (8, 36864)
+    assert core.road_table(static, values.get, ("disturbance.road.seed",)) == ()
+    assert core.road_table(static, {**values, "disturbance.road.seed": np.arange(4096.0)}.get, ()) == ()
+    assert core.road_table(afcjax.params.Static("pd"), values.get, ()) == ()
+
+
 @functools.lru_cache(maxsize=None)
 def _wk_gains():
     """aw of the Wk states alone, fed a unit sine at each tabulated frequency, after 10 s settling."""
