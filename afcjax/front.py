@@ -29,8 +29,6 @@ SPECTRAL = {"spectral_accel_rms": "accel", "spectral_aw": "aw", "spectral_tyre_l
             "spectral_travel_rms": "travel", "spectral_force_rms": "force"}
 OBJECTIVES = tuple(k for k in SPECTRAL if k != "spectral_force_rms")
 LIMITS = (*SPECTRAL, "liftoff_probability")  # Phi(-1 / sigma_t): the Gaussian share of time with F_t < 0
-UNITS = {"spectral_accel_rms": "m/s^2", "spectral_aw": "m/s^2", "spectral_tyre_load_rms": "1",
-         "spectral_travel_rms": "m", "spectral_force_rms": "N", "liftoff_probability": "1"}
 BOUND_TOL = 1e-6  # a parameter within this share of its range from a bound sits on it
 LIMIT_MARGIN = 1e-3  # the penalty starts this share inside each limit (an exterior penalty overshoots a little)
 GRAD_TOL = 1e-6  # a projected gradient (unit box) this small, relative to max(1, |J|), is a KKT point

@@ -1,6 +1,8 @@
 """Per-scenario metrics from a batch of solutions (MODEL.md section 5). No Python loop over lanes."""
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import jax.numpy as jnp
 import numpy as np
 
@@ -9,24 +11,74 @@ from . import model as Mo
 from .integrals import RIDE_ROW, RUN_ROW
 from .model import ZS, extreme_names
 
-UNITS = {
-    "zs_min": "m", "zs_max": "m", "zs_final": "m", "e_rms": "m", "e_max_after_2s": "m", "e_ss": "m",
-    "itae": "m s^2", "accel_rms": "m/s^2", "accel_peak": "m/s^2", "travel_max": "m",
-    "tyre_load_rms": "1", "fa_peak": "N", "fa_rms": "N", "mhat_min": "kg", "mhat_max": "kg",
-    "mhat_final": "kg",
+class Metric(NamedTuple):
+    """One metric, declared once: its unit, the words a figure gives it, and how its values read.
+
+    kind: "magnitude" (>= 0: a log colour scale where a map spans decades), "signed" (either side
+    of `centre`: a diverging scale about it, with that contour drawn), "fraction" (0 to 1, linear)
+    or "state" (two values: categorical colours); a ratio map's values are of kind "ratio"
+    (diverging about 1, symmetric in log). limit: a parameter whose value a map of the
+    metric draws as a contour (the bump-stop gap on a travel map)."""
+    unit: str
+    words: str
+    kind: str = "magnitude"
+    centre: float = 0.0
+    limit: str | None = None
+
+
+DECLARED = {
+    "zs_min": Metric("m", "lowest body position z_s", "signed"),
+    "zs_max": Metric("m", "highest body position z_s", "signed"),
+    "zs_final": Metric("m", "body position z_s at t_end", "signed"),
+    "e_rms": Metric("m", "RMS track error"),
+    "e_max_after_2s": Metric("m", "largest track error after 2 s"),
+    "e_ss": Metric("m", "steady track error, mean |e| over the last 2 s"),
+    "itae": Metric("m s^2", "ITAE of the track error"),
+    "accel_rms": Metric("m/s^2", "RMS body acceleration"),
+    "accel_peak": Metric("m/s^2", "peak body acceleration"),
+    "travel_max": Metric("m", "largest suspension travel", limit="stops.gap"),
+    "tyre_load_rms": Metric("1", "dynamic tyre load RMS / static wheel load"),
+    "fa_peak": Metric("N", "peak actuator force"),
+    "fa_rms": Metric("N", "RMS actuator force"),
+    "mhat_min": Metric("kg", "smallest mass estimate M^"),
+    "mhat_max": Metric("kg", "largest mass estimate M^"),
+    "mhat_final": Metric("kg", "mass estimate M^ at t_end"),
     # ride metrics over the window [t_w, t_end] (docs/MODEL.md section 8.2)
-    "aw": "m/s^2", "vdv": "m/s^1.75", "liftoff_share": "1", "ride_accel_rms": "m/s^2",
-    "ride_tyre_load_rms": "1", "ride_travel_max": "m", "ride_travel_rms": "m", "power_mean": "W",
+    "aw": Metric("m/s^2", "comfort: Wk-weighted RMS acceleration a_w"),
+    "vdv": Metric("m/s^1.75", "vibration dose value"),
+    "liftoff_share": Metric("1", "share of the window with the wheel off the road", "fraction"),
+    "ride_accel_rms": Metric("m/s^2", "RMS body acceleration in the ride window"),
+    "ride_tyre_load_rms": Metric("1", "road holding: dynamic tyre load RMS / static wheel load"),
+    "ride_travel_max": Metric("m", "largest suspension travel in the ride window", limit="stops.gap"),
+    "ride_travel_rms": Metric("m", "working space: suspension travel RMS"),
+    "power_mean": Metric("W", "mean actuator power |F_a v|"),
     # linear analysis (afcjax.linear, docs/MODEL.md 8.5): no time integration
-    "max_real_pole": "1/s", "min_damping": "1", "wheel_hop_damping": "1", "spectral_radius": "1",
-    "growth_rate": "1/s",
+    "max_real_pole": Metric("1/s", "largest real part of the loop's poles", "signed"),
+    "min_damping": Metric("1", "smallest damping ratio of the loop's poles", "signed"),
+    "wheel_hop_damping": Metric("1", "wheel-hop damping ratio", "signed"),
+    "spectral_radius": Metric("1", "spectral radius of the sampled loop", "signed", centre=1.0),
+    "growth_rate": Metric("1/s", "growth rate of the loop", "signed"),
     # spectral ride metrics and the LQ envelope (afcjax.spectral, afcjax.envelope, docs/MODEL.md 9.1-9.2)
-    "spectral_accel_rms": "m/s^2", "spectral_aw": "m/s^2", "spectral_tyre_load_rms": "1", "spectral_travel_rms": "m",
-    "envelope_efficiency": "1", "envelope_efficiency_aw": "1",
+    "spectral_accel_rms": Metric("m/s^2", "body acceleration RMS (spectral)"),
+    "spectral_aw": Metric("m/s^2", "comfort: a_w RMS (spectral)"),
+    "spectral_tyre_load_rms": Metric("1", "road holding: dynamic tyre load RMS / F_st (spectral)"),
+    "spectral_travel_rms": Metric("m", "working space: travel RMS (spectral)"),
+    "envelope_efficiency": Metric("1", "LQ-envelope efficiency, acceleration", "fraction"),
+    "envelope_efficiency_aw": Metric("1", "LQ-envelope efficiency, a_w", "fraction"),
     # iteration-domain learning (afcjax.ilc, docs/MODEL.md 8.6): per trial, and per scenario
-    "mhat_mean": "kg", "converged": "1",
-    "status": "", "steps": "", "rejected": "", "rhs_evals": "",
+    "mhat_mean": Metric("kg", "mean mass estimate M^"),
+    "converged": Metric("1", "learning converged", "state"),
+    "status": Metric("", "status", "state"), "steps": Metric("", "accepted steps"),
+    "rejected": Metric("", "rejected steps"), "rhs_evals": Metric("", "vector-field evaluations"),
 }
+UNITS = {k: m.unit for k, m in DECLARED.items()}
+
+
+def declared(name: str) -> Metric:
+    """A metric's declaration; an undeclared column reads as a magnitude named by itself."""
+    return DECLARED.get(name, Metric("", name))
+
+
 SPECTRAL_METRICS = ("spectral_accel_rms", "spectral_aw", "spectral_tyre_load_rms", "spectral_travel_rms")
 ENVELOPE_METRICS = ("envelope_efficiency", "envelope_efficiency_aw")  # on the rational road, whatever spectral_road
 HIGHER_IS_BETTER = ENVELOPE_METRICS  # their "worst" in a summary is the minimum

@@ -1,7 +1,10 @@
 """Figures: the paper's comparisons (figs 10-14) and robustness heatmaps."""
 from __future__ import annotations
 
+import textwrap
+
 import matplotlib
+import matplotlib.ticker
 import numpy as np
 
 matplotlib.use("Agg")
@@ -76,25 +79,81 @@ def axis_label(path: str) -> str:
     return f"{name} ({unit})" if unit and unit != "1" else name
 
 
-def capacity_force(base: dict, payload):
-    """The constant force beyond which no controller holds the reference (docs/MODEL.md 8.4):
-    F* = (F_c + m_p g)(1 + k_s/k_t) + k_s r = F_max, solved for F_c."""
+def _base_value(base: dict, path: str):
     from .params import Params, get_path
 
-    v = lambda path: float(base.get(path, get_path(Params(), path)))
+    return base.get(path, get_path(Params(), path))
+
+
+def steady_force(base: dict, force=None, payload=None):
+    """F* = (F_c + w m_p g)(1 + k_s/k_t) + k_s r: the actuator force that holding the reference
+    takes against a constant force F_c and a payload m_p (docs/MODEL.md 8.4); arrays broadcast."""
+    v = lambda path: float(_base_value(base, path))
+    force = v("disturbance.constant.force") if force is None else np.asarray(force, float)
+    payload = v("vehicle.payload") if payload is None else np.asarray(payload, float)
+    ks, kt = v("vehicle.ks"), v("vehicle.kt")
+    return (force + v("vehicle.payload_weight") * payload * v("vehicle.g")) * (1 + ks / kt) + ks * v("reference.height")
+
+
+def capacity_force(base: dict, payload):
+    """The constant force beyond which no controller holds the reference: F* = F_max solved for F_c."""
+    v = lambda path: float(_base_value(base, path))
     ks, kt, g = v("vehicle.ks"), v("vehicle.kt"), v("vehicle.g")
     return (v("actuator.f_max") - ks * v("reference.height")) / (1 + ks / kt) - v("vehicle.payload_weight") * np.asarray(payload) * g
 
 
-def _norm(values, clip, log_ok=True):
+CAPACITY_AXES = ("disturbance.constant.force", "vehicle.payload", "actuator.f_max")
+
+
+def capacity_margin(base: dict, x: str, y: str, xs, ys):
+    """F_max - F* on a map's (len(ys), len(xs)) grid, or None where F_max is infinite or no axis
+    moves F* or F_max. Linear in each of its axes, so its 0 contour is the line itself."""
+    if not {x, y} & set(CAPACITY_AXES):
+        return None
+    X, Y = np.meshgrid(np.asarray(xs, float), np.asarray(ys, float))
+    at = lambda path: X if path == x else Y if path == y else None
+    f_max = at("actuator.f_max")
+    f_max = float(_base_value(base, "actuator.f_max")) * np.ones_like(X) if f_max is None else f_max
+    if not np.all(np.isfinite(f_max)):
+        return None
+    return f_max - steady_force(base, at("disturbance.constant.force"), at("vehicle.payload"))
+
+
+LOG_SPAN = 30  # a magnitude whose map spans more than this factor gets a log colour scale
+DIVERGING = "RdBu_r"
+STATE_COLORS = ("#c44e52", "#4c9a5b")  # no, yes
+CAPACITY_COLOR, LIMIT_COLOR = "#ff7f0e", "#e377c2"
+
+
+def colour_scale(values, info, clip=None):
+    """(norm, cmap, note) chosen for what the values are (metrics.Metric.kind): a log scale for a
+    magnitude spanning more than LOG_SPAN, a diverging one about a signed metric's centre when
+    the values lie on both sides of it, categorical colours for two states."""
     import matplotlib.colors as mcolors
 
     finite = values[np.isfinite(values)]
-    lo, hi = (finite.min(), finite.max()) if finite.size else (0.0, 1.0)
+    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
     if clip is not None and finite.size:
         hi = float(np.percentile(finite, clip))
-    use_log = log_ok and finite.size and lo > 0 and hi / lo > 100
-    return mcolors.LogNorm(lo, hi) if use_log else mcolors.Normalize(lo, hi if hi > lo else lo + 1)
+    if info.kind == "state" and finite.size and np.all(np.isin(finite, (0.0, 1.0))):
+        return mcolors.BoundaryNorm([-0.5, 0.5, 1.5], 2), mcolors.ListedColormap(STATE_COLORS), "two states"
+    if info.kind == "ratio" and finite.size and lo > 0:  # symmetric in log about 1: 0.5 and 2 equally strong
+        r = max(abs(np.log(lo)), abs(np.log(hi)), 1e-3)
+        return mcolors.TwoSlopeNorm(1.0, np.exp(-r), np.exp(r)), DIVERGING, "diverging about 1"
+    if info.kind == "signed" and lo < info.centre < hi:
+        return mcolors.TwoSlopeNorm(info.centre, lo, hi), DIVERGING, f"diverging about {info.centre:g}"
+    if info.kind == "magnitude" and lo > 0 and hi / lo > LOG_SPAN:
+        return mcolors.LogNorm(lo, hi), "viridis", "log scale"
+    return mcolors.Normalize(lo, hi if hi > lo else lo + 1), "viridis", "linear scale"
+
+
+def metric_label(metric: str, note: str = "") -> str:
+    """'largest track error after 2 s (m), log scale': words and unit from the declaration."""
+    from .metrics import declared
+
+    info = declared(metric)
+    unit = info.unit.replace("^2", "²") if info.unit not in ("", "1") else ""
+    return info.words + (f" ({unit})" if unit else "") + (f", {note}" if note else "")
 
 
 def cell_table(df, x, y, metric, reduce):
@@ -105,52 +164,87 @@ def cell_table(df, x, y, metric, reduce):
     return val.columns.to_numpy(), val.index.to_numpy(), val.to_numpy(), bad.to_numpy()
 
 
-def heatmap_figure(spec, df, metric, title=None):
+def _contour(ax, xs, ys, field, level, **style):
+    """The `level` contour of field where it crosses inside the map; whether it was drawn."""
+    f = np.asarray(field, float)
+    if not (np.nanmin(f) < level < np.nanmax(f)) or min(len(xs), len(ys)) < 2:
+        return False
+    ax.contour(xs, ys, f, levels=[level], **style)
+    return True
+
+
+def _colorbar(fig, mesh, ax, clip):
+    """A colour bar; a diverging one gets ticks on both sides of its centre (the automatic ones can
+    leave the short side bare)."""
     import matplotlib.colors as mcolors
+
+    cb = fig.colorbar(mesh, ax=ax, shrink=0.9, extend="max" if clip is not None else "neither")
+    norm = mesh.norm
+    if isinstance(norm, mcolors.TwoSlopeNorm):
+        cb.set_ticks(np.unique(np.r_[np.linspace(norm.vmin, norm.vcenter, 3), np.linspace(norm.vcenter, norm.vmax, 4)]))
+        cb.ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.3g"))
+    return cb
+
+
+def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
+    """One panel per controller; ratio_to: a controller label, whose cells divide the others'
+    (a ratio map, diverging about 1)."""
+    import matplotlib.colors as mcolors
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    from .metrics import UNITS
-
+    from .metrics import Metric, declared
     from .params import LABELS
 
     x, y, red = spec.plot["x"], spec.plot["y"], spec.plot["reduce"]
     df = df.assign(**{a: df[a].map(LABELS[a].index) for a in (x, y) if a in LABELS})  # letters -> positions
     labels = [c.label for c in spec.controllers]
     cells = {lab: cell_table(df[df.controller == lab], x, y, metric, red) for lab in labels}
+    info = declared(metric)
+    if ratio_to is not None:
+        ref = cells[ratio_to]
+        cells = {lab: (xs, ys, val / ref[2], bad | ref[3]) for lab, (xs, ys, val, bad) in cells.items() if lab != ratio_to}
+        labels = list(cells)
+        info = Metric("1", f"{info.words} / {ratio_to}'s", "ratio", centre=1.0)
     clip, per_panel = spec.plot.get("clip"), spec.plot.get("scale") == "panel"
-    shared = _norm(np.concatenate([np.where(c[3], np.nan, c[2]).ravel() for c in cells.values()]), clip)
+    masked = {lab: np.where(c[3], np.nan, c[2]) for lab, c in cells.items()}
+    shared = colour_scale(np.concatenate([v.ravel() for v in masked.values()]), info, clip)
     fig, axes = plt.subplots(1, len(labels), figsize=(4.6 * len(labels) + 1.2 + 0.8 * per_panel * len(labels), 4.4),
                              squeeze=False, sharey=True, layout="constrained")
-    mesh = None
-    unit = UNITS.get(metric, "")
+    mesh, drawn = None, set()
     scale_note = ("own scale per panel" if per_panel else "one scale for all panels") + (
         f", clipped at the {clip:g}th percentile" if clip is not None else "")
+    label_of = lambda note: textwrap.fill(metric_label(metric, note) if ratio_to is None else f"{info.words}, {note}", 48)
     for ax, lab in zip(axes[0], labels):
         xs, ys, val, bad = cells[lab]
-        norm = _norm(np.where(bad, np.nan, val), clip) if per_panel else shared
+        norm, cmap, note = colour_scale(masked[lab], info, clip) if per_panel else shared
         ax.set_facecolor("white")
-        mesh = ax.pcolormesh(xs, ys, np.ma.masked_invalid(np.where(bad, np.nan, val)), norm=norm,
-                             cmap="viridis", shading="nearest")
+        mesh = ax.pcolormesh(xs, ys, np.ma.masked_invalid(masked[lab]), norm=norm, cmap=cmap, shading="nearest")
         if bad.any():
             ax.pcolor(xs, ys, np.ma.masked_where(~bad, np.ones_like(val)), hatch="xx", cmap=mcolors.ListedColormap(
                 [FAILED_COLOR]), edgecolor="0.45", lw=0, shading="nearest")
+        if info.kind in ("signed", "ratio") and note.startswith("diverging"):
+            if _contour(ax, xs, ys, masked[lab], info.centre, colors="k", linewidths=1.2):
+                drawn.add("centre")
         thr = spec.plot["threshold"]
-        if thr:
+        if thr and ratio_to is None:
             tx, ty, tv, tb = cell_table(df[df.controller == lab], x, y, thr[0], red)
             tv = np.where(tb, np.nanmax(tv[np.isfinite(tv)], initial=thr[1]) * 10 + 1, tv)
-            if np.nanmin(tv) < thr[1] < np.nanmax(tv):
-                ax.contour(tx, ty, tv, levels=[thr[1]], colors="white", linewidths=1.6, linestyles="--")
-        if spec.plot.get("capacity"):
-            base = {**spec.base, **next(c.base for c in spec.controllers if c.label == lab)}
-            px = xs if x == "vehicle.payload" else ys
-            fc = capacity_force(base, px)
-            ax.plot(*((px, fc) if x == "vehicle.payload" else (fc, px)), color="#ff7f0e", lw=1.8)
-            ax.set_xlim(xs.min() - 0.5 * np.ptp(xs) / max(len(xs) - 1, 1), xs.max() + 0.5 * np.ptp(xs) / max(len(xs) - 1, 1))
-            ax.set_ylim(ys.min() - 0.5 * np.ptp(ys) / max(len(ys) - 1, 1), ys.max() + 0.5 * np.ptp(ys) / max(len(ys) - 1, 1))
-        if per_panel:
-            cb = fig.colorbar(mesh, ax=ax, shrink=0.9, extend="max" if clip is not None else "neither")
-            cb.set_label(f"{metric} ({unit})", fontsize=8)
-        ax.set_title(lab)
+            if _contour(ax, tx, ty, tv, thr[1], colors="white", linewidths=1.6, linestyles="--"):
+                drawn.add("threshold")
+        base = {**spec.base, **next(c.base for c in spec.controllers if c.label == lab)}
+        margin = capacity_margin(base, x, y, xs, ys) if spec.plot.get("capacity") is not False else None
+        if margin is not None and _contour(ax, xs, ys, margin, 0.0, colors=CAPACITY_COLOR, linewidths=1.8):
+            drawn.add("capacity")
+        if info.limit is not None and ratio_to is None:
+            limit = float(_base_value(base, info.limit))
+            if np.isfinite(limit) and _contour(ax, xs, ys, masked[lab], limit, colors=LIMIT_COLOR, linewidths=1.6,
+                                               linestyles="-."):
+                drawn.add(("limit", limit))
+        if per_panel and note != "two states":
+            cb = _colorbar(fig, mesh, ax, clip)
+            cb.set_label(label_of(note), fontsize=8)
+        ax.set_title(lab if ratio_to is None else f"{lab} / {ratio_to}")
         ax.set_xlabel(axis_label(x))
         for a, v, setscale in ((x, xs, ax.set_xscale), (y, ys, ax.set_yscale)):
             if a not in LABELS and _geometric(v):  # a logspace axis reads best on a log scale
@@ -159,26 +253,30 @@ def heatmap_figure(spec, df, metric, title=None):
             if a in LABELS:
                 setter(ticks, [LABELS[a][int(i)] for i in ticks])
     axes[0][0].set_ylabel(axis_label(y))
-    if not per_panel:
-        cb = fig.colorbar(mesh, ax=axes[0].tolist(), shrink=0.9, extend="max" if clip is not None else "neither")
-        cb.set_label(f"{metric} ({unit})" + (f", {red} over other axes" if len(df.columns) and _n_axes(spec) > 2 else "")
-                     + ("" if clip is None else f"\n{scale_note}"))
+    note = shared[2]
+    if not per_panel and note != "two states":
+        cb = _colorbar(fig, mesh, axes[0].tolist(), clip)
+        cb.set_label(label_of(note) + (f",\n{red} over the other axes" if _n_axes(spec) > 2 else ""))
     failed = sorted(set(df.status[df.status != "ok"])) if "status" in df else []
     handles = [Patch(facecolor=FAILED_COLOR, hatch="xx", edgecolor="0.45",
                      label=f"failed ({', '.join(failed) if failed else 'diverged or max_steps'})")]
-    if spec.plot["threshold"]:
-        from matplotlib.lines import Line2D
-
+    if note == "two states":  # only the states present
+        present = set(np.concatenate([v[np.isfinite(v)] for v in masked.values()]).tolist())
+        handles += [Patch(facecolor=STATE_COLORS[int(s)], label=("" if s else "not ") + info.words) for s in (1.0, 0.0)
+                    if s in present]
+    if "centre" in drawn:
+        handles.append(Line2D([], [], color="k", lw=1.2, label=f"{'ratio' if ratio_to else metric} = {info.centre:g}"))
+    if "threshold" in drawn:
         m, v = spec.plot["threshold"]
         handles.append(Line2D([], [], color="white", ls="--", lw=1.6, label=f"{m} = {v:g}"))
-    if spec.plot.get("capacity"):
-        from matplotlib.lines import Line2D
-
-        handles.append(Line2D([], [], color="#ff7f0e", lw=1.8, label="actuator capacity F* = F_max"))
+    if "capacity" in drawn:
+        handles.append(Line2D([], [], color=CAPACITY_COLOR, lw=1.8, label="actuator capacity F* = F_max"))
+    for item in sorted(d for d in drawn if isinstance(d, tuple)):
+        handles.append(Line2D([], [], color=LIMIT_COLOR, ls="-.", lw=1.6, label=f"{info.limit} = {item[1]:g} {info.unit}"))
     leg = fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=8, facecolor="0.8",
-                     title=f"x: {x}, y: {y}; colour: {scale_note}", title_fontsize=7)
+                     title=f"colour: {metric}{' ratio' if ratio_to else ''}, {scale_note}; x: {x}, y: {y}", title_fontsize=7)
     leg.get_frame().set_edgecolor("0.5")
-    fig.suptitle(f"{spec.name}: {title or metric}")
+    fig.suptitle(f"{spec.name}: {title or declared(metric).words}" + (f", relative to {ratio_to}" if ratio_to else ""))
     return fig
 
 
@@ -193,8 +291,6 @@ def _n_axes(spec):
 
 def scatter_figure(spec, df, metric):
     """Random or 1-axis sweeps: metric against the first axis, failed points marked."""
-    from .metrics import UNITS
-
     x = spec.plot["x"]
     fig, ax = plt.subplots(figsize=(6.5, 4), layout="constrained")
     for c in spec.controllers:
@@ -204,7 +300,7 @@ def scatter_figure(spec, df, metric):
         if (~ok).any():
             ax.plot(g[x][~ok], np.zeros((~ok).sum()), "x", color="k", label=f"{c.label}: failed")
     ax.set_xlabel(axis_label(x))
-    ax.set_ylabel(f"{metric} ({UNITS.get(metric, '')})")
+    ax.set_ylabel(metric_label(metric))
     ax.legend(fontsize=8)
     ax.set_title(f"{spec.name}: {metric}")
     return fig
@@ -226,12 +322,24 @@ def trajectories_figure(tr):
 
 
 def save_heatmap(spec, df, metric, out, title=None):
+    """heatmap_<metric>.png/svg; with plot.ratio_to, also heatmap_<metric>_vs_<label>.png/svg for
+    a magnitude that controller never has at 0 (the other controllers' cells divided by its own)."""
+    from .metrics import declared
+
     grid = not spec.samples and spec.plot["y"] is not None
     fig = heatmap_figure(spec, df, metric, title) if grid else scatter_figure(spec, df, metric)
-    for ext in ("png", "svg"):
-        fig.savefig(out / f"heatmap_{metric}.{ext}", dpi=110)
-    plt.close(fig)
+    _save(fig, out / f"heatmap_{metric}")
+    ref = spec.plot.get("ratio_to")
+    reference = df[(df.controller == ref) & (df.status == "ok")][metric] if ref is not None else None
+    if grid and ref is not None and declared(metric).kind == "magnitude" and bool((reference > 0).all()):
+        _save(heatmap_figure(spec, df, metric, title, ratio_to=ref), out / f"heatmap_{metric}_vs_{ref}")
     return fig
+
+
+def _save(fig, stem):
+    for ext in ("png", "svg"):
+        fig.savefig(stem.with_suffix(f".{ext}"), dpi=110)
+    plt.close(fig)
 
 
 

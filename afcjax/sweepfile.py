@@ -323,7 +323,7 @@ def _metric_in(doc, key, metric, made, what):
 
 def _plot(doc, p, axis_names, metric_names, made=None):
     p = p or {}
-    check_keys(doc, p, ("x", "y", "reduce", "threshold", "scale", "clip", "capacity"), "plot")
+    check_keys(doc, p, ("x", "y", "reduce", "threshold", "scale", "clip", "capacity", "ratio_to"), "plot")
     x = p.get("x", axis_names[0] if axis_names else None)
     y = p.get("y", axis_names[1] if len(axis_names) > 1 else None)
     for k, v in (("x", x), ("y", y)):
@@ -331,17 +331,15 @@ def _plot(doc, p, axis_names, metric_names, made=None):
             raise doc.error(f"plot.{k}", f"must be one of the swept parameters {axis_names}; got {v!r}")
     out = dict(x=x, y=y, reduce=_choice(doc, "plot.reduce", p.get("reduce", "max"), REDUCE), threshold=None,
                scale=_choice(doc, "plot.scale", p.get("scale", "shared"), ("shared", "panel")), clip=None,
-               capacity=p.get("capacity", False))
+               capacity=p.get("capacity"), ratio_to=p.get("ratio_to"))
     if p.get("clip") is not None:
         clip = float(number(doc, "plot.clip", p["clip"]))
         if not 50 <= clip < 100:
             raise doc.error("plot.clip", f"is the percentile the colour scale is clipped at: 50 to 100 (below 100); got {clip:g}")
         out["clip"] = clip
-    if not isinstance(out["capacity"], bool):
-        raise doc.error("plot.capacity", f"must be true or false; got {out['capacity']!r}")
-    if out["capacity"] and {x, y} != {"vehicle.payload", "disturbance.constant.force"}:
-        raise doc.error("plot.capacity", "draws F* = F_max on payload x constant-force maps: plot.x and plot.y must be "
-                        f"vehicle.payload and disturbance.constant.force; got {x} and {y}")
+    if out["capacity"] is not None and not isinstance(out["capacity"], bool):
+        raise doc.error("plot.capacity", f"must be true or false (default: drawn wherever F* = F_max crosses the map); "
+                        f"got {out['capacity']!r}")
     t = p.get("threshold")
     if t is not None:
         check_keys(doc, t, ("metric", "value"), "plot.threshold")
@@ -453,6 +451,10 @@ def load(path, *, force=False, kind="sweep") -> SweepSpec:
                                      for c in controllers if c.controller != "passive"):
         raise doc.error("plot.capacity", "draws F* = F_max, but actuator.f_max is not set (inf: no saturation) for "
                         "every controller; set it in base: or sweep it")
+    ref = spec.plot["ratio_to"]
+    if ref is not None and (ref not in [c.label for c in controllers] or len(controllers) < 2):
+        raise doc.error("plot.ratio_to", f"names the controller whose cells divide the others' in ratio maps: one of "
+                        f"{[c.label for c in controllers]}, in a file with two or more; got {ref!r}")
 
     resolved = [c._replace(static=static_for(spec, ctrl)) for c, ctrl in zip(cases, controllers)]
     also = P.SPECTRAL_READS if spectral else ()

@@ -22,3 +22,4 @@ plot:
   x: disturbance.road.speed
   y: vehicle.payload
   reduce: mean
+  ratio_to: passive   # heatmap_<metric>_vs_passive.png: each controller's cells / passive's

@@ -23,3 +23,4 @@ plot:
   x: disturbance.road.class
   y: disturbance.road.speed
   reduce: mean
+  ratio_to: passive   # heatmap_<metric>_vs_passive.png: each controller's cells / passive's

@@ -7,6 +7,7 @@ import sys
 import textwrap
 import time
 
+import matplotlib.colors
 import numpy as np
 import pandas as pd
 import pytest
@@ -188,10 +189,16 @@ def test_heatmap_figure_objects(tiny_run):
     assert [a.get_title() for a in panels] == ["pd", "afc"]
     assert panels[0].get_xlabel() == "payload (kg)"
     assert panels[0].get_ylabel() == "constant force (N)"
-    assert "x: vehicle.payload, y: disturbance.constant.force" in fig.legends[0].get_title().get_text()
+    title = fig.legends[0].get_title().get_text()
+    assert "x: vehicle.payload, y: disturbance.constant.force" in title and "colour: e_max_after_2s" in title
     cbar = [a for a in fig.axes if a not in panels]
-    assert len(cbar) == 1 and "e_max_after_2s (m)" in cbar[0].get_ylabel()
+    assert len(cbar) == 1 and cbar[0].get_ylabel().startswith("largest track error after 2 s (m), ")
     assert any("failed" in t.get_text() for t in fig.legends[0].get_texts())
+    # the scale follows the data: log where the panels together span more than 30x, and says so
+    v = df.e_max_after_2s[df.status == "ok"]
+    log = v.max() / v.min() > 30
+    assert isinstance(panels[0].collections[0].norm, matplotlib.colors.LogNorm) == log
+    assert cbar[0].get_ylabel().endswith("log scale" if log else "linear scale")
 
 
 def test_failed_cells_are_marked(tmp_path):
@@ -403,11 +410,15 @@ def test_heatmap_scale_options_and_capacity_line(tiny_run):
     cbars = [a for a in fig.axes if a not in panels]
     assert len(cbars) == 2  # one per panel
     assert "own scale per panel, clipped at the 90th percentile" in fig.legends[0].get_title().get_text()
-    line = panels[0].lines[-1]
-    mp, fc = line.get_xdata(), line.get_ydata()
+    from matplotlib.contour import ContourSet
+
+    line = [c for c in panels[0].collections if isinstance(c, ContourSet) and list(c.levels) == [0.0]]
+    assert len(line) == 1  # the capacity line; the threshold's level is 0.005
+    mp, fc = np.concatenate([p.vertices for p in line[0].get_paths()]).T
     v = afcjax.params.Vehicle()
     f_star = (fc + mp * v.g) * (1 + v.ks / v.kt) + v.ks * 0.04
     np.testing.assert_allclose(f_star, 6000.0, rtol=1e-12)
+    np.testing.assert_allclose(fc, plots.capacity_force(spec.base, mp), rtol=0, atol=1e-9)
 
 
 def test_a_derived_axis_turns_on_what_its_target_needs(tmp_path):

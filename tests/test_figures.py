@@ -1,0 +1,147 @@
+"""Heatmap scales and boundaries (plots.heatmap_figure): each scale follows the metric's declaration
+and the data, and each line sits where the model or the file puts it. Synthetic tables: no solve."""
+from types import SimpleNamespace
+
+import matplotlib.colors as mcolors
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.contour import ContourSet
+
+from afcjax import plots
+from afcjax.metrics import declared
+
+
+def spec_for(x, y, controllers=("pd", "afc"), base=None, **plot):
+    ctrls = [SimpleNamespace(label=c, base={}) for c in controllers]
+    return SimpleNamespace(name="t", plot={"x": x, "y": y, "reduce": "max", "threshold": None, **plot},
+                           controllers=ctrls, base=base or {}, samples=None, axes={x: None, y: None})
+
+
+def table(x, xs, y, ys, values: dict, status=None):
+    """values: controller -> f(X, Y) on the grid; status: controller -> f(X, Y) -> bool failed."""
+    X, Y = np.meshgrid(xs, ys)
+    rows = []
+    for c, f in values.items():
+        bad = status[c](X, Y) if status and c in status else np.zeros_like(X, bool)
+        rows.append(pd.DataFrame({x: X.ravel(), y: Y.ravel(), "controller": c, "m": f(X, Y).ravel(),
+                                  "status": np.where(bad.ravel(), "diverged", "ok")}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def contours(ax, level):
+    return [c for c in ax.collections if isinstance(c, ContourSet) and list(c.levels) == [level]]
+
+
+def panels(fig, titles):
+    return [a for a in fig.axes if a.get_title() in titles]
+
+
+def test_a_signed_metric_diverges_about_zero_with_its_zero_contour():
+    """growth_rate spans -5 to 1300 1/s (afc_mass_linear): a diverging map centred at 0, the
+    sigma = 0 edge drawn, where linear or log colours hide it."""
+    df = table("afc.mass0_ratio", np.linspace(0.5, 3, 11), "afc.tau_f", np.linspace(0.001, 0.01, 9),
+               {"afc": lambda X, Y: np.where(X > 1.7, 1300 * (X - 1.7), -5 * (1.7 - X))})
+    df = df.rename(columns={"m": "growth_rate"})
+    fig = plots.heatmap_figure(spec_for("afc.mass0_ratio", "afc.tau_f", ("afc",)), df, "growth_rate")
+    ax, = panels(fig, ("afc",))
+    norm = ax.collections[0].norm
+    assert isinstance(norm, mcolors.TwoSlopeNorm) and norm.vcenter == 0
+    edge, = contours(ax, 0.0)
+    xs = np.concatenate([p.vertices for p in edge.get_paths()])[:, 0]
+    grid = np.linspace(0.5, 3, 11)
+    f = np.where(grid > 1.7, 1300 * (grid - 1.7), -5 * (1.7 - grid))
+    i = np.flatnonzero((f[:-1] < 0) & (f[1:] > 0))[0]  # the edge, interpolated between the cells around 1.7
+    np.testing.assert_allclose(xs, grid[i] - f[i] * (grid[i + 1] - grid[i]) / (f[i + 1] - f[i]), rtol=1e-12)
+    assert "diverging about 0" in " ".join([a for a in fig.axes if a is not ax][0].get_ylabel().split())
+
+
+def test_two_state_results_get_exactly_their_categories():
+    """converged is 0 or 1: two categorical colours named in the legend, no colour bar; a map
+    with only one state present names only that one."""
+    grid = ("trial.A_T", np.linspace(0.1, 1, 4), "trial.B_T", np.linspace(0, 1, 3))
+    df = table(*grid, {"afc": lambda X, Y: (X > 0.5).astype(float)}).rename(columns={"m": "converged"})
+    fig = plots.heatmap_figure(spec_for("trial.A_T", "trial.B_T", ("afc",)), df, "converged")
+    assert len(fig.axes) == 1  # no colour bar
+    names = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "learning converged" in names and "not learning converged" in names
+    assert isinstance(fig.axes[0].collections[0].norm, mcolors.BoundaryNorm)
+    one = table(*grid, {"afc": lambda X, Y: np.ones_like(X)}).rename(columns={"m": "converged"})
+    names = [t.get_text() for t in plots.heatmap_figure(spec_for("trial.A_T", "trial.B_T", ("afc",)), one,
+                                                        "converged").legends[0].get_texts()]
+    assert "learning converged" in names and "not learning converged" not in names
+
+
+def test_magnitudes_take_a_log_scale_only_across_decades():
+    info = declared("e_max_after_2s")
+    assert isinstance(plots.colour_scale(np.array([0.0017, 0.47]), info)[0], mcolors.LogNorm)
+    assert isinstance(plots.colour_scale(np.array([0.01, 0.2]), info)[0], mcolors.Normalize)
+    assert plots.colour_scale(np.array([0.01, 0.2]), info)[2] == "linear scale"
+    assert plots.colour_scale(np.array([0.0, 0.47]), info)[2] == "linear scale"  # a zero: no log
+
+
+def test_capacity_line_on_a_saturation_axis_is_f_star():
+    """afc_actuator's map (bandwidth x F_max): the line is F_max = F*(nominal force and payload),
+    4.5 kN, from plots.steady_force; no line where F_max is an axis that stays above F*."""
+    bw, fm = np.logspace(0, 2, 5), np.linspace(2000, 12000, 11)
+    df = table("actuator.bandwidth", bw, "actuator.f_max", fm, {"afc": lambda X, Y: 0.01 + 0 * X})
+    fig = plots.heatmap_figure(spec_for("actuator.bandwidth", "actuator.f_max", ("afc",)), df.rename(
+        columns={"m": "e_rms"}), "e_rms")
+    line, = contours(panels(fig, ("afc",))[0], 0.0)
+    y = np.concatenate([p.vertices for p in line.get_paths()])[:, 1]
+    f_star = plots.steady_force({})
+    assert 4400 < f_star < 4600
+    np.testing.assert_allclose(y, f_star, rtol=1e-12)
+    high = table("actuator.bandwidth", bw, "actuator.f_max", fm + 5000, {"afc": lambda X, Y: 0.01 + 0 * X})
+    fig = plots.heatmap_figure(spec_for("actuator.bandwidth", "actuator.f_max", ("afc",)), high.rename(
+        columns={"m": "e_rms"}), "e_rms")
+    assert not contours(panels(fig, ("afc",))[0], 0.0)
+
+
+def test_capacity_is_not_drawn_without_saturation_or_when_turned_off():
+    df = table("vehicle.payload", np.linspace(0, 500, 6), "disturbance.constant.force", np.linspace(0, 5000, 6),
+               {"afc": lambda X, Y: 0.01 + 0 * X}).rename(columns={"m": "e_rms"})
+    ax = lambda spec: panels(plots.heatmap_figure(spec, df, "e_rms"), ("afc",))[0]
+    assert not contours(ax(spec_for("vehicle.payload", "disturbance.constant.force", ("afc",))), 0.0)  # F_max = inf
+    on = dict(base={"actuator.f_max": 8000.0})
+    assert contours(ax(spec_for("vehicle.payload", "disturbance.constant.force", ("afc",), **on)), 0.0)
+    assert not contours(ax(spec_for("vehicle.payload", "disturbance.constant.force", ("afc",), capacity=False, **on)), 0.0)
+
+
+def test_travel_maps_draw_the_stop_gap():
+    """ride_travel_max declares limit stops.gap: the 8 cm contour where the travel crosses it."""
+    df = table("disturbance.road.speed", np.linspace(10, 40, 7), "disturbance.road.gd0", np.linspace(1e-5, 1e-3, 5),
+               {"afc": lambda X, Y: 0.02 + 0.002 * X + 60 * Y}).rename(columns={"m": "ride_travel_max"})
+    fig = plots.heatmap_figure(spec_for("disturbance.road.speed", "disturbance.road.gd0", ("afc",),
+                                        base={"stops.gap": 0.08}), df, "ride_travel_max")
+    gap, = contours(panels(fig, ("afc",))[0], 0.08)
+    X, Y = np.concatenate([p.vertices for p in gap.get_paths()]).T
+    np.testing.assert_allclose(0.02 + 0.002 * X + 60 * Y, 0.08, atol=1e-12)
+    assert any("stops.gap = 0.08 m" in t.get_text() for t in fig.legends[0].get_texts())
+
+
+def test_ratio_maps_divide_by_the_named_controller():
+    """Each cell of a ratio map is the controller's value over the reference's, on a diverging
+    scale about 1; a failed reference cell fails the ratio."""
+    xs, ys = np.linspace(10, 40, 4), np.linspace(0, 500, 3)
+    df = table("disturbance.road.speed", xs, "vehicle.payload", ys,
+               {"passive": lambda X, Y: 0.5 + 0.01 * X, "afc": lambda X, Y: (0.5 + 0.01 * X) * (0.96 + 0.0004 * Y)},
+               status={"passive": lambda X, Y: (X == 40) & (Y == 500)}).rename(columns={"m": "aw"})
+    fig = plots.heatmap_figure(spec_for("disturbance.road.speed", "vehicle.payload", ("passive", "afc")), df, "aw",
+                               ratio_to="passive")
+    ax, = panels(fig, ("afc / passive",))
+    mesh = ax.collections[0]
+    ratio = np.ma.filled(mesh.get_array().astype(float), np.nan).reshape(len(ys), len(xs))
+    expect = 0.96 + 0.0004 * np.meshgrid(xs, ys)[1]
+    expect[-1, -1] = np.nan
+    np.testing.assert_allclose(ratio, expect, rtol=1e-12)
+    assert isinstance(mesh.norm, mcolors.TwoSlopeNorm) and mesh.norm.vcenter == 1
+    assert contours(ax, 1.0)
+
+
+@pytest.mark.parametrize("metric", ["aw", "growth_rate", "converged", "ride_travel_max", "e_ss"])
+def test_colour_bars_speak_words_and_units(metric):
+    label = plots.metric_label(metric)
+    assert label != metric and label.startswith(declared(metric).words)
+    unit = {"aw": " (m/s²)", "growth_rate": " (1/s)", "converged": "", "ride_travel_max": " (m)", "e_ss": " (m)"}[metric]
+    assert label == declared(metric).words + unit  # a dimensionless "1" is left out
