@@ -399,10 +399,15 @@ MAX_LINES = 12  # learning curves: one line per scenario up to this many, else a
 
 def learning_curves_figure(df, name):
     """Error against trial on a log scale: e_rms and e_max_after_2s, one line per scenario (few
-    scenarios) or per controller the median with its 10-90% band (many); failed trials end a line."""
+    scenarios) or per controller the median with its 10-90% band (many), a failed run counting as
+    the worst value from its failure on, with the share failed (dotted, right axis); failed trials
+    end a line."""
     fig, axes = plt.subplots(1, 2, figsize=(10.5, 3.8), layout="constrained")
+    from .metrics import declared
+
     groups = list(df.groupby("controller", sort=False))
     lines = sum(g.scenario.nunique() for _, g in groups) <= MAX_LINES
+    failed_axes = {}
     for ax, metric in zip(axes, ("e_rms", "e_max_after_2s")):
         for k, (label, g) in enumerate(groups):
             wide = g.pivot(index="trial", columns="scenario", values=metric)
@@ -419,16 +424,26 @@ def learning_curves_figure(df, name):
                     last = wide[s].last_valid_index()  # the failing trial itself where it has values (M^ <= 0)
                     if bad.any() and last is not None:
                         ax.plot(last, wide[s][last], "X", ms=9, color=line.get_color())
-            else:
-                q = wide.quantile([0.1, 0.5, 0.9], axis=1).T
-                failed = int(wide.iloc[-1].isna().sum())
+            else:  # a failed run counts as the worst value from its failure on (no survivor bias)
+                worst = wide.fillna(np.inf)
+                with np.errstate(invalid="ignore"):  # interpolating next to inf: inf - inf
+                    q = worst.quantile([0.1, 0.5, 0.9], axis=1).T.replace(np.inf, np.nan)
+                share = wide.isna().mean(axis=1)
                 ax.fill_between(q.index, q[0.1], q[0.9], color=color, alpha=0.25, lw=0)
                 ax.plot(q.index, q[0.5], "-", color=color, lw=1.5, label=f"{label}: median, 10-90% of {wide.shape[1]}"
-                        + (f" ({failed} failed by the last trial, left out)" if failed else ""))
+                        + (f" (a failed run counts as worst; {share.iloc[-1]:.0%} failed by the last trial)"
+                           if share.iloc[-1] > 0 else ""))
+                if share.iloc[-1] > 0:
+                    failed_axes = failed_axes if failed_axes.get(ax) else {**failed_axes, ax: ax.twinx()}
+                    failed_axes[ax].step(share.index, 100 * share, where="post", color=color, ls=":", lw=1.2)
+                    failed_axes[ax].set_ylabel("failed runs (%, dotted)")
+                    failed_axes[ax].set_ylim(0, 100)
         ax.set_yscale("log")
-        finish_axes(ax, "trial j", f"{metric} (m)", metric, legend=ax is axes[0])
+        finish_axes(ax, "trial j", f"{declared(metric).words} (m)", metric, legend=lines and ax is axes[0])
     if lines and len(axes[0].get_legend_handles_labels()[0]) > 6:
         axes[0].legend(fontsize=6, ncols=2)
+    if not lines:  # the bands' legend below both panels, clear of the failed-share axes
+        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", fontsize=8)
     fig.suptitle(f"{name}: learning over trials (mass ilc-trial)")
     return fig
 

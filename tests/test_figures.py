@@ -145,3 +145,22 @@ def test_colour_bars_speak_words_and_units(metric):
     assert label != metric and label.startswith(declared(metric).words)
     unit = {"aw": " (m/s²)", "growth_rate": " (1/s)", "converged": "", "ride_travel_max": " (m)", "e_ss": " (m)"}[metric]
     assert label == declared(metric).words + unit  # a dimensionless "1" is left out
+
+
+def test_learning_curve_medians_count_failed_runs_as_worst():
+    """20 runs, 12 of which fail at trial 3: the median from trial 3 on is the worst value (the line
+    ends there), not the median of the 8 survivors; the share failed is drawn on its own axis."""
+    trials, runs = np.arange(6), np.arange(20)
+    T, S = np.meshgrid(trials, runs, indexing="ij")
+    e = 0.1 * 0.5**T * (1 + S / 20)
+    failed = (S < 12) & (T >= 3)
+    df = pd.DataFrame({"controller": "afc", "scenario": S.ravel(), "trial": T.ravel(),
+                       "e_rms": np.where(failed, np.nan, e).ravel(), "e_max_after_2s": np.where(failed, np.nan, 2 * e).ravel(),
+                       "status": np.where(failed, "diverged", "ok").ravel()})
+    fig = plots.learning_curves_figure(df, "t")
+    ax = fig.axes[0]
+    median = [ln for ln in ax.lines if ln.get_label().startswith("afc: median")][0].get_ydata()
+    np.testing.assert_allclose(median[:3], np.median(e[:3], axis=1), rtol=1e-12)
+    assert np.all(np.isnan(median[3:]))  # 12 of 20 at the worst value: the median is the worst
+    share = [a for a in fig.axes if a.get_ylabel().startswith("failed runs")][0].lines[0].get_ydata()
+    np.testing.assert_allclose(share, [0, 0, 0, 60, 60, 60])
