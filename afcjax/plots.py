@@ -306,18 +306,32 @@ def scatter_figure(spec, df, metric):
     return fig
 
 
-def trajectories_figure(tr):
-    """Body travel and track error of the scenarios a sweep kept trajectories for."""
+def scenario_label(values: dict) -> str:
+    """'payload 300 kg, constant force 5000 N': a scenario by the values of its varying parameters."""
+    from .params import LABELS, UNITS
+
+    def one(path, v):
+        name = axis_label(path).split(" (")[0]
+        if path in LABELS and not isinstance(v, str):
+            v = LABELS[path][int(v)]
+        unit = UNITS.get(path, "")
+        return f"{name} {v:g}" + (f" {unit}" if unit and unit != "1" else "") if not isinstance(v, str) else f"{name} {v}"
+    return ", ".join(one(k, v) for k, v in values.items())
+
+
+def trajectories_figure(tr, labels=None):
+    """Body travel and track error of the scenarios a sweep kept trajectories for; labels:
+    {scenario index: its parameter values in words} for the legend (default: the index)."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
     for (label, i), g in tr.groupby(["controller", "scenario"], sort=False):
-        a1.plot(g.t, g.zs, lw=1, label=f"{label} #{i}")
+        a1.plot(g.t, g.zs, lw=1, label=f"{label}: " + (labels[i] if labels and i in labels else f"#{i}"))
         a2.plot(g.t, g.e, lw=1)
     a1.set_ylabel("body travel $z_s$ (m)")
     a2.set_ylabel("track error $e$ (m)")
     for a in (a1, a2):
         a.set_xlabel("time t (s)")
         a.grid(alpha=0.3)
-    a1.legend(fontsize=7, ncols=2)
+    a1.legend(fontsize=7, ncols=1 if labels else 2)
     return fig
 
 

@@ -219,7 +219,10 @@ def save_trajectories(spec, df, out):
         return None
     tr = pd.concat(frames, ignore_index=True)
     io.atomic_write(out / "trajectories.parquet", lambda p: tr.to_parquet(p, index=False))
-    fig = plots.trajectories_figure(tr)
+    picked = sorted(set(tr.scenario))
+    values = spec.space.at(picked)
+    labels = {i: plots.scenario_label({k: v[j] for k, v in values.items()}) for j, i in enumerate(picked)}
+    fig = plots.trajectories_figure(tr, labels)
     fig.savefig(out / "trajectories.png", dpi=110)
     plots.plt.close(fig)
     return tr

@@ -164,3 +164,10 @@ def test_learning_curve_medians_count_failed_runs_as_worst():
     assert np.all(np.isnan(median[3:]))  # 12 of 20 at the worst value: the median is the worst
     share = [a for a in fig.axes if a.get_ylabel().startswith("failed runs")][0].lines[0].get_ydata()
     np.testing.assert_allclose(share, [0, 0, 0, 60, 60, 60])
+
+
+def test_scenarios_are_labelled_by_their_parameter_values():
+    assert plots.scenario_label({"vehicle.payload": 300.0, "disturbance.constant.force": 5000.0}) == \
+        "payload 300 kg, constant force 5000 N"
+    assert plots.scenario_label({"disturbance.road.class": "C", "afc.mass0_ratio": 2.5}) == \
+        "ISO 8608 road class C, M^_0 / m_s 2.5"
