@@ -53,6 +53,30 @@ def tables(controllers=CONTROLLERS, overrides=None):
     return pd.DataFrame(rows), pd.concat(frf, ignore_index=True), out
 
 
+def unresolved_peak(mag) -> bool:
+    """A resonance sharper than the frequency grid (its peak 10x both neighbours): an undamped mode,
+    whose true peak is infinite."""
+    k = int(np.argmax(mag))
+    return 0 < k < len(mag) - 1 and mag[k] > 10 * max(mag[k - 1], mag[k + 1])
+
+
+def magnitude_range(frf: pd.DataFrame) -> tuple:
+    """(floor, ceiling) of a magnitude panel from its data: a decade below the smallest value of any
+    response that is not identically 0, and a decade above the largest resolved peak (an undamped
+    one is clipped there). With nothing to scale by: 1e-3 and no clip."""
+    live = [g.magnitude.to_numpy() for _, g in frf.groupby("controller") if g.magnitude.max() > 1e-9]
+    floor = 0.1 * min((m[m > 0].min() for m in live), default=1e-2)
+    resolved = [m.max() for m in live if not unresolved_peak(m)]
+    return floor, 10 * max(resolved) if resolved else np.inf
+
+
+def unwrapped_phase(deg) -> np.ndarray:
+    """Phase unwrapped along frequency, shifted by whole turns so that it ends in (-180, 180]: at
+    high frequency the passive spring and damper set every response, so all end on one branch."""
+    phase = np.degrees(np.unwrap(np.radians(deg)))
+    return phase - 360 * np.ceil((phase[-1] - 180) / 360)
+
+
 def bode_figure(frf: pd.DataFrame):
     """Body-acceleration and tyre-load transmissibility, magnitude and phase. `ideal` is drawn
     honestly: its body response is identically 0 (drawn at the floor) and its wheel hop undamped
@@ -60,21 +84,24 @@ def bode_figure(frf: pd.DataFrame):
     from .plots import plt
 
     fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True, layout="constrained")
-    panels = (("accel", "body acceleration / road (1/s²)", 1e-1, 1e5), ("tyre_force", "tyre load / road (N/m)", 1e3, 1e8))
-    for col, (out, title, floor, ceil) in enumerate(panels):
-        for label, g in frf[(frf.output == out) & (frf.input == "zr")].groupby("controller", sort=False):
+    panels = (("accel", "body acceleration / road (1/s²)"), ("tyre_force", "tyre load / road (N/m)"))
+    for col, (out, title) in enumerate(panels):
+        sel = frf[(frf.output == out) & (frf.input == "zr")]
+        floor, ceil = magnitude_range(sel)
+        for label, g in sel.groupby("controller", sort=False):
             mag = np.clip(g.magnitude.to_numpy(), floor, ceil)
             line, = ax[0, col].loglog(g.f_hz, mag, label=label)
-            phase = np.degrees(np.unwrap(np.radians(g.phase_deg.to_numpy())))  # a real response flips +-180 otherwise
+            phase = unwrapped_phase(g.phase_deg.to_numpy())
             ax[1, col].semilogx(g.f_hz, np.where(g.magnitude > 1e-9 * frf.magnitude.max(), phase, np.nan),
                                 color=line.get_color())
             if out == "accel" and g.magnitude.max() < 1e-9:
                 ax[0, col].annotate(f"{label}: identically 0", (g.f_hz.iloc[len(g) // 3], floor), xytext=(0, 8),
                                     textcoords="offset points", fontsize=8, color=line.get_color())
-            if out == "tyre_force" and g.magnitude.max() >= ceil:
+            if out == "tyre_force" and unresolved_peak(g.magnitude.to_numpy()):
                 k = int(np.argmax(g.magnitude.to_numpy()))
-                ax[0, col].annotate(f"{label}: undamped wheel hop,\ninfinite at {g.f_hz.iloc[k]:.1f} Hz (clipped)",
-                                    (g.f_hz.iloc[k], ceil), xytext=(8, -28), textcoords="offset points", fontsize=8,
+                ax[0, col].annotate(f"{label}: undamped wheel hop,\ninfinite at {g.f_hz.iloc[k]:.1f} Hz",
+                                    (g.f_hz.iloc[k], min(g.magnitude.max(), ceil)), xytext=(-8, -6), ha="right",
+                                    textcoords="offset points", fontsize=8,
                                     color=line.get_color())
         ax[0, col].set_title(title)
         ax[0, col].set_ylabel("magnitude")

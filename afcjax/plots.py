@@ -141,7 +141,15 @@ def colour_scale(values, info, clip=None):
         r = max(abs(np.log(lo)), abs(np.log(hi)), 1e-3)
         return mcolors.TwoSlopeNorm(1.0, np.exp(-r), np.exp(r)), DIVERGING, "diverging about 1"
     if info.kind == "signed" and lo < info.centre < hi:
+        dev = np.abs(finite - info.centre)
+        small = np.percentile(dev[dev > 0], 10) if np.any(dev > 0) else 1.0
+        if info.centre == 0 and dev.max() / small > LOG_SPAN ** 2:  # decades on a side: symmetric log about 0
+            top = max(-lo, hi)
+            return mcolors.SymLogNorm(small, vmin=-top, vmax=top, base=10), DIVERGING, \
+                f"diverging symmetric log about 0 (linear within ±{small:.2g})"
         return mcolors.TwoSlopeNorm(info.centre, lo, hi), DIVERGING, f"diverging about {info.centre:g}"
+    if info.kind == "fraction" and lo >= 0 and hi <= 1:
+        return mcolors.Normalize(0.0, 1.0), "viridis", "linear scale 0 to 1"
     if info.kind == "magnitude" and lo > 0 and hi / lo > LOG_SPAN:
         return mcolors.LogNorm(lo, hi), "viridis", "log scale"
     return mcolors.Normalize(lo, hi if hi > lo else lo + 1), "viridis", "linear scale"
@@ -198,6 +206,8 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
 
     x, y, red = spec.plot["x"], spec.plot["y"], spec.plot["reduce"]
     df = df.assign(**{a: df[a].map(LABELS[a].index) for a in (x, y) if a in LABELS})  # letters -> positions
+    uneven = {a: np.sort(df[a].unique()) for a in (x, y) if a not in LABELS and _uneven(df[a].unique())}
+    df = df.assign(**{a: np.searchsorted(v, df[a]) for a, v in uneven.items()})  # uneven values -> positions
     labels = [c.label for c in spec.controllers]
     cells = {lab: cell_table(df[df.controller == lab], x, y, metric, red) for lab in labels}
     info = declared(metric)
@@ -208,7 +218,10 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
         info = Metric("1", f"{info.words} / {ratio_to}'s", "ratio", centre=1.0)
     clip, per_panel = spec.plot.get("clip"), spec.plot.get("scale") == "panel"
     masked = {lab: np.where(c[3], np.nan, c[2]) for lab, c in cells.items()}
-    shared = colour_scale(np.concatenate([v.ravel() for v in masked.values()]), info, clip)
+    empty = [lab for lab in labels if (~cells[lab][3]).any() and not np.isfinite(masked[lab]).any()]  # ok, no values
+    if empty and len(empty) < len(labels):  # a metric the controller does not have (M^ under PID): no panel
+        labels = [lab for lab in labels if lab not in empty]
+    shared = colour_scale(np.concatenate([masked[lab].ravel() for lab in labels]), info, clip)
     fig, axes = plt.subplots(1, len(labels), figsize=(4.6 * len(labels) + 1.2 + 0.8 * per_panel * len(labels), 4.4),
                              squeeze=False, sharey=True, layout="constrained")
     mesh, drawn = None, set()
@@ -233,7 +246,8 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
             if _contour(ax, tx, ty, tv, thr[1], colors="white", linewidths=1.6, linestyles="--"):
                 drawn.add("threshold")
         base = {**spec.base, **next(c.base for c in spec.controllers if c.label == lab)}
-        margin = capacity_margin(base, x, y, xs, ys) if spec.plot.get("capacity") is not False else None
+        value = lambda a, v: uneven[a][np.asarray(v, int)] if a in uneven else v
+        margin = capacity_margin(base, x, y, value(x, xs), value(y, ys)) if spec.plot.get("capacity") is not False else None
         if margin is not None and _contour(ax, xs, ys, margin, 0.0, colors=CAPACITY_COLOR, linewidths=1.8):
             drawn.add("capacity")
         if info.limit is not None and ratio_to is None:
@@ -247,19 +261,21 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
         ax.set_title(lab if ratio_to is None else f"{lab} / {ratio_to}")
         ax.set_xlabel(axis_label(x))
         for a, v, setscale in ((x, xs, ax.set_xscale), (y, ys, ax.set_yscale)):
-            if a not in LABELS and _geometric(v):  # a logspace axis reads best on a log scale
+            if a not in LABELS and a not in uneven and _geometric(v):  # a logspace axis reads best on a log scale
                 setscale("log")
         for a, ticks, setter in ((x, xs, ax.set_xticks), (y, ys, ax.set_yticks)):
             if a in LABELS:
                 setter(ticks, [LABELS[a][int(i)] for i in ticks])
+            elif a in uneven:  # one column per value, labelled with it
+                setter(ticks, [f"{uneven[a][int(i)]:g}" for i in ticks])
     axes[0][0].set_ylabel(axis_label(y))
     note = shared[2]
     if not per_panel and note != "two states":
         cb = _colorbar(fig, mesh, axes[0].tolist(), clip)
         cb.set_label(label_of(note) + (f",\n{red} over the other axes" if _n_axes(spec) > 2 else ""))
     failed = sorted(set(df.status[df.status != "ok"])) if "status" in df else []
-    handles = [Patch(facecolor=FAILED_COLOR, hatch="xx", edgecolor="0.45",
-                     label=f"failed ({', '.join(failed) if failed else 'diverged or max_steps'})")]
+    handles = [Patch(facecolor=FAILED_COLOR, hatch="xx", edgecolor="0.45", label=f"failed ({', '.join(failed)})")
+               ] if any(cells[lab][3].any() for lab in labels) else []
     if note == "two states":  # only the states present
         present = set(np.concatenate([v[np.isfinite(v)] for v in masked.values()]).tolist())
         handles += [Patch(facecolor=STATE_COLORS[int(s)], label=("" if s else "not ") + info.words) for s in (1.0, 0.0)
@@ -278,6 +294,16 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
     leg.get_frame().set_edgecolor("0.5")
     fig.suptitle(f"{spec.name}: {title or declared(metric).words}" + (f", relative to {ratio_to}" if ratio_to else ""))
     return fig
+
+
+def _uneven(v) -> bool:
+    """Axis values neither evenly nor geometrically spaced (gamma = 0, 0.02, 0.05, 0.1, ...): drawn
+    one column per value, labelled, since cells centred on them would have unequal widths."""
+    v = np.sort(np.asarray(v, float))
+    if v.size < 3 or not np.all(np.isfinite(v)):
+        return False
+    d = np.diff(v)
+    return not np.allclose(d, d[0], rtol=1e-6) and not _geometric(v)
 
 
 def _geometric(v) -> bool:
@@ -434,7 +460,9 @@ def learning_curves_figure(df, name):
                     if bad.any():  # mark where learning failed, at the last trial that ran
                         first = int(bad.idxmax())
                         text += f" ({status[s][first]} at trial {first})"
-                    line, = ax.plot(wide.index, wide[s], "o-", ms=2.5, lw=1, label=text)
+                    n_drawn = len(ax.lines)  # a style per line, so that equal curves stay visible
+                    line, = ax.plot(wide.index, wide[s], marker="os^vDx"[n_drawn % 6], ms=3.5, mfc="none",
+                                    ls=("-", "--", "-.", ":")[n_drawn % 4], lw=1.2, label=text)
                     last = wide[s].last_valid_index()  # the failing trial itself where it has values (M^ <= 0)
                     if bad.any() and last is not None:
                         ax.plot(last, wide[s][last], "X", ms=9, color=line.get_color())
@@ -453,6 +481,7 @@ def learning_curves_figure(df, name):
                     failed_axes[ax].set_ylabel("failed runs (%, dotted)")
                     failed_axes[ax].set_ylim(0, 100)
         ax.set_yscale("log")
+        ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
         finish_axes(ax, "trial j", f"{declared(metric).words} (m)", metric, legend=lines and ax is axes[0])
     if lines and len(axes[0].get_legend_handles_labels()[0]) > 6:
         axes[0].legend(fontsize=6, ncols=2)

@@ -9,7 +9,7 @@ controllers:
 axes:
   afc.mass0_ratio: {linspace: [0.1, 3.0, 200]}   # M^_0 / (ms0 + payload)
   afc.Ts: {linspace: [0.0005, 0.005, 200]}       # s
-metrics: [growth_rate, spectral_radius, wheel_hop_damping]   # max_real_pole: for this loop the same map as growth_rate
+metrics: [growth_rate, wheel_hop_damping]   # max_real_pole and spectral_radius (= exp(growth_rate Ts)): the same map as growth_rate
 plot:
   x: afc.mass0_ratio
   y: afc.Ts

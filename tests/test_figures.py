@@ -171,3 +171,38 @@ def test_scenarios_are_labelled_by_their_parameter_values():
         "payload 300 kg, constant force 5000 N"
     assert plots.scenario_label({"disturbance.road.class": "C", "afc.mass0_ratio": 2.5}) == \
         "ISO 8608 road class C, M^_0 / m_s 2.5"
+
+
+def test_bode_ranges_come_from_the_data_and_phases_share_a_branch():
+    """No fixed floor: a decade below the smallest live response (results/linear/frf.csv holds
+    AFC's 0.0027 and LQI's 0.085 at 0.1 Hz); an undamped peak is clipped a decade above the
+    damped ones; phases unwrapped to end in (-180, 180]."""
+    from afcjax import linear_report
+
+    frf = pd.DataFrame({"controller": np.repeat(["a", "b", "zero", "undamped"], 4), "f_hz": np.tile([0.1, 1, 10, 20], 4),
+                        "magnitude": [0.0027, 1, 800, 500, 0.085, 2, 900, 600, 0, 0, 0, 0, 0.05, 3, 1e12, 700]})
+    floor, ceil = linear_report.magnitude_range(frf)
+    assert floor == pytest.approx(0.00027) and ceil == pytest.approx(9000)
+    assert linear_report.unresolved_peak(np.array([0.05, 3, 1e12, 700])) and not linear_report.unresolved_peak(
+        np.array([0.085, 2, 900, 600]))
+    phase = linear_report.unwrapped_phase(np.array([-100.0, -170.0, 170.0, 100.0]))  # unwrapped: ... -190, -260
+    np.testing.assert_allclose(phase, [260.0, 190.0, 170.0, 100.0])  # one turn up: ends in (-180, 180]
+
+
+def test_signed_values_across_decades_take_a_symmetric_log_scale():
+    """growth rates from 0.01 to 1300 1/s: slow wheel-hop growth stays visible beside the fast one."""
+    v = np.r_[-np.logspace(-2, 0.5, 50), np.logspace(-2, np.log10(1300), 50)]
+    norm, cmap, note = plots.colour_scale(v, declared("growth_rate"))
+    assert isinstance(norm, mcolors.SymLogNorm) and cmap == plots.DIVERGING and note.startswith("diverging symmetric log")
+    assert norm(0.0) == pytest.approx(0.5) and norm(0.23) > 0.6  # 0.23 1/s reads as growth, not as zero
+
+
+def test_unevenly_spaced_axes_get_one_column_per_value():
+    """gamma = 0, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5 (ilc_convergence): equal rows, ticked with the values."""
+    gam = np.array([0.0, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5])
+    df = table("trial.A_T", np.logspace(2, 5, 4), "trial.gamma", gam, {"afc": lambda X, Y: 0.002 + Y * 0 + X * 0})
+    fig = plots.heatmap_figure(spec_for("trial.A_T", "trial.gamma", ("afc",)), df.rename(columns={"m": "e_rms"}), "e_rms")
+    ax = panels(fig, ("afc",))[0]
+    np.testing.assert_allclose(ax.get_yticks(), np.arange(7))
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["0", "0.02", "0.05", "0.1", "0.2", "0.3", "0.5"]
+    assert ax.get_xscale() == "log"  # the geometric axis keeps its values

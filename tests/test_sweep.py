@@ -193,7 +193,8 @@ def test_heatmap_figure_objects(tiny_run):
     assert "x: vehicle.payload, y: disturbance.constant.force" in title and "colour: e_max_after_2s" in title
     cbar = [a for a in fig.axes if a not in panels]
     assert len(cbar) == 1 and cbar[0].get_ylabel().startswith("largest track error after 2 s (m), ")
-    assert any("failed" in t.get_text() for t in fig.legends[0].get_texts())
+    failed = (df.status != "ok").any()  # the failed entry is there exactly when some cell failed
+    assert any("failed" in t.get_text() for t in fig.legends[0].get_texts()) == failed
     # the scale follows the data: log where the panels together span more than 30x, and says so
     v = df.e_max_after_2s[df.status == "ok"]
     log = v.max() / v.min() > 30
