@@ -19,6 +19,7 @@ import pandas as pd
 import yaml
 
 from . import core, envelope, io, params as P, spectral
+from .metrics import COMFORT
 
 ROOT = Path(__file__).resolve().parent.parent
 CONTROLLERS = {  # label -> (spectral.analyse keywords, tuned-gains file or None)
@@ -34,9 +35,6 @@ CONTROLLERS = {  # label -> (spectral.analyse keywords, tuned-gains file or None
 BUDGETS = (0.006, 0.008, 0.012, 0.02)  # travel RMS budgets of the slices, m
 RHO_TYRE = np.concatenate([[0.0], np.logspace(-1, 3.5, 46)])
 # ISO 2631-1 Annex C (docs/MODEL.md 9.4): overlapping bands, m/s^2
-COMFORT = (("not uncomfortable", 0.0, 0.315), ("a little uncomfortable", 0.315, 0.63),
-           ("fairly uncomfortable", 0.5, 1.0), ("uncomfortable", 0.8, 1.6), ("very uncomfortable", 1.25, 2.5),
-           ("extremely uncomfortable", 2.0, np.inf))
 
 
 def tuned_gains(path: str | None) -> dict | None:

@@ -24,6 +24,13 @@ class Metric(NamedTuple):
     kind: str = "magnitude"
     centre: float = 0.0
     limit: str | None = None
+    bands: tuple = ()  # (name, low, high) reference bands a figure marks on the metric's axis
+
+
+# ISO 2631-1 Annex C comfort reactions to a_w, m/s^2 (overlapping, as the standard gives them; MODEL.md 9.4)
+COMFORT = (("not uncomfortable", 0.0, 0.315), ("a little uncomfortable", 0.315, 0.63),
+           ("fairly uncomfortable", 0.5, 1.0), ("uncomfortable", 0.8, 1.6), ("very uncomfortable", 1.25, 2.5),
+           ("extremely uncomfortable", 2.0, np.inf))
 
 
 DECLARED = {
@@ -44,7 +51,7 @@ DECLARED = {
     "mhat_max": Metric("kg", "largest mass estimate M^"),
     "mhat_final": Metric("kg", "mass estimate M^ at t_end"),
     # ride metrics over the window [t_w, t_end] (docs/MODEL.md section 8.2)
-    "aw": Metric("m/s^2", "comfort: Wk-weighted RMS acceleration a_w"),
+    "aw": Metric("m/s^2", "comfort: Wk-weighted RMS acceleration a_w", bands=COMFORT),
     "vdv": Metric("m/s^1.75", "vibration dose value"),
     "liftoff_share": Metric("1", "share of the window with the wheel off the road", "fraction"),
     "ride_accel_rms": Metric("m/s^2", "RMS body acceleration in the ride window"),
@@ -60,7 +67,7 @@ DECLARED = {
     "growth_rate": Metric("1/s", "growth rate of the loop", "signed"),
     # spectral ride metrics and the LQ envelope (afcjax.spectral, afcjax.envelope, docs/MODEL.md 9.1-9.2)
     "spectral_accel_rms": Metric("m/s^2", "body acceleration RMS (spectral)"),
-    "spectral_aw": Metric("m/s^2", "comfort: a_w RMS (spectral)"),
+    "spectral_aw": Metric("m/s^2", "comfort: a_w RMS (spectral)", bands=COMFORT),
     "spectral_tyre_load_rms": Metric("1", "road holding: dynamic tyre load RMS / F_st (spectral)"),
     "spectral_travel_rms": Metric("m", "working space: travel RMS (spectral)"),
     "envelope_efficiency": Metric("1", "LQ-envelope efficiency, acceleration", "fraction"),

@@ -181,9 +181,10 @@ def _contour(ax, xs, ys, field, level, **style):
     return True
 
 
-def _colorbar(fig, mesh, ax, clip):
+def _colorbar(fig, mesh, ax, clip, bands=()):
     """A colour bar; a diverging one gets ticks on both sides of its centre (the automatic ones can
-    leave the short side bare)."""
+    leave the short side bare); `bands` (metrics.Metric.bands) are marked at their lower edges, named
+    on the bar's left."""
     import matplotlib.colors as mcolors
 
     cb = fig.colorbar(mesh, ax=ax, shrink=0.9, extend="max" if clip is not None else "neither")
@@ -191,6 +192,12 @@ def _colorbar(fig, mesh, ax, clip):
     if isinstance(norm, mcolors.TwoSlopeNorm):
         cb.set_ticks(np.unique(np.r_[np.linspace(norm.vmin, norm.vcenter, 3), np.linspace(norm.vcenter, norm.vmax, 4)]))
         cb.ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.3g"))
+    edges = [(name, lo) for name, lo, _ in bands if norm.vmin < lo < norm.vmax]
+    if edges:
+        for _, lo in edges:
+            cb.ax.axhline(lo, color="white", lw=1.2)
+        side = cb.ax.secondary_yaxis("left")
+        side.set_yticks([lo for _, lo in edges], [f"{name} > {lo:g}" for name, lo in edges], fontsize=6)
     return cb
 
 
@@ -256,7 +263,7 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
                                                linestyles="-."):
                 drawn.add(("limit", limit))
         if per_panel and note != "two states":
-            cb = _colorbar(fig, mesh, ax, clip)
+            cb = _colorbar(fig, mesh, ax, clip, info.bands)
             cb.set_label(label_of(note), fontsize=8)
         ax.set_title(lab if ratio_to is None else f"{lab} / {ratio_to}")
         ax.set_xlabel(axis_label(x))
@@ -271,7 +278,7 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
     axes[0][0].set_ylabel(axis_label(y))
     note = shared[2]
     if not per_panel and note != "two states":
-        cb = _colorbar(fig, mesh, axes[0].tolist(), clip)
+        cb = _colorbar(fig, mesh, axes[0].tolist(), clip, info.bands)
         cb.set_label(label_of(note) + (f",\n{red} over the other axes" if _n_axes(spec) > 2 else ""))
     failed = sorted(set(df.status[df.status != "ok"])) if "status" in df else []
     handles = [Patch(facecolor=FAILED_COLOR, hatch="xx", edgecolor="0.45", label=f"failed ({', '.join(failed)})")

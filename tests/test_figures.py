@@ -206,3 +206,13 @@ def test_unevenly_spaced_axes_get_one_column_per_value():
     np.testing.assert_allclose(ax.get_yticks(), np.arange(7))
     assert [t.get_text() for t in ax.get_yticklabels()] == ["0", "0.02", "0.05", "0.1", "0.2", "0.3", "0.5"]
     assert ax.get_xscale() == "log"  # the geometric axis keeps its values
+
+
+def test_aw_maps_mark_the_iso_2631_comfort_bands_in_range():
+    """The bands' lower edges (MODEL.md 9.4, metrics.COMFORT) inside the colour range, named."""
+    df = table("disturbance.road.speed", np.linspace(10, 40, 4), "vehicle.payload", np.linspace(0, 500, 3),
+               {"afc": lambda X, Y: 0.4 + 2.2 * (X - 10) / 30 + 0 * Y}).rename(columns={"m": "aw"})
+    fig = plots.heatmap_figure(spec_for("disturbance.road.speed", "vehicle.payload", ("afc",)), df, "aw")
+    side = [a for a in fig.axes if a not in panels(fig, ("afc",))][0].child_axes[0]
+    assert list(side.get_yticks()) == [0.5, 0.8, 1.25, 2.0]  # 0.315 lies below the range
+    assert [t.get_text() for t in side.get_yticklabels()][0] == "fairly uncomfortable > 0.5"
