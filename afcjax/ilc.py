@@ -25,7 +25,7 @@ import jax
 import numpy as np
 import pandas as pd
 
-from . import core, io, metrics as M, params as P, parallel, plots, sweepfile, trials as T
+from . import core, io, metrics as M, params as P, parallel, plots, stamp, sweepfile, trials as T
 from .chunks import chunk_params, possible_values, static_for
 
 MAP_METRICS = ("e_rms", "e_max_after_2s", "converged")
@@ -121,7 +121,7 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None) -> pd.DataFrame:
     io.atomic_write(out / "learning.parquet", lambda p: df.to_parquet(p, index=False))
     io.atomic_write(out / "summary.csv", lambda p: summary.to_csv(p, index=False, float_format="%.6g"))
     fig = plots.learning_curves_figure(df, spec.name)
-    io.atomic_write(out / "learning_curves.png", lambda p: fig.savefig(p, dpi=110, format="png"))
+    stamp.save_png(fig, out / "learning_curves.png", plots.learning_curves_figure, plots.file_command(spec))
     plots.plt.close(fig)
     if spec.axes and spec.plot["y"] is not None:
         final = summary.assign(converged=summary.converged.astype(float))

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import io, linear, params as P
+from . import io, linear, params as P, stamp
 from .plots import finish_axes
 
 CONTROLLERS = {  # label -> analyse() keywords
@@ -232,8 +232,9 @@ def main(argv=None):
     lin_cells, sim_cells = Path("results/afc_mass_linear/cells.csv"), Path("results/afc_mass/cells.csv")
     if lin_cells.is_file() and sim_cells.is_file():
         figs["band"] = band_figure(pd.read_csv(lin_cells), pd.read_csv(sim_cells))
+    drawers = {"bode": bode_figure, "poles": pole_figure, "wheel_hop_damping": wheel_hop_figure, "band": band_figure}
     for name, fig in figs.items():
-        fig.savefig(args.out / f"{name}.png", dpi=110)
+        stamp.save_png(fig, args.out / f"{name}.png", drawers[name], "python -m afcjax.linear")
         plt.close(fig)
     print(modes.to_string(index=False))
     print(f"-> {args.out}/ ({', '.join(f'{n}.png' for n in figs)}, modes.csv, frf.csv, wheel_hop_damping.csv)")

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import io
+from . import io, stamp
 from .core import simulate
 
 SUMMARY_COLUMNS = ["controller", "zs_min", "zs_max", "zs_final", "e_rms", "e_max_after_2s", "e_ss", "itae",
@@ -43,7 +43,7 @@ def write(results: dict, out: Path) -> pd.DataFrame:
     trajs = {c: {k: v[0] for k, v in r.traj.items()} for c, r in results.items()}
     for name, key, ylabel, window in plots.PAPER_FIGURES:
         fig = plots.paper_figure(name, key, ylabel, window, t, trajs, reference=0.04, road=trajs["pd"]["zr"])
-        fig.savefig(out / f"{name}.png", dpi=110)
+        stamp.save_png(fig, out / f"{name}.png", plots.paper_figure, "python -m afcjax.paper")
         plots.plt.close(fig)
     return summary
 

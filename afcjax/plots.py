@@ -374,18 +374,27 @@ def save_heatmap(spec, df, metric, out, title=None):
     from .metrics import declared
 
     grid = not spec.samples and spec.plot["y"] is not None
+    drawer = heatmap_figure if grid else scatter_figure
     fig = heatmap_figure(spec, df, metric, title) if grid else scatter_figure(spec, df, metric)
-    _save(fig, out / f"heatmap_{metric}")
+    command = file_command(spec)
+    _save(fig, out / f"heatmap_{metric}", drawer, command)
     ref = spec.plot.get("ratio_to")
     reference = df[(df.controller == ref) & (df.status == "ok")][metric] if ref is not None else None
     if grid and ref is not None and declared(metric).kind == "magnitude" and bool((reference > 0).all()):
-        _save(heatmap_figure(spec, df, metric, title, ratio_to=ref), out / f"heatmap_{metric}_vs_{ref}")
+        _save(heatmap_figure(spec, df, metric, title, ratio_to=ref), out / f"heatmap_{metric}_vs_{ref}", drawer, command)
     return fig
 
 
-def _save(fig, stem):
-    for ext in ("png", "svg"):
-        fig.savefig(stem.with_suffix(f".{ext}"), dpi=110)
+def file_command(spec) -> str:
+    """The command that writes a sweep or ILC file's figures."""
+    return f"python -m afcjax.{'ilc' if getattr(spec, 'trials', 0) else 'sweep'} {spec.file}"
+
+
+def _save(fig, stem, drawer, command):
+    from .stamp import save_png
+
+    save_png(fig, stem.with_suffix(".png"), drawer, command)
+    fig.savefig(stem.with_suffix(".svg"), dpi=110)
     plt.close(fig)
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import cluster, core, io, metrics as M, params as P, parallel, plots, sweepfile
+from . import cluster, core, io, metrics as M, params as P, parallel, plots, stamp, sweepfile
 from .chunks import chunk_frame, chunk_params, linear_chunk, linear_only, static_for, with_linear
 
 STATE = ".sweep-state.json"  # what the chunks in this folder were computed from
@@ -223,7 +223,7 @@ def save_trajectories(spec, df, out):
     values = spec.space.at(picked)
     labels = {i: plots.scenario_label({k: v[j] for k, v in values.items()}) for j, i in enumerate(picked)}
     fig = plots.trajectories_figure(tr, labels)
-    fig.savefig(out / "trajectories.png", dpi=110)
+    stamp.save_png(fig, out / "trajectories.png", plots.trajectories_figure, plots.file_command(spec))
     plots.plt.close(fig)
     return tr
 

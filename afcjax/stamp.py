@@ -1,0 +1,72 @@
+"""A committed figure says how it was made: each PNG carries, in its metadata, the command that
+writes it and a hash of the code that draws it, so a figure drawn by older code is found by a test
+(tests/test_stamps.py) instead of going stale silently.
+
+The drawing hash covers the drawing function's source, the sources of the afcjax functions it calls
+(transitively) and the module-level constants they read (styles, scales, metric declarations), plus
+STYLE_VERSION. It does not cover where the function lives, so moving a module does not stale a
+figure; changing how it is drawn does.
+"""
+from __future__ import annotations
+
+import hashlib
+import inspect
+import struct
+import types
+from pathlib import Path
+
+STYLE_VERSION = 1  # bump for a drawing change the hash cannot see (matplotlib's own defaults)
+KEYS = ("afcjax-command", "afcjax-drawing", "afcjax-drawer")
+
+
+def _names(code: types.CodeType):
+    yield from code.co_names
+    for c in code.co_consts:
+        if isinstance(c, types.CodeType):
+            yield from _names(c)
+
+
+def _constant(value) -> bool:
+    return isinstance(value, (str, int, float, tuple, dict, frozenset)) and " at 0x" not in repr(value)
+
+
+def drawing_hash(fn) -> str:
+    """sha256 over the sources of fn and the afcjax functions it reaches, and the constants they read."""
+    seen, parts, todo = set(), [f"style {STYLE_VERSION}"], [fn]
+    while todo:
+        f = todo.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        parts.append(inspect.getsource(f))
+        for name in sorted(set(_names(f.__code__))):
+            v = f.__globals__.get(name)
+            if isinstance(v, types.FunctionType) and v.__module__.startswith("afcjax"):
+                todo.append(v)
+            elif _constant(v):  # a set's order follows the hash seed: sorted
+                parts.append(f"{name} = {sorted(map(repr, v)) if isinstance(v, frozenset) else v!r}")
+    return hashlib.sha256("\n".join(sorted(parts)).encode()).hexdigest()[:16]
+
+
+def metadata(drawer, command: str) -> dict:
+    return {"afcjax-command": command, "afcjax-drawing": drawing_hash(drawer),
+            "afcjax-drawer": f"{drawer.__module__}.{drawer.__qualname__}"}
+
+
+def save_png(fig, path: Path, drawer, command: str, dpi: int = 110):
+    """fig -> path (written atomically), stamped with `command` and the drawing hash of `drawer`."""
+    from .io import atomic_write
+
+    atomic_write(Path(path), lambda p: fig.savefig(p, dpi=dpi, format="png", metadata=metadata(drawer, command)))
+
+
+def read(path: Path) -> dict:
+    """The PNG's text chunks (tEXt), {keyword: text}."""
+    data, out, i = Path(path).read_bytes(), {}, 8
+    while i + 8 <= len(data):
+        n, kind = struct.unpack(">I4s", data[i:i + 8])
+        if kind == b"tEXt":
+            key, _, text = data[i + 8:i + 8 + n].partition(b"\0")
+            out[key.decode("latin-1")] = text.decode("latin-1")
+        i += 12 + n
+    return out

@@ -1,0 +1,67 @@
+"""Committed figures are current: each stamped PNG (afcjax.stamp) was drawn by today's drawing code,
+and the figures the sweep, ILC, paper and linear commands write are all stamped."""
+import importlib
+import subprocess
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import pytest
+
+from afcjax import plots, stamp
+
+ROOT = Path(__file__).resolve().parent.parent
+STAMPED = ("heatmap_", "learning_curves", "trajectories")  # every sweep and ILC figure
+STAMPED_DIRS = ("results/paper", "results/linear")
+
+
+def committed_pngs():
+    try:
+        out = subprocess.run(["git", "ls-files", "results"], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+        return [ROOT / p for p in out.split() if p.endswith(".png")]
+    except (OSError, subprocess.CalledProcessError):  # not a git checkout: what is on disk
+        return sorted((ROOT / "results").rglob("*.png"))
+
+
+def drawer(qualified: str):
+    module, _, name = qualified.rpartition(".")
+    return getattr(importlib.import_module(module), name)
+
+
+def test_the_stamp_round_trips(tmp_path):
+    fig = plt.figure()
+    stamp.save_png(fig, tmp_path / "f.png", plots.heatmap_figure, "python -m afcjax.sweep x.yaml")
+    plt.close(fig)
+    meta = stamp.read(tmp_path / "f.png")
+    assert meta["afcjax-command"] == "python -m afcjax.sweep x.yaml"
+    assert meta["afcjax-drawer"] == "afcjax.plots.heatmap_figure"
+    assert meta["afcjax-drawing"] == stamp.drawing_hash(plots.heatmap_figure)
+
+
+def test_a_drawing_change_changes_the_hash(monkeypatch):
+    """The hash sees the constants a drawing reads (here the log-scale threshold), not only its source."""
+    before = stamp.drawing_hash(plots.heatmap_figure)
+    monkeypatch.setattr(plots, "LOG_SPAN", plots.LOG_SPAN + 1)
+    assert stamp.drawing_hash(plots.heatmap_figure) != before
+
+
+def test_committed_figures_are_drawn_by_the_current_code():
+    pngs = committed_pngs()
+    assert pngs
+    stale, unstamped = [], []
+    for png in pngs:
+        meta = stamp.read(png)
+        rel = png.relative_to(ROOT).as_posix()
+        if "afcjax-drawing" not in meta:
+            if png.name.startswith(STAMPED) or rel.rpartition("/")[0] in STAMPED_DIRS:
+                unstamped.append(rel)
+            continue
+        if meta["afcjax-drawing"] != stamp.drawing_hash(drawer(meta["afcjax-drawer"])):
+            stale.append(f"{rel} (rerun: {meta['afcjax-command']})")
+    assert not unstamped, f"figures without a stamp: {unstamped}"
+    assert not stale, "figures drawn by older code: " + "; ".join(stale)
+
+
+@pytest.mark.parametrize("name", ["heatmap_e_max_after_2s.png"])
+def test_a_sweep_figure_names_its_command(name):
+    meta = stamp.read(ROOT / "results/payload_hw" / name)
+    assert meta["afcjax-command"] == "python -m afcjax.sweep sweeps/payload_hw.yaml"
