@@ -9,7 +9,9 @@ figure; changing how it is drawn does.
 """
 from __future__ import annotations
 
+import dis
 import hashlib
+import importlib
 import inspect
 import struct
 import types
@@ -26,6 +28,24 @@ def _names(code: types.CodeType):
             yield from _names(c)
 
 
+def _local_imports(fn) -> dict:
+    """{name: object} of what fn imports from afcjax inside its body (`from .metrics import declared`)."""
+    out, consts, module = {}, [], None
+    for ins in dis.get_instructions(fn):
+        if ins.opname == "LOAD_CONST":
+            consts = (consts + [ins.argval])[-2:]  # IMPORT_NAME follows (level, fromlist)
+        elif ins.opname == "IMPORT_NAME":
+            level = consts[0] if len(consts) == 2 and isinstance(consts[0], int) else 0
+            module = None
+            if level or ins.argval.startswith("afcjax"):
+                package = fn.__module__.rsplit(".", level)[0] if level else ""
+                name = ".".join(p for p in (package, ins.argval) if p)
+                module = importlib.import_module(name)
+        elif ins.opname == "IMPORT_FROM" and module is not None and hasattr(module, ins.argval):
+            out[ins.argval] = getattr(module, ins.argval)
+    return out
+
+
 def _constant(value) -> bool:
     return isinstance(value, (str, int, float, tuple, dict, frozenset)) and " at 0x" not in repr(value)
 
@@ -39,8 +59,9 @@ def drawing_hash(fn) -> str:
             continue
         seen.add(f)
         parts.append(inspect.getsource(f))
+        local = _local_imports(f)
         for name in sorted(set(_names(f.__code__))):
-            v = f.__globals__.get(name)
+            v = local[name] if name in local else f.__globals__.get(name)
             if isinstance(v, types.FunctionType) and v.__module__.startswith("afcjax"):
                 todo.append(v)
             elif _constant(v):  # a set's order follows the hash seed: sorted

@@ -65,3 +65,12 @@ def test_committed_figures_are_drawn_by_the_current_code():
 def test_a_sweep_figure_names_its_command(name):
     meta = stamp.read(ROOT / "results/payload_hw" / name)
     assert meta["afcjax-command"] == "python -m afcjax.sweep sweeps/payload_hw.yaml"
+
+
+def test_the_hash_follows_names_imported_inside_a_drawing(monkeypatch):
+    """heatmap_figure imports metrics.declared in its body: the metric declarations count."""
+    from afcjax import metrics
+
+    before = stamp.drawing_hash(plots.heatmap_figure)
+    monkeypatch.setitem(metrics.DECLARED, "aw", metrics.DECLARED["aw"]._replace(words="comfort"))
+    assert stamp.drawing_hash(plots.heatmap_figure) != before
