@@ -25,6 +25,7 @@ class Metric(NamedTuple):
     centre: float = 0.0
     limit: str | None = None
     bands: tuple = ()  # (name, low, high) reference bands a figure marks on the metric's axis
+    worse: str = "higher"  # which way is worse: a summary's "worst" is the max, or ("lower") the min
 
 
 # ISO 2631-1 Annex C comfort reactions to a_w, m/s^2 (overlapping, as the standard gives them; MODEL.md 9.4)
@@ -47,7 +48,7 @@ DECLARED = {
     "tyre_load_rms": Metric("1", "dynamic tyre load RMS / static wheel load"),
     "fa_peak": Metric("N", "peak actuator force"),
     "fa_rms": Metric("N", "RMS actuator force"),
-    "mhat_min": Metric("kg", "smallest mass estimate M^"),
+    "mhat_min": Metric("kg", "smallest mass estimate M^", worse="lower"),  # M^ -> 0 ends a lane
     "mhat_max": Metric("kg", "largest mass estimate M^"),
     "mhat_final": Metric("kg", "mass estimate M^ at t_end"),
     # ride metrics over the window [t_w, t_end] (docs/MODEL.md section 8.2)
@@ -61,8 +62,8 @@ DECLARED = {
     "power_mean": Metric("W", "mean actuator power |F_a v|"),
     # linear analysis (afcjax.linear, docs/MODEL.md 8.5): no time integration
     "max_real_pole": Metric("1/s", "largest real part of the loop's poles", "signed"),
-    "min_damping": Metric("1", "smallest damping ratio of the loop's poles", "signed"),
-    "wheel_hop_damping": Metric("1", "wheel-hop damping ratio", "signed"),
+    "min_damping": Metric("1", "smallest damping ratio of the loop's poles", "signed", worse="lower"),
+    "wheel_hop_damping": Metric("1", "wheel-hop damping ratio", "signed", worse="lower"),
     "spectral_radius": Metric("1", "spectral radius of the sampled loop", "signed", centre=1.0),
     "growth_rate": Metric("1/s", "growth rate of the loop", "signed"),
     # spectral ride metrics and the LQ envelope (afcjax.spectral, afcjax.envelope, docs/MODEL.md 9.1-9.2)
@@ -70,8 +71,8 @@ DECLARED = {
     "spectral_aw": Metric("m/s^2", "comfort: a_w RMS (spectral)", bands=COMFORT),
     "spectral_tyre_load_rms": Metric("1", "road holding: dynamic tyre load RMS / F_st (spectral)"),
     "spectral_travel_rms": Metric("m", "working space: travel RMS (spectral)"),
-    "envelope_efficiency": Metric("1", "LQ-envelope efficiency, acceleration", "fraction"),
-    "envelope_efficiency_aw": Metric("1", "LQ-envelope efficiency, a_w", "fraction"),
+    "envelope_efficiency": Metric("1", "LQ-envelope efficiency, acceleration", "fraction", worse="lower"),
+    "envelope_efficiency_aw": Metric("1", "LQ-envelope efficiency, a_w", "fraction", worse="lower"),
     # iteration-domain learning (afcjax.ilc, docs/MODEL.md 8.6): per trial, and per scenario
     "mhat_mean": Metric("kg", "mean mass estimate M^"),
     "converged": Metric("1", "learning converged", "state"),
@@ -88,7 +89,7 @@ def declared(name: str) -> Metric:
 
 SPECTRAL_METRICS = ("spectral_accel_rms", "spectral_aw", "spectral_tyre_load_rms", "spectral_travel_rms")
 ENVELOPE_METRICS = ("envelope_efficiency", "envelope_efficiency_aw")  # on the rational road, whatever spectral_road
-HIGHER_IS_BETTER = ENVELOPE_METRICS  # their "worst" in a summary is the minimum
+HIGHER_IS_BETTER = tuple(k for k, m in DECLARED.items() if m.worse == "lower")  # their "worst" is the minimum
 LINEAR_METRICS = ("max_real_pole", "min_damping", "wheel_hop_damping", "spectral_radius", "growth_rate",
                   *SPECTRAL_METRICS, *ENVELOPE_METRICS)
 # Per trial and scenario under `ilc-trial`; mhat_* describe the M^_j(t) the trial ran with, on the save grid.
