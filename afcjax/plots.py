@@ -96,10 +96,10 @@ def steady_force(base: dict, force=None, payload=None):
 
 
 def capacity_force(base: dict, payload):
-    """The constant force beyond which no controller holds the reference: F* = F_max solved for F_c."""
-    v = lambda path: float(_base_value(base, path))
-    ks, kt, g = v("vehicle.ks"), v("vehicle.kt"), v("vehicle.g")
-    return (v("actuator.f_max") - ks * v("reference.height")) / (1 + ks / kt) - v("vehicle.payload_weight") * np.asarray(payload) * g
+    """The constant force beyond which no controller holds the reference: F* = F_max solved for F_c
+    (F* is linear in F_c with slope 1 + k_s/k_t)."""
+    slope = 1 + float(_base_value(base, "vehicle.ks")) / float(_base_value(base, "vehicle.kt"))
+    return (float(_base_value(base, "actuator.f_max")) - steady_force(base, 0.0, payload)) / slope
 
 
 CAPACITY_AXES = ("disturbance.constant.force", "vehicle.payload", "actuator.f_max")

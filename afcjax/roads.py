@@ -11,7 +11,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .params import Disturbance
+from .params import Disturbance, Road
 from .trig import cos2pi, line_sum, sin2pi
 
 # ISO 8608 realisation (docs/MODEL.md section 8.1). The band [N_MAX / 2**BANDS, N_MAX] cycles/m
@@ -146,13 +146,6 @@ class RoadTable(NamedTuple):
     scale: jax.Array
 
 
-class _Keys(NamedTuple):
-    """The road parameters iso_lines reads, one per tabulated road."""
-    seed: jax.Array
-    gd0: jax.Array
-    waviness: jax.Array
-
-
 def line_sum_derivatives(n, a, phase, x):
     """sum_i a_i sin(2 pi (n_i x + phase_i)) and its first two x-derivatives at x (P,), for K
     roads: n, a, phase (N, K) -> three (P, K) arrays. The exact line sum, one line at a time."""
@@ -183,8 +176,8 @@ def iso_table(road, m: int, shape: tuple) -> RoadTable:
     w_keys, w_index = jnp.unique(jnp.atleast_1d(road.waviness), size=keys, return_inverse=True)
     combined = w_index.reshape(seed.shape) * _KEY_SEED + seed
     unique, key = jnp.unique(combined, size=keys, return_inverse=True)
-    tabulated = _Keys(seed=(unique % _KEY_SEED).astype(jnp.float64), gd0=jnp.ones(keys, jnp.float64),
-                      waviness=w_keys[unique // _KEY_SEED].astype(jnp.float64))
+    tabulated = Road(seed=(unique % _KEY_SEED).astype(jnp.float64), gd0=jnp.ones(keys, jnp.float64),
+                     waviness=w_keys[unique // _KEY_SEED].astype(jnp.float64))  # iso_lines reads these three
     n, a, phase = (v.reshape(m * BANDS, keys) for v in iso_lines(tabulated, m))
     h = table_spacing()
     z, dz, d2z = line_sum_derivatives(n, a, phase, jnp.arange(cells + 1, dtype=jnp.float64) * h)
