@@ -20,14 +20,17 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-# The test files run against every bug (the notebooks and Dask ones exercise the same code through
-# slower paths); --tests changes it.
+# The test files run against every bug, cheap and broad ones first (each run stops at the first
+# failure); the notebooks, README and Dask files exercise the same code through slower paths.
 TESTS = ["tests/test_dopri.py", "tests/test_model.py", "tests/test_reference.py", "tests/test_simulate.py",
-         "tests/test_paper.py", "tests/test_scenarios.py", "tests/test_sweep.py", "tests/test_badinput.py"]
+         "tests/test_paper.py", "tests/test_scenarios.py", "tests/test_sweep.py", "tests/test_badinput.py",
+         "tests/test_linear.py", "tests/test_comparators.py", "tests/test_sensors.py", "tests/test_ride.py",
+         "tests/test_ilc.py", "tests/test_spectral.py", "tests/test_spectral_sim.py", "tests/test_envelope.py",
+         "tests/test_front.py", "tests/test_tune.py", "tests/test_registry.py"]
 
 # name: (file, text to replace (must occur once), replacement, what the bug is)
 MUTANTS = {
-    "wheel_damping_sign": ("afcjax/model.py", "- v.c * (y[VU] - y[VS]) - fa) / v.mu", "+ v.c * (y[VU] - y[VS]) - fa) / v.mu",
+    "wheel_damping_sign": ("afcjax/model.py", "- v.c * (y[VU] - y[VS]) - fa\n", "+ v.c * (y[VU] - y[VS]) - fa\n",
                            "the sign of the wheel's damping term flipped"),
     "no_fresh_f_after_landing": ("afcjax/dopri.py", "fresh = lambda: jnp.where(land, f(t_new, y_new[rows], args), ks[6])",
                                  "fresh = lambda: ks[6]", "no fresh f after a breakpoint landing (FSAL across a jump)"),
@@ -41,30 +44,76 @@ MUTANTS = {
                               "step-size controller exponent 1/4 instead of 1/5"),
     "sample_update_dropped": ("afcjax/dopri.py", "y_new = jnp.where(at_sample, update(t_new, y5, args), y5) if sampled else y5",
                               "y_new = y5", "the sampled loop's update map never applied after t = 0"),
-    "ilc_derivative_sign": ("afcjax/model.py", "dm = p.gains.A * e - p.gains.B * y[VS]", "dm = p.gains.A * e + p.gains.B * y[VS]",
+    "ilc_derivative_sign": ("afcjax/model.py", "dm = p.gains.A * m.e + p.gains.B * m.de", "dm = p.gains.A * m.e - p.gains.B * m.de",
                             "ILC law with B e' of the wrong sign (e' = -z_s')"),
-    "filter_uses_true_mass": ("afcjax/model.py", "dq = (fa - y[MH] * a_s - y[Q])", "dq = (fa - sprung_mass(p) * a_s - y[Q])",
+    "filter_uses_true_mass": ("afcjax/model.py", "return fa - mhat * a_s", "return fa - sprung_mass(p) * a_s",
                               "the AFC estimate uses the true mass instead of M^"),
-    "e_rms_without_sqrt": ("afcjax/metrics.py", '"e_rms": jnp.sqrt(y[..., I_E2] / T)', '"e_rms": y[..., I_E2] / T',
+    "e_rms_without_sqrt": ("afcjax/metrics.py", '"e_rms": jnp.sqrt(q("e2") / T)', '"e_rms": q("e2") / T',
                            "e_rms without its square root"),
-    "tyre_load_sprung_only": ("afcjax/metrics.py", "wheel_load = (sprung_mass(params) + v.mu) * v.g",
-                              "wheel_load = sprung_mass(params) * v.g", "tyre load divided by the sprung weight only"),
-    "e_ss_over_whole_run": ("afcjax/metrics.py", '"e_ss": y[..., I_ESS] / min(2.0, T)', '"e_ss": y[..., I_ESS] / T',
+    "tyre_load_without_wheel": ("afcjax/model.py", "(v.ms0 + v.payload * v.payload_weight + v.mu) * v.g + c.on",
+                                "(v.ms0 + v.payload * v.payload_weight) * v.g + c.on",
+                                "F_st (the tyre-load normaliser) without the wheel's weight"),
+    "e_ss_over_whole_run": ("afcjax/metrics.py", '"e_ss": q("abs_e_last_2s") / min(2.0, T)', '"e_ss": q("abs_e_last_2s") / T',
                             "e_ss averaged over the whole run instead of the last 2 s"),
     "travel_is_body_only": ("afcjax/model.py", "travel_abs=jnp.abs(y[ZS] - y[ZU])", "travel_abs=jnp.abs(y[ZS])",
                             "travel_max from z_s alone"),
-    "tyre_bound_ignored": ("afcjax/model.py", "| (jnp.abs(dy[I_FT]) > b.tyre_deflection * p.vehicle.kt))", ")",
+    "tyre_bound_ignored": ("afcjax/model.py", "| (jnp.abs(dy[i_ft]) > b.tyre_deflection * p.vehicle.kt))", ")",
                            "the tyre-deflection runaway bound never tested"),
     "grid_index_column_major": ("afcjax/scenarios.py", "sub = np.unravel_index(idx, self.shape)",
                                 "sub = np.unravel_index(idx, self.shape, order='F')",
                                 "grid index mapped column-major (rows get other scenarios' values)"),
     "chunk_rows_off_by_one": ("afcjax/chunks.py", "df[k] = np.asarray(out.metrics[k])[:n]",
                               "df[k] = np.asarray(out.metrics[k])[1:n + 1]", "a chunk's metric rows shifted by one"),
+    # the modules added since the first probe: roads, ride, comparators, sensors, linear, learning,
+    # spectral metrics, the envelope and the fronts
+    "road_psd_exponent": ("afcjax/roads.py", "power = (hi**e - lo**e) / e * N0**w", "power = (hi**e - lo**e) / e * N0**(w + 0.1)",
+                          "ISO 8608 band power with N0^(w + 0.1): every band 0.1 decades off its class"),
+    "road_table_curvature": ("afcjax/roads.py", "return table_spacing() ** 6 / 46080", "return table_spacing() ** 6 / 4608",
+                             "the road table's stated error bound 10x too loose"),
+    "wk_transition_q": ("afcjax/ride.py", "Q4 = 0.63", "Q4 = 0.68", "the ISO 2631 Wk transition's Q 0.63 -> 0.68"),
+    "vdv_square_root": ("afcjax/metrics.py", '"vdv": jnp.sqrt(jnp.sqrt(w("aw4")))', '"vdv": jnp.sqrt(w("aw4"))',
+                        "VDV as a square root instead of a fourth root"),
+    "liftoff_half_load": ("afcjax/model.py", "(ft_free > static_wheel_load(p))", "(ft_free > 0.5 * static_wheel_load(p))",
+                          "lift-off counted at half the static wheel load"),
+    "stop_force_sign": ("afcjax/model.py", "return -p.stops.k * (d - jnp.clip(d, -gap, gap))",
+                        "return p.stops.k * (d - jnp.clip(d, -gap, gap))", "bump stops pushing the wrong way"),
+    "groundhook_sign": ("afcjax/controllers.py", "+ g.c_gnd * m.vu", "- g.c_gnd * m.vu", "groundhook with c_gnd of the wrong sign"),
+    "lqi_wheel_speed_sign": ("afcjax/controllers.py", "- k[3] * m.vu", "+ k[3] * m.vu", "LQI's wheel-speed feedback of the wrong sign"),
+    "lag_twice_as_slow": ("afcjax/model.py", "rate = (usat - fa) / tau", "rate = (usat - fa) / (2 * tau)",
+                          "the actuator's first-order lag with 2 tau"),
+    "force_scale_sign": ("afcjax/model.py", "f_m = (1 + s.force_scale) * fa", "f_m = (1 - s.force_scale) * fa",
+                         "the force sensor's scale error of the wrong sign"),
+    "growth_rate_half": ("afcjax/linear.py", "growth_rate=np.log(rho) / lin.Ts)", "growth_rate=np.log(rho) / (2 * lin.Ts))",
+                         "the sampled loop's growth rate ln(rho) / (2 T_s)"),
+    "wheel_mode_least_wheel": ("afcjax/linear.py", 'wheel = np.argmax(np.where(cplx & (s.imag > 0), m["wheel_share"], -1.0), 1)',
+                               'wheel = np.argmin(np.where(cplx & (s.imag > 0), m["wheel_share"], 9.0), 1)',
+                               "wheel_hop_damping read off the mode with the least wheel participation"),
+    "ilc_forgetting_toward_zero": ("afcjax/learning.py", "new = (1.0 - col(tr.gamma)) * raw + col(tr.gamma * afc.mass0)",
+                                   "new = (1.0 - col(tr.gamma)) * raw", "trial ILC forgetting toward 0 instead of M^_0"),
+    "mass_drift_ignored": ("afcjax/trials.py", "out &= np.abs(m[-1] - m[-2]) <= MASS_DRIFT * np.abs(m[-1])", "pass",
+                           "ILC `converged` blind to the estimate's drift"),
+    "rational_road_variance": ("afcjax/spectral.py", "return A, 2 * math.pi**2 * N0**2 * road.gd0 * v",
+                               "return A, math.pi**2 * N0**2 * road.gd0 * v", "the rational road's white-noise intensity halved"),
+    "nondominated_weak": ("afcjax/front.py", "& np.any(others < F[i], 1))", ")",
+                          "a front point dropped when another merely equals it (weak dominance)"),
 }
+
+
+# The test files that exercise a module most directly run first: with -x a bug is reported as soon
+# as any test fails, and every file still runs until one does, so the verdict is the same.
+FIRST = {"roads": ["tests/test_ride.py"], "ride": ["tests/test_ride.py"], "controllers": ["tests/test_comparators.py"],
+         "linear": ["tests/test_linear.py"], "learning": ["tests/test_ilc.py"], "trials": ["tests/test_ilc.py"],
+         "spectral": ["tests/test_spectral.py"], "front": ["tests/test_front.py"], "sensors": ["tests/test_sensors.py"]}
+
+
+def ordered(file, tests):
+    first = [t for t in FIRST.get(Path(file).stem, []) if t in tests]
+    return first + [t for t in tests if t not in first]
 
 
 def run_one(name, tests, timeout, first_only=True):
     file, old, new, _ = MUTANTS[name]
+    tests = ordered(file, tests)
     with tempfile.TemporaryDirectory(prefix=f"mut-{name}-") as tmp:
         tmp = Path(tmp)
         for part in ("afcjax", "tests", "sweeps", "pyproject.toml"):

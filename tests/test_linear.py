@@ -54,6 +54,25 @@ def test_poles_match_the_reference_jacobian(controller, loop, outer):
         np.testing.assert_allclose(np.sort_complex(got[lane]), want, rtol=1e-7, atol=1e-7)
 
 
+@pytest.mark.parametrize("controller,loop,outer", CASES)
+def test_each_linear_metric_against_its_formula_on_the_reference_poles(controller, loop, outer):
+    """max_real_pole = max Re s; min_damping = min -Re s / |s| over the complex poles; wheel_hop_damping
+    = the damping of the complex pole nearest the wheel's own frequency sqrt((k_s + k_t) / m_u) (the body
+    mode is 8x lower), all on the eigenvalues of the reference model's Jacobian."""
+    lin, m = analysed(controller, loop, outer)
+    v = afcjax.params.Vehicle()
+    for lane, payload in enumerate(PAYLOADS):
+        J, _ = _reference_jacobian(controller, loop, outer, payload)
+        keep = [i for i, n in enumerate(("zs", "vs", "zu", "vu", "q", "integ")) if n in lin.states]
+        s = np.linalg.eigvals(J[np.ix_(keep, keep)])
+        upper = s[s.imag > 1e-6 * np.abs(s)]
+        zeta = -upper.real / np.abs(upper)
+        wheel = np.argmin(np.abs(np.abs(upper) - np.sqrt((v.ks + v.kt) / v.mu)))
+        assert m["max_real_pole"][lane] == pytest.approx(s.real.max(), rel=1e-7, abs=1e-7)
+        assert m["min_damping"][lane] == pytest.approx(zeta.min(), rel=1e-7, abs=1e-9)
+        assert m["wheel_hop_damping"][lane] == pytest.approx(zeta[wheel], rel=1e-7, abs=1e-9)
+
+
 def test_passive_matrix_is_the_hand_written_one():
     lin, _ = analysed("passive")
     v = afcjax.params.Vehicle()
@@ -123,6 +142,7 @@ def test_sampled_one_period_map_matches_the_reference():
         U[4] -= p["M0"] * acc
         rho = np.max(np.abs(np.linalg.eigvals(U @ expm(A * ts))))
         assert m["spectral_radius"][lane] == pytest.approx(rho, rel=1e-9)
+        assert m["growth_rate"][lane] == pytest.approx(np.log(rho) / ts, rel=1e-8, abs=1e-9)  # sigma = ln(rho) / T_s
     assert m["growth_rate"][2] > 0 > m["growth_rate"][1]  # 2.05 m_s is past the edge at 4 ms
 
 
