@@ -1,4 +1,4 @@
-"""Trade-off fronts on the spectral ride metrics (docs/MODEL.md 9.4). Pure JAX.
+"""Trade-off fronts on the spectral or the simulated ride metrics (docs/MODEL.md 9.4). Pure JAX.
 
 One weight vector is one augmented-Chebyshev problem over the tuned parameters u (each mapped to
 [0, 1]: log or linear between its bounds):
@@ -10,6 +10,12 @@ nadir points come from the anchor problems (one objective each, from several sta
 first; all problems of a stage run as one vmapped optimiser loop (lax.scan), and the iterate with the
 lowest J is returned. The default optimiser is L-BFGS (optax, zoom line search), projected onto the
 box; Adam converged to within a grid's resolution on only half of PD's problems in 200 steps.
+
+The objectives name the front's speed. Spectral ones (the rational road, reverse mode through the
+Lyapunov solve) take microseconds a lane. Simulated ones (the ride metrics of the tune file's own
+batch, an ISO road through the integrator) see the nonlinear effects; their gradients are forward
+mode through the adaptive loop (one tangent per tuned parameter), so L-BFGS uses a value-only
+backtracking line search there, as the single-objective tuner does.
 """
 from __future__ import annotations
 
@@ -21,7 +27,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import core, linear, model, params as P, spectral
+from . import core, dopri, linear, model, params as P, spectral
 from .objective import FAILED_COST
 
 # objective or limit name -> the rational-road variance it reads (docs/MODEL.md 9.1)
@@ -29,6 +35,12 @@ SPECTRAL = {"spectral_accel_rms": "accel", "spectral_aw": "aw", "spectral_tyre_l
             "spectral_travel_rms": "travel", "spectral_force_rms": "force"}
 OBJECTIVES = tuple(k for k in SPECTRAL if k != "spectral_force_rms")
 LIMITS = (*SPECTRAL, "liftoff_probability")  # Phi(-1 / sigma_t): the Gaussian share of time with F_t < 0
+# The simulated counterparts (docs/MODEL.md 8.2, over the ride window), and the limits a simulated
+# front may hold: the force's RMS (whole run) and peak, the lift-off share and the largest travel
+# (step functions of the gains where the tyre lifts or a stop is hit: they mark points infeasible,
+# but their penalty has no gradient there).
+SIM_OBJECTIVES = ("aw", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_rms", "power_mean")
+SIM_LIMITS = (*SIM_OBJECTIVES, "fa_rms", "fa_peak", "liftoff_share", "ride_travel_max")
 BOUND_TOL = 1e-6  # a parameter within this share of its range from a bound sits on it
 LIMIT_MARGIN = 1e-3  # the penalty starts this share inside each limit (an exterior penalty overshoots a little)
 GRAD_TOL = 1e-6  # a projected gradient (unit box) this small, relative to max(1, |J|), is a KKT point
@@ -78,22 +90,42 @@ def weight_vectors(m: int, count: int) -> np.ndarray:
     return np.asarray(rows, float)[::-1] / h
 
 
+def simulated(objectives) -> bool:
+    """Is a front with these objectives simulated (else spectral)?"""
+    return objectives[0] in SIM_OBJECTIVES
+
+
+def _at(batch: P.Params, knobs: tuple, u):
+    """The batch with every lane's tuned parameters at the unit-box point u."""
+    n = batch.vehicle.ms0.shape[0]
+    for i, k in enumerate(knobs):
+        batch = P.set_path(batch, k.path, jnp.broadcast_to(k.from_unit(u[i]), (n,)))
+    return batch
+
+
 def evaluator(static: P.Static, batch: P.Params, knobs: tuple):
     """values(u) -> ({limit or objective: (lanes,)}, ok (lanes,)): the rational-road metrics of every
     lane at the parameters u (unit box). batch: (lanes,) Params."""
     one = spectral.rational_lane(static)
     ast = linear.analysis_static(static)
-    n = batch.vehicle.ms0.shape[0]
 
     def values(u):
-        p = batch
-        for i, k in enumerate(knobs):
-            p = P.set_path(p, k.path, jnp.broadcast_to(k.from_unit(u[i]), (n,)))
-        var, stable = jax.vmap(one)(model.prepare(ast, p))
+        var, stable = jax.vmap(one)(model.prepare(ast, _at(batch, knobs, u)))
         out = {name: _rms(var[v]) for name, v in SPECTRAL.items()}
         out["liftoff_probability"] = jax.scipy.stats.norm.cdf(-1.0 / out["spectral_tyre_load_rms"])
         ok = stable & jnp.all(jnp.stack([jnp.isfinite(v) for v in out.values()]), 0)
         return out, ok
+
+    return values
+
+
+def simulated_evaluator(static: P.Static, batch: P.Params, knobs: tuple):
+    """values(u) as `evaluator`, from a simulation of every lane (static: the tune file's, with its
+    ride states): the SIM_LIMITS metrics, ok where the lane finished with status ok."""
+
+    def values(u):
+        out = core.solve_batch(static, _at(batch, knobs, u))
+        return {name: out.metrics[name] for name in SIM_LIMITS}, out.status == dopri.OK
 
     return values
 
@@ -139,21 +171,31 @@ class Front:
 
         self.knobs, self.settings, self.bucket = knobs, s, bucket
         self.static_config, self.batch = static, batch
-        self.values = evaluator(static, batch, knobs)
+        self.simulated = simulated(s.objectives)
+        self.values = (simulated_evaluator if self.simulated else evaluator)(static, batch, knobs)
         J = objective(self.values, s)
 
         def run(u0, w, ideal, nadir, anchor, cap):
             """Projected L-BFGS (or Adam) on the unit box: the objective is read at the clipped
             point and every iterate is clipped; the best iterate is returned."""
             fun = lambda u: J(jnp.clip(u, 0.0, 1.0), w, ideal, nadir, anchor, cap)
-            if s.method == "lbfgs":
+            value = lambda u: fun(u)[0]
+            if self.simulated:  # forward mode through the adaptive loop: value and gradient in one pass
+                forward = jax.jacfwd(lambda u: (lambda v: (v, v))(value(u)), has_aux=True)  # one solve
+                plain = lambda u: forward(u)[::-1]
+            else:
+                plain = jax.value_and_grad(value)
+            if s.method == "lbfgs" and self.simulated:  # a line search on values only (no reverse mode)
+                opt = optax.lbfgs(linesearch=optax.scale_by_backtracking_linesearch(max_backtracking_steps=15))
+                value_grad = lambda u, state: plain(u)
+                update = lambda g, state, u, v: opt.update(g, state, u, value=v, grad=g, value_fn=value)
+            elif s.method == "lbfgs":
                 opt = optax.lbfgs()
-                vg = optax.value_and_grad_from_state(lambda u: fun(u)[0])
+                vg = optax.value_and_grad_from_state(value)
                 value_grad = lambda u, state: vg(u, state=state)
-                update = lambda g, state, u, v: opt.update(g, state, u, value=v, grad=g, value_fn=lambda z: fun(z)[0])
+                update = lambda g, state, u, v: opt.update(g, state, u, value=v, grad=g, value_fn=value)
             else:
                 opt = optax.adam(optax.cosine_decay_schedule(s.learning_rate, s.steps))
-                plain = jax.value_and_grad(lambda u: fun(u)[0])
                 value_grad = lambda u, state: plain(u)
                 update = lambda g, state, u, v: opt.update(g, state, u)
 
@@ -222,7 +264,8 @@ class Front:
         s = self.settings
         F = np.stack([agg(v[o], s.aggregate) for o in s.objectives], 1)
         L = np.stack([agg(v[n], "worst") for n, _ in s.limits], 1) if s.limits else np.zeros((len(U), 0))
-        return F, L, np.all(ok, 1)
+        all_ok = np.all(ok, 1)[:, None]  # a point with a failed lane has no value: NaN, not a mean over the rest
+        return np.where(all_ok, F, np.nan), np.where(all_ok, L, np.nan), all_ok[:, 0]
 
     def best_under_caps(self, objective: str, caps: dict):
         """The epsilon-constraint problem: `objective` alone with the aggregated objectives in caps
@@ -232,12 +275,18 @@ class Front:
         m = len(names)
         cap = np.array([caps.get(n, np.inf) for n in names], float)
         U0 = self.starts()
-        F0 = self.metrics(U0[:1])[0][0]
+        F0 = self.scale(U0[:1])
         w = np.eye(m)[names.index(objective)]
         runs = self.solve(U0, np.tile(w, (len(U0), 1)), np.zeros(m), F0, True, cap)
         good = runs["ok"] & feasible(runs["L"], runs["ok"], self.settings.limits) & np.all(runs["F"] <= cap, 1)
         i = int(np.argmin(np.where(good, runs["J"], np.inf))) if good.any() else int(np.argmin(runs["J"]))
         return {k: v[i:i + 1] for k, v in runs.items()} | {"feasible": good[i:i + 1]}
+
+    def scale(self, u) -> np.ndarray:
+        """The objectives at u (one row), which normalise the anchor problems: any positive scale
+        does, so 1 stands in where a lane failed there."""
+        F0 = self.metrics(u)[0][0]
+        return np.where(np.isfinite(F0) & (F0 > 0), F0, 1.0)
 
     def starts(self) -> np.ndarray:
         """The file's start and STARTS - 1 Halton points of the unit box (deterministic)."""
@@ -253,7 +302,7 @@ class Front:
         solve() dicts, the anchors' one row per objective (the best run)."""
         s, m = self.settings, len(self.settings.objectives)
         U0 = self.starts()
-        F0 = self.metrics(U0[:1])[0][0]
+        F0 = self.scale(U0[:1])
         S = len(U0)
         runs = self.solve(np.tile(U0, (m, 1)), np.repeat(np.eye(m), S, 0), np.zeros(m), F0, True)
         best = [i * S + int(np.argmin(runs["J"][i * S:(i + 1) * S])) for i in range(m)]

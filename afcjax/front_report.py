@@ -14,7 +14,11 @@ import pandas as pd
 from . import core, envelope, front as Fr, io, params as P
 from .scenarios import Space
 
-VALIDATION = ("aw", "ride_tyre_load_rms", "ride_travel_rms", "liftoff_share", "fa_peak", "power_mean")
+VALIDATION = ("aw", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_rms", "liftoff_share", "fa_peak", "power_mean")
+# The mean squares the envelope's efficiency reads (acceleration, tyre load, travel, a_w): spectral
+# ones on a spectral front, the ride window's on a simulated one.
+EFFICIENCY_READS = {False: ("spectral_accel_rms", "spectral_tyre_load_rms", "spectral_travel_rms", "spectral_aw"),
+                    True: ("ride_accel_rms", "ride_tyre_load_rms", "ride_travel_rms", "aw")}
 
 
 def lanes(spec):
@@ -68,7 +72,8 @@ def tune_front(spec, say=print) -> tuple[pd.DataFrame, dict]:
     eff = efficiency(fr, U, batch)
     for k, v in eff.items():
         rows[k] = v
-    say(f"  {len(W)} problems x {s.steps} Adam steps on {batch.vehicle.ms0.shape[0]} lanes in {wall:.1f} s "
+    say(f"  {len(W)} problems x {s.steps} {'L-BFGS' if s.method == 'lbfgs' else 'Adam'} steps on "
+        f"{batch.vehicle.ms0.shape[0]} {'simulated' if fr.simulated else 'spectral'} lanes in {wall:.1f} s "
         f"(with compile); {int(rows.converged.sum())} converged, {int(rows.feasible.sum())} feasible, "
         f"{int(rows.nondominated.sum())} non-dominated")
     info = dict(front=fr, U=U, ideal=ideal, nadir=nadir, static=static, batch=batch, solve_s=wall,
@@ -78,14 +83,14 @@ def tune_front(spec, say=print) -> tuple[pd.DataFrame, dict]:
 
 def efficiency(fr, U, batch) -> dict:
     """Mean over the lanes of each point's envelope efficiencies (z_s'' and a_w) at its own tyre
-    load and travel (envelope.efficiency); needs waviness 2 (the rational road)."""
+    load and travel (envelope.efficiency); needs waviness 2 (the rational road). On a simulated
+    front they are read from the ride window's mean squares, so a finite window's sampling error
+    (and the nonlinear tyre or stops) can put them a little above 1."""
     v, ok = fr.lanes(U)
     k, n = ok.shape
     p = jax.tree_util.tree_map(lambda x: jnp.tile(jnp.asarray(x, jnp.float64), k), batch)
-    ms = {name: np.where(ok, v[name] ** 2, np.nan).ravel() for name in
-          ("spectral_accel_rms", "spectral_tyre_load_rms", "spectral_travel_rms", "spectral_aw")}
-    e = envelope.efficiency(p, ms["spectral_accel_rms"], ms["spectral_tyre_load_rms"], ms["spectral_travel_rms"],
-                            ms["spectral_aw"])
+    accel, tyre, travel, aw = (np.where(ok, v[name] ** 2, np.nan).ravel() for name in EFFICIENCY_READS[fr.simulated])
+    e = envelope.efficiency(p, accel, tyre, travel, aw)
     return {name: np.nanmean(e[name].reshape(k, n), 1) if np.any(np.isfinite(e[name])) else np.full(k, np.nan)
             for name in ("envelope_efficiency", "envelope_efficiency_aw")}
 

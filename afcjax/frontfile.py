@@ -5,22 +5,26 @@ from __future__ import annotations
 import numpy as np
 
 from . import params as P
-from .front import LIMITS, OBJECTIVES, Knob, Settings, weight_vectors
+from .front import LIMITS, OBJECTIVES, SIM_LIMITS, SIM_OBJECTIVES, Knob, Settings, simulated, weight_vectors
 from .io import check_keys, flatten, number, type_name
 from .sweepfile import _axis, _check_values, _choice
 
 KEYS = ("objectives", "limits", "weights", "aggregate", "temperature", "augmentation", "penalty", "validate")
 VALIDATE_KEYS = ("axes", "base", "t_end", "road_lines")
 # Only K_a K_p and K_a K_d (K_a K_i) act, so K_a is held and K_p, K_d, K_i are tuned; A and B
-# have no spectral effect (M^ is fixed on the linear loop).
+# have no spectral effect (M^ is fixed on the linear loop), but they do act on a simulated front.
 REDUNDANT = {"ka": "only K_a K_p and K_a K_d act: K_a is held at its base value and kp, kd (ki) are tuned",
              "A": "the spectral metrics hold M^ fixed (docs/MODEL.md 9.4), so the ILC constants have no effect",
              "B": "the spectral metrics hold M^ fixed (docs/MODEL.md 9.4), so the ILC constants have no effect"}
 OTHER = ("vehicle.c", "afc.tau_f")  # tunable beyond the gains: the passive damper, AFC's filter
 
 
-def _tunable(static):
-    gains = [f"gains.{g}" for g in P.tunable_gains() if g not in REDUNDANT and P.uses(static, f"gains.{g}")]
+def _redundant(sim: bool) -> dict:
+    return {"ka": REDUNDANT["ka"]} if sim else REDUNDANT
+
+
+def _tunable(static, sim=False):
+    gains = [f"gains.{g}" for g in P.tunable_gains() if g not in _redundant(sim) and P.uses(static, f"gains.{g}")]
     return tuple(gains + [p for p in OTHER if P.uses(static, p)])
 
 
@@ -29,16 +33,17 @@ def _signed(static, path):
     return path == "gains.c_gnd" or (path == "gains.kp" and static.law == "hook")
 
 
-def knobs(doc, t, static) -> tuple:
-    allowed = _tunable(static)
+def knobs(doc, t, static, sim=False) -> tuple:
+    allowed = _tunable(static, sim)
     if not isinstance(t, dict) or not t:
         raise doc.error("tune", f"must map parameters to tune ({', '.join(allowed)}) to {{init:, bounds: [lo, hi]}}")
     out = []
     for name, spec in t.items():
         key = f"tune.{name}"
         path = str(name) if "." in str(name) else f"gains.{name}"
-        if path.rpartition(".")[2] in REDUNDANT and path.startswith("gains."):
-            raise doc.error(key, f"is not tuned on a front: {REDUNDANT[path.rpartition('.')[2]]}")
+        if path.rpartition(".")[2] in _redundant(sim) and path.startswith("gains."):
+            raise doc.error(key, f"is not tuned on a {'simulated' if sim else 'spectral'} front: "
+                            f"{REDUNDANT[path.rpartition('.')[2]]}")
         if path not in allowed:
             hint = P.closest(path, allowed)
             raise doc.error(key, f"cannot be tuned for this controller; allowed: {', '.join(allowed)}"
@@ -110,22 +115,36 @@ def parse(doc, d, spec) -> dict:
     f = d.get("front")
     check_keys(doc, f, KEYS, "front")
     static = spec.static
-    if static.sampled:
-        raise doc.error("loop", "the sampled AFC loop has no single transfer function: a spectral front "
-                        "needs loop filtered or ideal")
     if spec.limits or spec.weights != {"itae": 1.0}:
         raise doc.error("objective", "a file with front: takes its objectives and limits from front:")
     objs = f.get("objectives")
     if not isinstance(objs, list) or not 2 <= len(objs) <= 3 or len(set(objs)) != len(objs):
-        raise doc.error("front.objectives", f"must list 2 or 3 different objectives of {', '.join(OBJECTIVES)}; "
-                        f"got {objs!r}")
+        raise doc.error("front.objectives", f"must list 2 or 3 different objectives, all spectral ({', '.join(OBJECTIVES)}) "
+                        f"or all simulated ({', '.join(SIM_OBJECTIVES)}); got {objs!r}")
+    sim = simulated(objs)
+    family, kind = (SIM_OBJECTIVES, "simulated") if sim else (OBJECTIVES, "spectral")
     for i, o in enumerate(objs):
-        _choice(doc, f"front.objectives[{i}]", o, OBJECTIVES)
+        if o in (OBJECTIVES if sim else SIM_OBJECTIVES):
+            raise doc.error(f"front.objectives[{i}]", f"{o!r} is not {kind} like {objs[0]!r}: a front's objectives are "
+                            f"all spectral (the rational road) or all simulated (the file's batch); got {objs!r}")
+        _choice(doc, f"front.objectives[{i}]", o, family)
+    if sim and not P.ride_on(static):
+        raise doc.error("front.objectives", f"simulated objectives ({', '.join(objs)}) are ride metrics: they need "
+                        "the ride states, as on model: {road: iso8608} (or model.ride: true)")
+    if not sim and static.sampled:
+        raise doc.error("loop", "the sampled AFC loop has no single transfer function: a spectral front "
+                        "needs loop filtered or ideal (or simulated objectives)")
     limits = f.get("limits") or {}
-    check_keys(doc, limits, LIMITS, "front.limits")
+    allowed = SIM_LIMITS if sim else LIMITS
+    for k in limits if isinstance(limits, dict) else ():
+        if k in (LIMITS if sim else SIM_LIMITS) and k not in allowed:
+            raise doc.error(f"front.limits.{k}", f"is a {'spectral' if sim else 'simulated'} limit, but this front is "
+                            f"{kind}; its limits are {', '.join(allowed)}")
+    check_keys(doc, limits, allowed, "front.limits")
     lim = tuple((k, _positive(doc, f"front.limits.{k}", v)) for k, v in limits.items())
-    if any(k == "liftoff_probability" and not b < 1 for k, b in lim):
-        raise doc.error("front.limits.liftoff_probability", "must be in (0, 1)")
+    for k, b in lim:
+        if k in ("liftoff_probability", "liftoff_share") and not b < 1:
+            raise doc.error(f"front.limits.{k}", f"must be in (0, 1); got {b}")
     opt = {k: spec.optimizer[k] for k in (d.get("optimizer") or {})}  # a front's own defaults elsewhere
     settings = Settings(objectives=tuple(objs), limits=lim,
                         aggregate=_choice(doc, "front.aggregate", f.get("aggregate", "mean"), ("mean", "worst")),
@@ -137,4 +156,4 @@ def parse(doc, d, spec) -> dict:
     if settings.augmentation < 0:
         raise doc.error("front.augmentation", f"must be >= 0; got {settings.augmentation}")
     return dict(settings=settings, weights=_weights(doc, f.get("weights", 16), len(objs)),
-                knobs=knobs(doc, d.get("tune"), static), validate=_validate(doc, f.get("validate")))
+                knobs=knobs(doc, d.get("tune"), static, sim), validate=_validate(doc, f.get("validate")))

@@ -511,22 +511,30 @@ def learning_curves_figure(df, name):
 
 FRONT_LABELS = {"spectral_aw": "comfort: a_w RMS (m/s²)", "spectral_accel_rms": "body acceleration RMS (m/s²)",
                 "spectral_tyre_load_rms": "road holding: dynamic tyre load RMS / F_st",
-                "spectral_travel_rms": "working space: travel RMS (m)"}
-VALIDATION_OF = {"spectral_aw": "val_aw", "spectral_tyre_load_rms": "val_ride_tyre_load_rms",
-                 "spectral_travel_rms": "val_ride_travel_rms"}
+                "spectral_travel_rms": "working space: travel RMS (m)", "power_mean": "actuator power, mean (W)"}
+# a spectral objective's simulated counterpart (docs/MODEL.md 8.2): the validation column, and a
+# simulated front's own objective, labelled alike
+SIMULATED_OF = {"spectral_aw": "aw", "spectral_accel_rms": "ride_accel_rms",
+                "spectral_tyre_load_rms": "ride_tyre_load_rms", "spectral_travel_rms": "ride_travel_rms"}
+FRONT_LABELS.update({sim: FRONT_LABELS[spec] for spec, sim in SIMULATED_OF.items()})
 
 
 def front_figure(points, settings, title):
-    """Tuning objectives (rational road) and, where the file validates, the same points re-simulated
-    on the held-out set; colour: the weight on the first objective."""
+    """Tuning objectives (rational road, or the file's simulated batch) and, where the file validates,
+    the same points re-simulated on the held-out set; colour: the weight on the first objective."""
+    from .front import simulated
+
     obj = settings.objectives
     x, y = obj[1], obj[0]
-    validated = VALIDATION_OF.get(x) in points and VALIDATION_OF.get(y) in points
+    validation_of = lambda m: f"val_{SIMULATED_OF.get(m, m)}"
+    validated = validation_of(x) in points and validation_of(y) in points
     fig, axes = plt.subplots(1, 2 if validated else 1, figsize=(12 if validated else 6.5, 4.8), squeeze=False,
                              layout="constrained")
     front = points[points.kind == "front"]
-    for ax, (cx, cy, what) in zip(axes[0], ((x, y, "tuning: rational road"),
-                                            (VALIDATION_OF.get(x), VALIDATION_OF.get(y), "validation: simulated, held-out set"))):
+    tuned_on = "tuning: simulated, the file's road batch" if simulated(obj) else "tuning: rational road"
+    held_out = "(held-out)" if simulated(obj) else "(simulated)"
+    for ax, (cx, cy, what) in zip(axes[0], ((x, y, tuned_on),
+                                            (validation_of(x), validation_of(y), "validation: simulated, held-out set"))):
         feas = front[front.feasible]
         sc = ax.scatter(feas[cx], feas[cy], c=feas[f"w_{y}"], cmap="viridis", vmin=0, vmax=1, s=36, edgecolor="k",
                         zorder=3, label="feasible point")
@@ -538,8 +546,8 @@ def front_figure(points, settings, title):
         anchors = points[points.kind == "anchor"]
         ax.scatter(anchors[cx], anchors[cy], marker="*", s=120, color="tab:orange", edgecolor="k", zorder=4,
                    label="anchors (one objective each)")
-        ax.set_xlabel(FRONT_LABELS.get(x, x) if cx == x else f"{FRONT_LABELS.get(x, x)} (simulated)")
-        ax.set_ylabel(FRONT_LABELS.get(y, y) if cy == y else f"{FRONT_LABELS.get(y, y)} (simulated)")
+        ax.set_xlabel(FRONT_LABELS.get(x, x) if cx == x else f"{FRONT_LABELS.get(x, x)} {held_out}")
+        ax.set_ylabel(FRONT_LABELS.get(y, y) if cy == y else f"{FRONT_LABELS.get(y, y)} {held_out}")
         ax.set_title(what, fontsize=9)
         ax.ticklabel_format(useOffset=False)  # a narrow front reads in its own units, not as an offset
         ax.grid(alpha=0.3)

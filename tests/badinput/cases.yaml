@@ -153,7 +153,7 @@ hook_afc_negative_kp.yaml:
 front_unknown_objective.yaml: {cmd: tune, expect: ["front.objectives[1]", "tyre_load_rms", "spectral_tyre_load_rms"]}
 front_one_objective.yaml: {cmd: tune, expect: ["front.objectives", "2 or 3"]}
 front_unknown_key.yaml: {cmd: tune, expect: ["front.weigths", "did you mean 'weights'"]}
-front_unknown_limit.yaml: {cmd: tune, expect: ["front.limits.fa_peak", "unknown key", "spectral_force_rms"]}
+front_unknown_limit.yaml: {cmd: tune, expect: ["front.limits.spectral_force_rsm", "unknown key", "spectral_force_rms"]}
 front_negative_limit.yaml: {cmd: tune, expect: ["front.limits.spectral_force_rms", "> 0", "-5"]}
 front_liftoff_above_one.yaml: {cmd: tune, expect: ["front.limits.liftoff_probability", "(0, 1)"]}
 front_weight_wrong_length.yaml: {cmd: tune, expect: ["front.weights[1]", "list of 2 weights"]}
@@ -180,3 +180,7 @@ ilc_threshold_not_in_summary.yaml: {cmd: ilc, expect: ["plot.threshold.metric", 
 name_dotdot.yaml: {expect: ["name", "naming the results folder", "'..'"]}
 capacity_without_f_max.yaml: {expect: ["plot.capacity", "actuator.f_max is not set"]}
 tune_e_max_short_run.yaml: {cmd: tune, expect: ["objective.weights.e_max_after_2s", "measured after 2 s", "NaN"]}
+front_mixed_objectives.yaml: {cmd: tune, expect: ["front.objectives[1]", "is not spectral", "all simulated"]}
+front_simulated_without_ride.yaml: {cmd: tune, expect: ["front.objectives", "ride states", "iso8608"]}
+front_simulated_spectral_limit.yaml: {cmd: tune, expect: ["front.limits.spectral_force_rms", "fa_rms"]}
+front_simulated_tunes_ka.yaml: {cmd: tune, expect: ["tune.ka", "simulated front", "k_a k_p"]}

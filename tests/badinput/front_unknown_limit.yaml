@@ -7,4 +7,4 @@ batch:
   axes:
     vehicle.payload: [0, 150]
 tune: {kp: {}, kd: {}}
-front: {objectives: [spectral_aw, spectral_tyre_load_rms], limits: {fa_peak: 10000}}
+front: {objectives: [spectral_aw, spectral_tyre_load_rms], limits: {spectral_force_rsm: 10000}}
