@@ -40,11 +40,21 @@ def describe(spec, size) -> list[str]:
     return lines
 
 
-def calibrate(spec, lanes_per_device=64) -> list[str]:
-    """Compile and run a small, evenly spread batch per controller; estimate the whole sweep."""
+SMALL = 4  # a sweep of at most SMALL calibration batches is not calibrated: the run costs about as much
+LANES_PER_DEVICE = 64  # a calibration batch
+
+
+def calibrate(spec, lanes_per_device=LANES_PER_DEVICE) -> list[str]:
+    """Compile and run a small, evenly spread batch per controller; estimate the whole sweep. A
+    small sweep is not calibrated: its compile is most of its run, so the estimate would cost
+    about as much as the run itself."""
     ndev = parallel.n_devices()
     n = spec.n_scenarios()
     k = parallel.round_up(min(n, lanes_per_device * ndev), ndev)
+    if n <= SMALL * lanes_per_device * ndev:
+        return [f"no wall-time estimate: {n:,} scenarios per controller is at most {SMALL} calibration batches "
+                f"({lanes_per_device * ndev} scenarios each), so calibrating costs about what running does "
+                "(one compile per controller, then seconds); nothing written"]
     idx = np.unique(np.linspace(0, n - 1, min(k, n)).round().astype(np.int64))
     cols = spec.space.at(idx)
     lines, total = [], 0.0

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import cluster, core, io, metrics as M, params as P, parallel, plots, stamp, sweepfile
+from . import cluster, core, dryrun, io, metrics as M, params as P, parallel, plots, stamp, sweepfile
 from .chunks import chunk_frame, chunk_params, linear_chunk, linear_only, static_for, with_linear
 
 STATE = ".sweep-state.json"  # what the chunks in this folder were computed from
@@ -322,7 +322,9 @@ def main(argv=None):
     ap.add_argument("--scheduler", metavar="ADDR", help="run chunks on an existing Dask cluster, e.g. tcp://host:8786")
     ap.add_argument("--cache-dir", help="persistent JAX compilation cache for this process and the workers")
     ap.add_argument("--dry-run", action="store_true", help="print the scenario and chunk counts, controllers, varying "
-                    "parameters, warnings and an estimated wall time from a short calibration; write nothing")
+                    "parameters and warnings, and for a sweep of more than "
+                    f"{dryrun.SMALL * dryrun.LANES_PER_DEVICE} scenarios per device an estimated wall time from a "
+                    "short calibration; write nothing")
     ap.add_argument("--force", action="store_true",
                     help=f"run a sweep of more than {sweepfile.MAX_ROWS:,} rows (scenarios x controllers)")
     args = ap.parse_args(argv)
@@ -340,8 +342,6 @@ def main(argv=None):
         out = args.out or Path("results") / spec.name
         io.check_out(out)
         if args.dry_run:
-            from . import dryrun
-
             size = chunk_size_for(spec, args.chunk_size)
             print("\n".join(dryrun.describe(spec, size)), flush=True)
             print("\n".join(dryrun.calibrate(spec)))

@@ -343,8 +343,23 @@ def test_dry_run_describes_and_writes_nothing(tmp_path, capsys):
     assert f"9 scenarios x 2 controller(s) = 18 rows, {2 * -(-9 // size)} chunk(s) of {size}" in text
     assert "vehicle.payload: 3 values, 0 to 500 kg" in text
     assert "afc.Ts" not in text  # not swept: no warning
-    assert "calibration pd: 9 scenarios" in text and "estimated wall time" in text
+    assert "no wall-time estimate: 9 scenarios" in text and "calibration" not in text.replace("calibration batch", "")
     assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["s.yaml"]
+
+
+def test_dry_run_calibrates_a_large_sweep(tmp_path, capsys):
+    """A sweep of more than dryrun.SMALL calibration batches: one compile and an evenly spread batch per
+    controller, and an estimate; nothing written."""
+    from afcjax import dryrun, parallel
+
+    n = dryrun.SMALL * dryrun.LANES_PER_DEVICE * parallel.n_devices() + 1
+    f = write(tmp_path, f"name: big\nmodel: {{t_end: 0.2}}\ncontrollers: [pd]\naxes:\n"
+                        f"  vehicle.payload: {{linspace: [0, 500, {n}]}}\n")
+    out = tmp_path / "out"
+    assert sweep.main([str(f), "--out", str(out), "--dry-run"]) == 0
+    text = capsys.readouterr().out
+    assert f"calibration pd: {dryrun.LANES_PER_DEVICE * parallel.n_devices()} scenarios" in text and "estimated wall time" in text
+    assert not out.exists()
 
 
 def test_forced_huge_grid_starts_at_once(tmp_path, monkeypatch):
