@@ -116,7 +116,7 @@ def main(argv=None):
     table = pd.DataFrame(rows)
     args.out.mkdir(parents=True, exist_ok=True)
     io.atomic_write(args.out / "tuned_vs_tuned.csv", lambda p: table.to_csv(p, index=False, float_format="%.6g"))
-    print(table.to_string(index=False))
+    print(io.terminal_table(table, "controller"))
     return 0
 
 

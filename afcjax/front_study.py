@@ -135,7 +135,7 @@ def main(argv=None) -> int:
     figure(fronts, env, ref, travel, a.out / "fronts.png")
     io.atomic_text(a.out / "reference.yaml", yaml.safe_dump({"passive": ref, "travel_limit": travel}, sort_keys=False))
     print(f"passive: a_w {ref['aw']:.4f} m/s^2, tyre load {ref['tyre']:.4f} (mean over payloads {payloads})")
-    print(table.to_string(index=False))
+    print(io.terminal_table(table, "controller"))
     print(f"-> {a.out}/fronts.png, fronts.csv")
     return 0
 

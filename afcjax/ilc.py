@@ -179,7 +179,7 @@ def main(argv=None):
               "rerun the same command to start again", file=sys.stderr)
         return 130
     if not args.quiet:
-        print(pd.read_csv(out / "summary.csv").head(20).to_string(index=False))
+        print(io.terminal_table(pd.read_csv(out / "summary.csv").head(20)))
         meta = json.loads((out / "meta.json").read_text())
         print(f"{len(df)} rows ({spec.n_scenarios()} scenarios x {spec.trials} trials) -> {out}/"
               + (f"; {meta['trials_per_s']:.0f} trials/s" if meta.get("trials_per_s") else ""))

@@ -6,6 +6,7 @@ import json
 import math
 import os
 import re
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -294,3 +295,19 @@ def atomic_text(path: Path, text: str):
 
 def atomic_json(path: Path, obj):
     atomic_text(path, json.dumps(obj, indent=2, default=str) + "\n")
+
+
+def terminal_table(df, key: str | None = None) -> str:
+    """df as text that fits the terminal ($COLUMNS, else 100): as is where it fits; a short table
+    (<= 12 rows) with a `key` column turned so that each row of df is a column headed by its key;
+    otherwise wrapped into blocks of columns."""
+    width = shutil.get_terminal_size((100, 24)).columns
+    fits = lambda text: max(map(len, text.splitlines()), default=0) <= width
+    text = df.to_string(index=False)
+    if fits(text):
+        return text
+    if key is not None and key in df and len(df) <= 12:
+        turned = df.set_index(key).T.to_string()
+        if fits(turned):
+            return turned
+    return df.to_string(index=False, line_width=width)

@@ -236,7 +236,7 @@ def main(argv=None):
     for name, fig in figs.items():
         stamp.save_png(fig, args.out / f"{name}.png", drawers[name], "python -m afcjax.linear")
         plt.close(fig)
-    print(modes.to_string(index=False))
+    print(io.terminal_table(modes))
     print(f"-> {args.out}/ ({', '.join(f'{n}.png' for n in figs)}, modes.csv, frf.csv, wheel_hop_damping.csv)")
     return 0
 

@@ -58,7 +58,7 @@ def main(argv=None):
     results = run()
     summary = write(results, args.out)
     with np.printoptions(precision=4):
-        print(summary.to_string(index=False))
+        print(io.terminal_table(summary, "controller"))
     print(f"wrote {args.out}/ in {time.perf_counter() - t0:.1f} s")
 
 

@@ -367,7 +367,7 @@ def main(argv=None):
         return 130
     meta = json.loads((out / "meta.json").read_text())
     if not args.quiet:
-        print(pd.read_csv(out / "summary.csv").to_string(index=False))
+        print(io.terminal_table(pd.read_csv(out / "summary.csv"), "controller"))
         if df.attrs.get("computed_chunks", 1):
             print(f"{len(df)} rows in {meta['wall_time_s']:.1f} s on {meta['device_count']} device(s) -> {out}/")
         else:

@@ -177,7 +177,7 @@ def main(argv=None):
               "(history.csv holds every finished step); rerun the same command to tune again, or start from them "
               "(tune.<gain>.init)", file=sys.stderr)
         return 130
-    print(table.to_string(index=False))
+    print(io.terminal_table(table))
     print(f"{info['iterations']} iterations x {info['scenarios']} scenarios = {info['simulations']} simulations "
           f"(forward mode, {info['tangents']} tangents each); compile {info['compile_s']:.1f} s -> {out}/")
     return 0

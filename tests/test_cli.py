@@ -18,3 +18,25 @@ def test_version_and_help(capsys):
 def test_list_params_prints_the_reference(capsys):
     assert cli.main(["sweep", "--list-params"]) == 0
     assert "| gains.c_sky | N s/m |" in capsys.readouterr().out
+
+
+def test_summary_tables_fit_the_terminal(monkeypatch):
+    """A 4-controller summary 278 characters wide prints turned (one column per controller) within
+    $COLUMNS; a long, wide table wraps into blocks; a narrow one prints as is."""
+    import numpy as np
+    import pandas as pd
+
+    from afcjax import io
+
+    monkeypatch.setenv("COLUMNS", "100")
+    cols = {f"metric_{i}_worst": np.linspace(0.1, 1.0, 4) * (i + 1) for i in range(16)}
+    summary = pd.DataFrame({"controller": ["passive", "pd", "hook", "afc"], **cols})
+    assert len(summary.to_string(index=False).splitlines()[0]) > 250
+    text = io.terminal_table(summary, "controller")
+    lines = text.splitlines()
+    assert max(map(len, lines)) <= 100 and lines[0].split() == ["controller", "passive", "pd", "hook", "afc"]
+    assert len(lines) == 1 + 16 and lines[1].split()[0] == "metric_0_worst"
+    long = pd.concat([summary] * 5, ignore_index=True)  # 20 rows: wrapped, not turned
+    assert max(map(len, io.terminal_table(long, "controller").splitlines())) <= 100
+    narrow = summary.iloc[:, :3]
+    assert io.terminal_table(narrow, "controller") == narrow.to_string(index=False)
