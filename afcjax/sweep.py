@@ -63,8 +63,10 @@ def _is_job(name, spec, size):
     return ci < len(spec.controllers) and lo % size == 0 and lo < spec.n_scenarios()
 
 
-def run_local(spec, size, todo, done):
-    """All local devices; chunk k+1 is dispatched before chunk k is written. Returns compile times."""
+def run_local(spec, size, todo, done, compiling=lambda label, seconds=None: None):
+    """All local devices; chunk k+1 is dispatched before chunk k is written. Returns compile times.
+    compiling(label) is called as a controller's program starts compiling, and (label, seconds)
+    when it is done."""
     pending, exes, compile_s = None, {}, {}
     for job in itertools.chain(todo, [None]):
         launched = None
@@ -78,9 +80,11 @@ def run_local(spec, size, todo, done):
                 launched = (job, cols, linear_chunk(static, p, spec.metrics))
             else:
                 if ctrl.label not in exes:  # compile once per controller, timed apart from running
+                    compiling(ctrl.label)
                     t0 = time.perf_counter()
                     exes[ctrl.label] = parallel.sharded(static).lower(p).compile()
                     compile_s[ctrl.label] = time.perf_counter() - t0
+                    compiling(ctrl.label, compile_s[ctrl.label])
                 launched = (job, cols, with_linear(spec, static, p, exes[ctrl.label](p)))  # async dispatch
         if pending is not None:
             (pci, plo, phi), pcols, pres = pending
@@ -138,6 +142,7 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     bar = tqdm(total=total, initial=resumed, unit="chunk", disable=quiet, desc=spec.name, dynamic_ncols=True)
     count = {"chunks": 0, "scenarios": 0}
     t_run = time.perf_counter()
+    clock = {"rate_from": t_run}  # the bar's rate and ETA leave compile time out
 
     def done(job, df):
         ci, lo, hi = job
@@ -145,17 +150,27 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         count["chunks"] += 1
         count["scenarios"] += hi - lo
         bar.update(1)
-        bar.set_postfix(scen_per_s=f"{count['scenarios'] / (time.perf_counter() - t_run):.0f}")
+        bar.set_postfix(scen_per_s=f"{count['scenarios'] / (time.perf_counter() - clock['rate_from']):.0f}")
         time.sleep(pause)
         if stop_after and count["chunks"] >= stop_after:
             bar.close()
             raise KeyboardInterrupt(f"stopped after {stop_after} chunks (AFCJAX_STOP_AFTER_CHUNKS)")
 
+    def compiling(label, seconds=None):
+        """Say what the bar is waiting for, and keep compile time out of its rate and ETA."""
+        if seconds is None:
+            bar.set_postfix_str(f"compiling {label} ...")
+            return
+        bar.start_t += seconds
+        bar.last_print_t += seconds
+        clock["rate_from"] += seconds
+        bar.set_postfix_str(f"{label} compiled in {seconds:.0f} s")
+
     if dask_workers or scheduler:
         compile_s, failed = cluster.run_chunks(spec, size, ndev, todo, done, n_workers=dask_workers,
                                                address=scheduler, cache_dir=cache_dir)
     else:
-        compile_s, failed = run_local(spec, size, todo, done)
+        compile_s, failed = run_local(spec, size, todo, done, compiling)
     bar.close()
     run_s = time.perf_counter() - t_run
     wall = time.perf_counter() - wall0

@@ -448,3 +448,17 @@ def test_a_derived_axis_turns_on_what_its_target_needs(tmp_path):
     assert static.lag is True
     np.testing.assert_allclose(chunks.possible_values(spec, spec.controllers[0], "actuator.tau"),
                                1 / (2 * np.pi * np.array([5.0, 50.0])))
+
+
+def test_the_bar_says_when_it_is_compiling(tmp_path, capsys):
+    """run_local reports each controller's compile as it starts and ends, and the bar's postfix names it."""
+    spec = sweepfile.load(write(tmp_path, SMALL))
+    calls = []
+    jobs = list(sweep.all_jobs(spec, 4))
+    compile_s, _ = sweep.run_local(spec, 4, iter(jobs), lambda job, df: None,
+                                   lambda label, seconds=None: calls.append((label, seconds)))
+    assert [c[0] for c in calls] == ["pd", "pd", "afc", "afc"] and calls[0][1] is None and calls[2][1] is None
+    assert calls[1][1] == compile_s["pd"] > 0 and calls[3][1] == compile_s["afc"] > 0
+    sweep.run(spec, tmp_path / "o")
+    err = capsys.readouterr().err
+    assert "compiling pd ..." in err and "afc compiled in" in err
