@@ -307,12 +307,20 @@ class Front:
         runs = self.solve(np.tile(U0, (m, 1)), np.repeat(np.eye(m), S, 0), np.zeros(m), F0, True)
         best = [i * S + int(np.argmin(runs["J"][i * S:(i + 1) * S])) for i in range(m)]
         a = {k: v[best] for k, v in runs.items()}
-        ideal = np.diag(a["F"]).copy()
-        nadir = a["F"].max(0)
-        nadir = np.where(nadir > ideal, nadir, ideal + np.maximum(1e-9, 1e-6 * np.abs(ideal)))  # a degenerate objective
+        ideal, nadir = ideal_and_nadir(a["F"])
         cost = np.stack([chebyshev(runs["F"], w, ideal, nadir, runs["L"], s) for w in W])  # (k, runs)
         cost = np.where(runs["ok"][None], cost, np.inf)
         return a, self.solve(runs["u"][np.argmin(cost, 1)], W, ideal, nadir, False), ideal, nadir
+
+    def refine(self, anchors, U, W):
+        """A front's points re-solved from where another front (the spectral one) left them:
+        anchors (m, knobs), one per objective in order, then the problems of W from the rows of U;
+        the ideal and nadir points come from the refined anchors. Returns (anchors, front, ideal,
+        nadir) as anchors_and_front."""
+        m = len(self.settings.objectives)
+        a = self.solve(anchors, np.eye(m), np.zeros(m), self.scale(anchors[:1]), True)
+        ideal, nadir = ideal_and_nadir(a["F"])
+        return a, self.solve(U, W, ideal, nadir, False), ideal, nadir
 
     def gains(self, U) -> np.ndarray:
         """(k, knobs) parameter values at the rows of U."""
@@ -321,6 +329,17 @@ class Front:
     def on_bound(self, U) -> list:
         return [";".join(k.path.rpartition(".")[2] for i, k in enumerate(self.knobs)
                          if min(row[i], 1 - row[i]) <= BOUND_TOL) for row in np.asarray(U)]
+
+
+def ideal_and_nadir(F) -> tuple[np.ndarray, np.ndarray]:
+    """From the anchors' objectives F (m, m), row i the optimum of objective i: the ideal point (the
+    diagonal) and the payoff table's nadir (the column maxima), kept above the ideal. A failed
+    anchor (NaN) counts as 0 in the ideal and is left out of the nadir."""
+    diag = np.diag(F)
+    ideal = np.where(np.isfinite(diag), diag, 0.0)
+    nadir = np.max(np.where(np.isfinite(F), F, -np.inf), 0)
+    nadir = np.where(np.isfinite(nadir), nadir, ideal + 1.0)
+    return ideal, np.where(nadir > ideal, nadir, ideal + np.maximum(1e-9, 1e-6 * np.abs(ideal)))  # a degenerate objective
 
 
 def feasible(L, ok, limits) -> np.ndarray:

@@ -3,6 +3,7 @@ front's problems, the feasible and non-dominated points, their envelope efficien
 re-simulation on the held-out validation set, front.csv, nondominated.csv and front.png."""
 from __future__ import annotations
 
+import dataclasses
 import time
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import jax.numpy as jnp
 import numpy as np
 import pandas as pd
 
-from . import core, envelope, front as Fr, io, params as P
+from . import core, envelope, front as Fr, io, metrics as M, params as P
 from .scenarios import Space
 
 VALIDATION = ("aw", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_rms", "liftoff_share", "fa_peak", "power_mean")
@@ -78,7 +79,43 @@ def tune_front(spec, say=print) -> tuple[pd.DataFrame, dict]:
         f"{int(rows.nondominated.sum())} non-dominated")
     info = dict(front=fr, U=U, ideal=ideal, nadir=nadir, static=static, batch=batch, solve_s=wall,
                 history=np.vstack([a["history"], f["history"]]))
+    if fs["refine"] is not None:
+        rows = rows.join(refine(spec, fr, a["u"], f["u"], say))
     return rows, info
+
+
+def refined_settings(s: Fr.Settings, steps: int) -> Fr.Settings:
+    """A spectral front's settings with every objective and limit its simulated counterpart."""
+    return dataclasses.replace(s, objectives=tuple(M.SIMULATED_OF[o] for o in s.objectives), steps=steps,
+                               limits=tuple((M.SIMULATED_OF[n], b) for n, b in s.limits))
+
+
+def refine(spec, fr, anchors, U, say=print) -> pd.DataFrame:
+    """Each spectral point re-solved from where it ended by simulated steps on the file's batch
+    (Front.refine): ref_<parameter>, ref_<objective>, ref_worst_<limit>, ref_feasible,
+    ref_converged, ref_steps, ref_nondominated, one row per point as tune_front's."""
+    fs = spec.front
+    s = refined_settings(fs["settings"], fs["refine"]["steps"])
+    t0 = time.perf_counter()
+    sfr = Fr.Front(fr.static_config, fr.batch, fr.knobs, s)
+    a, f, _, _ = sfr.refine(anchors, U, fs["weights"])
+    out = pd.DataFrame(index=range(len(anchors) + len(U)))
+    V = np.vstack([a["u"], f["u"]])
+    for i, k in enumerate(fr.knobs):
+        out[f"ref_{short(k.path)}"] = sfr.gains(V)[:, i]
+    F, L, ok = np.vstack([a["F"], f["F"]]), np.vstack([a["L"], f["L"]]), np.concatenate([a["ok"], f["ok"]])
+    for i, o in enumerate(s.objectives):
+        out[f"ref_{o}"] = F[:, i]
+    for i, (n, _) in enumerate(s.limits):
+        out[f"ref_worst_{n}"] = L[:, i]
+    out["ref_feasible"] = Fr.feasible(L, ok, s.limits)
+    for key in ("converged", "steps"):
+        out[f"ref_{key}"] = np.concatenate([a[key], f[key]])
+    out["ref_nondominated"] = Fr.nondominated(F, out.ref_feasible.to_numpy())
+    say(f"  refined: {len(out)} points x {s.steps} simulated L-BFGS steps on {fr.batch.vehicle.ms0.shape[0]} lanes "
+        f"in {time.perf_counter() - t0:.1f} s; {int(out.ref_converged.sum())} converged, "
+        f"{int(out.ref_feasible.sum())} feasible")
+    return out
 
 
 def efficiency(fr, U, batch) -> dict:

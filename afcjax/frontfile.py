@@ -9,7 +9,8 @@ from .front import LIMITS, OBJECTIVES, SIM_LIMITS, SIM_OBJECTIVES, Knob, Setting
 from .io import check_keys, flatten, number, type_name
 from .sweepfile import _axis, _check_values, _choice
 
-KEYS = ("objectives", "limits", "weights", "aggregate", "temperature", "augmentation", "penalty", "validate")
+KEYS = ("objectives", "limits", "weights", "aggregate", "temperature", "augmentation", "penalty", "validate", "refine")
+MAX_REFINE = 200
 VALIDATE_KEYS = ("axes", "base", "t_end", "road_lines")
 # Only K_a K_p and K_a K_d (K_a K_i) act, so K_a is held and K_p, K_d, K_i are tuned; A and B
 # have no spectral effect (M^ is fixed on the linear loop), but they do act on a simulated front.
@@ -156,4 +157,22 @@ def parse(doc, d, spec) -> dict:
     if settings.augmentation < 0:
         raise doc.error("front.augmentation", f"must be >= 0; got {settings.augmentation}")
     return dict(settings=settings, weights=_weights(doc, f.get("weights", 16), len(objs)),
-                knobs=knobs(doc, d.get("tune"), static, sim), validate=_validate(doc, f.get("validate")))
+                knobs=knobs(doc, d.get("tune"), static, sim), validate=_validate(doc, f.get("validate")),
+                refine=_refine(doc, f.get("refine"), sim, static))
+
+
+def _refine(doc, r, sim, static):
+    """front.refine: {steps: N}: a spectral front's points re-solved by N simulated steps on the file's
+    own batch (its objectives and limits as their simulated counterparts, metrics.SIMULATED_OF)."""
+    if r is None:
+        return None
+    check_keys(doc, r, ("steps",), "front.refine")
+    if sim:
+        raise doc.error("front.refine", "refines a spectral front by simulated steps; this front is simulated already")
+    if not P.ride_on(static):
+        raise doc.error("front.refine", "re-solves the points on the file's own batch with ride metrics: it needs "
+                        "the ride states, as on model: {road: iso8608}")
+    steps = number(doc, "front.refine.steps", r.get("steps", 10), integer=True)
+    if not 1 <= steps <= MAX_REFINE:
+        raise doc.error("front.refine.steps", f"must be in [1, {MAX_REFINE}]; got {steps}")
+    return {"steps": steps}

@@ -99,6 +99,10 @@ METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected", "rh
 SWEEP_METRICS = METRICS + LINEAR_METRICS  # what a sweep may ask for
 RIDE_METRICS = ("aw", "vdv", "liftoff_share", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_max",
                 "ride_travel_rms", "power_mean")
+# A spectral metric's (or limit's) simulated counterpart (docs/MODEL.md 8.2, 9.1): what validates a
+# spectral front, and what a refinement by simulated steps tunes instead.
+SIMULATED_OF = {"spectral_aw": "aw", "spectral_accel_rms": "ride_accel_rms", "spectral_tyre_load_rms": "ride_tyre_load_rms",
+                "spectral_travel_rms": "ride_travel_rms", "spectral_force_rms": "fa_rms", "liftoff_probability": "liftoff_share"}
 
 
 def _rms_about_mean(s1, s2, T, wheel_load):

@@ -512,42 +512,47 @@ def learning_curves_figure(df, name):
 FRONT_LABELS = {"spectral_aw": "comfort: a_w RMS (m/s²)", "spectral_accel_rms": "body acceleration RMS (m/s²)",
                 "spectral_tyre_load_rms": "road holding: dynamic tyre load RMS / F_st",
                 "spectral_travel_rms": "working space: travel RMS (m)", "power_mean": "actuator power, mean (W)"}
-# a spectral objective's simulated counterpart (docs/MODEL.md 8.2): the validation column, and a
-# simulated front's own objective, labelled alike
-SIMULATED_OF = {"spectral_aw": "aw", "spectral_accel_rms": "ride_accel_rms",
-                "spectral_tyre_load_rms": "ride_tyre_load_rms", "spectral_travel_rms": "ride_travel_rms"}
-FRONT_LABELS.update({sim: FRONT_LABELS[spec] for spec, sim in SIMULATED_OF.items()})
 
 
 def front_figure(points, settings, title):
-    """Tuning objectives (rational road, or the file's simulated batch) and, where the file validates,
-    the same points re-simulated on the held-out set; colour: the weight on the first objective."""
+    """Tuning objectives (rational road, or the file's simulated batch), then where the file asks
+    for them the spectral points refined by simulated steps on its batch, and the points re-simulated
+    on the held-out set; colour: the weight on the first objective."""
     from .front import simulated
+    from .metrics import SIMULATED_OF
 
+    # a simulated front's objectives read as their spectral counterparts
+    labels = {**FRONT_LABELS, **{sim: FRONT_LABELS[spec] for spec, sim in SIMULATED_OF.items() if spec in FRONT_LABELS}}
     obj = settings.objectives
     x, y = obj[1], obj[0]
-    validation_of = lambda m: f"val_{SIMULATED_OF.get(m, m)}"
-    validated = validation_of(x) in points and validation_of(y) in points
-    fig, axes = plt.subplots(1, 2 if validated else 1, figsize=(12 if validated else 6.5, 4.8), squeeze=False,
+    sim = lambda m: SIMULATED_OF.get(m, m)  # noqa: E731
+    # (x column, y column, title, axis-label note, prefix of the feasible / nondominated flags)
+    panels = [(x, y, "tuning: simulated, the file's road batch" if simulated(obj) else "tuning: rational road", "", "")]
+    if f"ref_{sim(x)}" in points:
+        panels.append((f"ref_{sim(x)}", f"ref_{sim(y)}", "refined by simulated steps on the file's road batch",
+                       " (simulated)", "ref_"))
+    if f"val_{sim(x)}" in points and f"val_{sim(y)}" in points:
+        panels.append((f"val_{sim(x)}", f"val_{sim(y)}", "validation: simulated, held-out set",
+                       " (held-out)" if simulated(obj) else " (simulated)", ""))
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.5 + 5.5 * (len(panels) - 1), 4.8), squeeze=False,
                              layout="constrained")
     front = points[points.kind == "front"]
-    tuned_on = "tuning: simulated, the file's road batch" if simulated(obj) else "tuning: rational road"
-    held_out = "(held-out)" if simulated(obj) else "(simulated)"
-    for ax, (cx, cy, what) in zip(axes[0], ((x, y, tuned_on),
-                                            (validation_of(x), validation_of(y), "validation: simulated, held-out set"))):
-        feas = front[front.feasible]
+    anchors = points[points.kind == "anchor"]
+    for ax, (cx, cy, what, note, flag) in zip(axes[0], panels):
+        ok = front[f"{flag}feasible"].astype(bool)
+        feas = front[ok]
         sc = ax.scatter(feas[cx], feas[cy], c=feas[f"w_{y}"], cmap="viridis", vmin=0, vmax=1, s=36, edgecolor="k",
                         zorder=3, label="feasible point")
-        bad = front[~front.feasible]
+        bad = front[~ok]
         if len(bad):
             ax.scatter(bad[cx], bad[cy], marker="x", color="tab:red", zorder=3, label="infeasible (breaks a limit)")
-        nd = front[front.nondominated].sort_values(x)  # in the tuning's order on both panels
-        ax.plot(nd[cx], nd[cy], color="0.3", lw=1, zorder=2, label="non-dominated, in the tuning's order")
-        anchors = points[points.kind == "anchor"]
+        nd = front[front[f"{flag}nondominated"].astype(bool)].sort_values(cx if flag else x)
+        ax.plot(nd[cx], nd[cy], color="0.3", lw=1, zorder=2,
+                label="non-dominated" + ("" if flag else ", in the tuning's order"))
         ax.scatter(anchors[cx], anchors[cy], marker="*", s=120, color="tab:orange", edgecolor="k", zorder=4,
                    label="anchors (one objective each)")
-        ax.set_xlabel(FRONT_LABELS.get(x, x) if cx == x else f"{FRONT_LABELS.get(x, x)} {held_out}")
-        ax.set_ylabel(FRONT_LABELS.get(y, y) if cy == y else f"{FRONT_LABELS.get(y, y)} {held_out}")
+        ax.set_xlabel(labels.get(x, x) + note)
+        ax.set_ylabel(labels.get(y, y) + note)
         ax.set_title(what, fontsize=9)
         ax.ticklabel_format(useOffset=False)  # a narrow front reads in its own units, not as an offset
         ax.grid(alpha=0.3)

@@ -113,3 +113,24 @@ def test_simulated_problems_batched_equal_one_at_a_time(front):
     # the optimum is flat: after 4 steps u agrees to 1.1e-6 where J agrees to 1.8e-8
     np.testing.assert_allclose(batched["u"][0], np.asarray(u), rtol=5e-6, atol=1e-9)
     assert batched["J"][0] < Fr.chebyshev(F, W[0], np.zeros(2), F0, L, s)[0]  # it improved on its start
+
+
+def test_a_spectral_front_refined_by_simulated_steps(tmp_path, run):
+    """front.refine: the spectral points re-solved on the file's batch. The refined settings equal the
+    simulated file's above (so the program is shared); each point's ref_* columns equal a fresh simulate
+    at its refined gains."""
+    text = FILE.replace("objectives: [aw, ride_tyre_load_rms]", "objectives: [spectral_aw, spectral_tyre_load_rms]")
+    text = text.replace("limits: {fa_rms: 3300}", "limits: {spectral_force_rms: 3300}\n  refine: {steps: 4}")
+    (tmp_path / "r.yaml").write_text(text)
+    spec = tunefile.load(tmp_path / "r.yaml")
+    assert front_report.refined_settings(spec.front["settings"], 4) == run[2].front["settings"]
+    assert tune.main([str(tmp_path / "r.yaml"), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    f = pd.read_csv(tmp_path / "out" / "front.csv")
+    assert {"ref_kp", "ref_kd", "ref_aw", "ref_ride_tyre_load_rms", "ref_worst_fa_rms", "ref_feasible",
+            "ref_converged", "ref_steps", "ref_nondominated"} <= set(f.columns)
+    for _, row in f.iterrows():
+        m = _simulate({"gains.kp": row.ref_kp, "gains.kd": row.ref_kd}, [0.0, 300.0], t_end=3.0, road_lines=32)
+        assert row.ref_aw == pytest.approx(m.aw.mean(), rel=1e-7)
+        assert row.ref_ride_tyre_load_rms == pytest.approx(m.ride_tyre_load_rms.mean(), rel=1e-7)
+        assert row.ref_feasible == (m.fa_rms.max() <= 3300.0)
+    assert (tmp_path / "out" / "front.png").stat().st_size > 0

@@ -184,3 +184,5 @@ front_mixed_objectives.yaml: {cmd: tune, expect: ["front.objectives[1]", "is not
 front_simulated_without_ride.yaml: {cmd: tune, expect: ["front.objectives", "ride states", "iso8608"]}
 front_simulated_spectral_limit.yaml: {cmd: tune, expect: ["front.limits.spectral_force_rms", "fa_rms"]}
 front_simulated_tunes_ka.yaml: {cmd: tune, expect: ["tune.ka", "simulated front", "k_a k_p"]}
+front_refine_without_ride.yaml: {cmd: tune, expect: ["front.refine", "ride states", "iso8608"]}
+front_refine_steps_zero.yaml: {cmd: tune, expect: ["front.refine.steps", "[1, 200]", "got 0"]}
