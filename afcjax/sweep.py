@@ -161,9 +161,11 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         if seconds is None:
             bar.set_postfix_str(f"compiling {label} ...")
             return
+        clock["rate_from"] += seconds
+        if bar.disable:  # --quiet: a disabled bar keeps no clock
+            return
         bar.start_t += seconds
         bar.last_print_t += seconds
-        clock["rate_from"] += seconds
         bar.set_postfix_str(f"{label} compiled in {seconds:.0f} s")
 
     if dask_workers or scheduler:
