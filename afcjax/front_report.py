@@ -171,7 +171,14 @@ def write(spec, points: pd.DataFrame, info: dict, out: Path):
     hist = pd.DataFrame(info["history"].T, columns=[f"J_{i}" for i in points.point])
     hist.insert(0, "step", np.arange(len(hist)))
     io.atomic_write(out / "history.csv", lambda p: hist.to_csv(p, index=False, float_format="%.8g"))
+    draw(spec, points, out)
+
+
+def draw(spec, points: pd.DataFrame, out: Path):
+    """front.png from the points (front.csv), stamped with the command that writes it."""
+    from . import plots, stamp
+
     fig = plots.front_figure(points, spec.front["settings"], f"{spec.name}: {spec.controller}"
                              + (f" ({spec.mass} M^, outer {spec.outer})" if spec.controller == "afc" else ""))
-    io.atomic_write(out / "front.png", lambda p: fig.savefig(p, dpi=110, format="png"))
+    stamp.save_png(fig, out / "front.png", plots.front_figure, f"python -m afcjax.tune {spec.file}")
     plots.plt.close(fig)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import core, io, tunefile
+from . import core, io, stamp, tunefile
 from .objective import make_objective, value_and_grad
 
 
@@ -114,11 +114,39 @@ def write_outputs(spec, hist, gains, info, out: Path):
                      **{f"nominal_{k}": m[k] for k in ("e_rms", "e_max_after_2s", "itae", "accel_rms", "fa_peak")}})
     table = pd.DataFrame(rows)
     io.atomic_write(out / "comparison.csv", lambda p: table.to_csv(p, index=False, float_format="%.6g"))
-    for name, fig in (("convergence", plots.convergence_figure(hist, names)),
-                      ("comparison", plots.tune_comparison_figure(runs, c_paper, c_tuned, spec.aggregate))):
-        fig.savefig(out / f"{name}.png", dpi=110)
+    command = f"python -m afcjax.tune {spec.file}"
+    for name, drawer, fig in (("convergence", plots.convergence_figure, plots.convergence_figure(hist, names)),
+                              ("comparison", plots.tune_comparison_figure,
+                               plots.tune_comparison_figure(runs, c_paper, c_tuned, spec.aggregate))):
+        stamp.save_png(fig, out / f"{name}.png", drawer, command)
         plots.plt.close(fig)
     return table
+
+
+def redraw(spec, out: Path) -> int:
+    """The figures (and the tables written with them) from the results already in `out`: front.csv
+    for a front; history.csv and tuned.yaml otherwise (the comparison reruns its two simulations).
+    Nothing is tuned."""
+    import yaml
+
+    need = ["front.csv"] if spec.front is not None else ["history.csv", "tuned.yaml"]
+    missing = [n for n in need if not (out / n).is_file()]
+    if missing:
+        print(f"error: --redraw reads {', '.join(need)} in {out}, and {', '.join(missing)} is missing: run "
+              f"`python -m afcjax.tune {spec.file}` first", file=sys.stderr)
+        return 2
+    if spec.front is not None:
+        from . import front_report
+
+        front_report.draw(spec, pd.read_csv(out / "front.csv"), out)
+        print(f"-> {out}/front.png (redrawn from front.csv)")
+        return 0
+    hist = pd.read_csv(out / "history.csv")
+    gains = yaml.safe_load((out / "tuned.yaml").read_text())["base"]["gains"]
+    _, _, _, names, _, f = build(spec)
+    write_outputs(spec, hist, gains, {"f": f, "names": names}, out)
+    print(f"-> {out}/convergence.png, comparison.png (redrawn from history.csv and tuned.yaml)")
+    return 0
 
 
 def main(argv=None):
@@ -130,12 +158,16 @@ def main(argv=None):
     ap.add_argument("file", help="tune file (YAML), e.g. sweeps/tune_pd.yaml")
     ap.add_argument("--out", type=Path, help="output folder (default results/tune-<name>)")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("--redraw", action="store_true", help="redraw the figures from the results already in the output "
+                    "folder (front.csv; or history.csv and tuned.yaml) without tuning")
     args = ap.parse_args(argv)
 
     def work():
         spec = tunefile.load(args.file)
         out = args.out or Path("results") / f"tune-{spec.name}"
         io.check_out(out)
+        if args.redraw:
+            return spec, out, "redraw"
         for w in spec.warnings:
             print(f"warning: {spec.file}: {w}", file=sys.stderr)
         return spec, out, None if spec.front is not None else optimise(spec, quiet=args.quiet)
@@ -157,6 +189,8 @@ def main(argv=None):
         if code:
             return code
         spec, out, result = done
+        if isinstance(result, str):  # --redraw
+            return redraw(spec, out)
         if spec.front is not None:
             points = work_front(spec, out)
             cols = ["point", "kind", *[short for short in points.columns if short.startswith("ka_")],

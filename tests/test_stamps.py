@@ -1,5 +1,5 @@
 """Committed figures are current: each stamped PNG (afcjax.stamp) was drawn by today's drawing code,
-and the figures the sweep, ILC, paper and linear commands write are all stamped."""
+and the figures the sweep, ILC, paper, linear and tune commands write are all stamped."""
 import importlib
 import subprocess
 from pathlib import Path
@@ -11,7 +11,7 @@ from afcjax import plots, stamp
 
 ROOT = Path(__file__).resolve().parent.parent
 STAMPED = ("heatmap_", "learning_curves", "trajectories")  # every sweep and ILC figure
-STAMPED_DIRS = ("results/paper", "results/linear")
+STAMPED_DIRS = ("results/paper", "results/linear", "results/tune-")  # and every paper, linear and tune figure
 
 
 def committed_pngs():
@@ -52,7 +52,7 @@ def test_committed_figures_are_drawn_by_the_current_code():
         meta = stamp.read(png)
         rel = png.relative_to(ROOT).as_posix()
         if "afcjax-drawing" not in meta:
-            if png.name.startswith(STAMPED) or rel.rpartition("/")[0] in STAMPED_DIRS:
+            if png.name.startswith(STAMPED) or rel.rpartition("/")[0].startswith(STAMPED_DIRS):
                 unstamped.append(rel)
             continue
         if meta["afcjax-drawing"] != stamp.drawing_hash(drawer(meta["afcjax-drawer"])):
@@ -74,3 +74,27 @@ def test_the_hash_follows_names_imported_inside_a_drawing(monkeypatch):
     before = stamp.drawing_hash(plots.heatmap_figure)
     monkeypatch.setitem(metrics.DECLARED, "aw", metrics.DECLARED["aw"]._replace(words="comfort"))
     assert stamp.drawing_hash(plots.heatmap_figure) != before
+
+
+def test_tune_redraw_needs_its_results(tmp_path, capsys):
+    """`afcjax tune FILE --redraw` without results in --out: exit 2, what to run first, nothing written."""
+    from afcjax import tune
+
+    rc = tune.main([str(ROOT / "sweeps/front_pd.yaml"), "--out", str(tmp_path / "none"), "--redraw"])
+    assert rc == 2 and "front.csv" in capsys.readouterr().err and not (tmp_path / "none").exists()
+
+
+def test_a_front_figure_redraws_from_its_csv(tmp_path):
+    """--redraw of a shipped front: the same pixels as the committed figure, and a stamp naming its command."""
+    import shutil
+
+    import matplotlib.image as mpimg
+    import numpy as np
+
+    from afcjax import tune
+
+    src = ROOT / "results/tune-front_pd"
+    shutil.copy(src / "front.csv", tmp_path / "front.csv")
+    assert tune.main([str(ROOT / "sweeps/front_pd.yaml"), "--out", str(tmp_path), "--redraw"]) == 0
+    assert np.array_equal(mpimg.imread(tmp_path / "front.png"), mpimg.imread(src / "front.png"))
+    assert stamp.read(tmp_path / "front.png")["afcjax-command"].endswith("sweeps/front_pd.yaml")

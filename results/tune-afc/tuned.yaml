@@ -1,5 +1,6 @@
 # Tuned by `afcjax tune sweeps/tune_afc.yaml` (afc, smoothmax objective 1.37739 -> 1.0734).
-# Paste this base: block into a sweep file.
+# Use it from a sweep file's controller as base_file: <this file> (sweeps/tuned.yaml), or paste
+# its base: block.
 base:
   gains:
     kp: 0.2141677012842531
