@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from . import core, envelope, io, params as P, spectral
+from . import core, envelope, io, params as P, spectral, stamp
 from .metrics import COMFORT
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -120,7 +120,7 @@ def figure(env: pd.DataFrame, pts: pd.DataFrame, path: Path, title: str):
                title_fontsize=7.5)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0, 0.25, 1, 0.96))
-    io.atomic_write(path, lambda p: fig.savefig(p, dpi=110, format="png"))
+    stamp.save_png(fig, path, figure, "python -m afcjax.envelope")
     plt.close(fig)
 
 

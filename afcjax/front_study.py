@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from . import envelope, io, spectral
+from . import envelope, io, spectral, stamp
 
 STUDY = ("front_passive", "front_pd", "front_pid", "front_lqi", "front_hook", "front_afc", "front_afc_hook")
 GAIN_COLUMNS = ("c", "ka_kp", "ka_kd", "ka_ki", "kp", "q1", "q2", "q3", "q4", "q5", "c_sky", "c_gnd", "tau_f")
@@ -98,7 +98,7 @@ def figure(fronts: dict, env: pd.DataFrame, ref: dict, travel: float, path: Path
     fig.suptitle("Non-dominated trade-off fronts, class C road at 20 m/s (docs/MODEL.md 9.4); right: the same gains "
                  "on payloads 0-400 kg, 10/30 m/s, classes B/D, unilateral tyre, stops, 10 kN / 10 ms actuator",
                  fontsize=9)
-    io.atomic_write(path, lambda p: fig.savefig(p, dpi=110, format="png"))
+    stamp.save_png(fig, path, figure, "python -m afcjax.front_study")
     plt.close(fig)
 
 

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 from scipy.signal import welch
 
-from . import io, params as P, plots, roads
+from . import io, params as P, plots, roads, stamp
 from .core import simulate
 
 plt = plots.plt
@@ -145,18 +145,18 @@ def main(argv=None):
     if io.refuse_out(a.out):
         return 2
     a.out.mkdir(parents=True, exist_ok=True)
-    figs = {"road_psd": road_psd_figure()}
+    figs = {"road_psd": (road_psd_figure, road_psd_figure())}
     table = a.sweep / "results.parquet"
     if table.exists():
-        figs["comfort_vs_holding"] = comfort_vs_holding_figure(pd.read_parquet(table))
+        figs["comfort_vs_holding"] = (comfort_vs_holding_figure, comfort_vs_holding_figure(pd.read_parquet(table)))
     else:
         print(f"no {table}: run `python -m afcjax.sweep sweeps/ride.yaml` first for comfort_vs_holding.png")
     say(f"class C traces for {', '.join(CONTROLLERS)} (36 s each, trajectories every 2 ms) ...")
     runs = traces(say=say)
-    figs["trace_class_c"] = trace_figure(runs)
-    figs["response_psd"] = response_psd_figure(runs)
-    for name, fig in figs.items():
-        fig.savefig(a.out / f"{name}.png", dpi=110)
+    figs["trace_class_c"] = (trace_figure, trace_figure(runs))
+    figs["response_psd"] = (response_psd_figure, response_psd_figure(runs))
+    for name, (drawer, fig) in figs.items():
+        stamp.save_png(fig, a.out / f"{name}.png", drawer, "python -m afcjax.ride_report")
         plt.close(fig)
         say(str(a.out / f"{name}.png"))
     return 0
