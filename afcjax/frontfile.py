@@ -12,6 +12,10 @@ from .sweepfile import _axis, _check_values, _choice
 KEYS = ("objectives", "limits", "weights", "aggregate", "temperature", "augmentation", "penalty", "validate", "refine")
 MAX_REFINE = 200
 VALIDATE_KEYS = ("axes", "base", "t_end", "road_lines")
+KNOB_KEYS = ("init", "bounds", "scale")
+SCALES = ("log", "linear")
+AGGREGATES = ("mean", "worst")
+REFINE_KEYS = ("steps",)
 # Only K_a K_p and K_a K_d (K_a K_i) act, so K_a is held and K_p, K_d, K_i are tuned; A and B
 # have no spectral effect (M^ is fixed on the linear loop), but they do act on a simulated front.
 REDUNDANT = {"ka": "only K_a K_p and K_a K_d act: K_a is held at its base value and kp, kd (ki) are tuned",
@@ -50,11 +54,11 @@ def knobs(doc, t, static, sim=False) -> tuple:
             raise doc.error(key, f"cannot be tuned for this controller; allowed: {', '.join(allowed)}"
                             + (f" (did you mean {hint!r}?)" if hint and hint != path else ""))
         spec = spec or {}
-        check_keys(doc, spec, ("init", "bounds", "scale"), key)
+        check_keys(doc, spec, KNOB_KEYS, key)
         default = P.get_path(P.Params(), path)
         init = float(number(doc, f"{key}.init", spec.get("init", default)))
         scale = _choice(doc, f"{key}.scale", spec.get("scale", "linear" if _signed(static, path) else "log"),
-                        ("log", "linear"))
+                        SCALES)
         b = spec.get("bounds", [init / 100, init * 100] if scale == "log" and init > 0 else None)
         if not isinstance(b, list) or len(b) != 2:
             raise doc.error(f"{key}.bounds", f"must be [low, high]; got {type_name(b)}"
@@ -148,7 +152,7 @@ def parse(doc, d, spec) -> dict:
             raise doc.error(f"front.limits.{k}", f"must be in (0, 1); got {b}")
     opt = {k: spec.optimizer[k] for k in (d.get("optimizer") or {})}  # a front's own defaults elsewhere
     settings = Settings(objectives=tuple(objs), limits=lim,
-                        aggregate=_choice(doc, "front.aggregate", f.get("aggregate", "mean"), ("mean", "worst")),
+                        aggregate=_choice(doc, "front.aggregate", f.get("aggregate", "mean"), AGGREGATES),
                         temperature=_positive(doc, "front.temperature", f.get("temperature", 0.01)),
                         augmentation=float(number(doc, "front.augmentation", f.get("augmentation", 0.01))),
                         penalty=_positive(doc, "front.penalty", f.get("penalty", 1.0e4)),
@@ -166,7 +170,7 @@ def _refine(doc, r, sim, static):
     own batch (its objectives and limits as their simulated counterparts, metrics.SIMULATED_OF)."""
     if r is None:
         return None
-    check_keys(doc, r, ("steps",), "front.refine")
+    check_keys(doc, r, REFINE_KEYS, "front.refine")
     if sim:
         raise doc.error("front.refine", "refines a spectral front by simulated steps; this front is simulated already")
     if not P.ride_on(static):

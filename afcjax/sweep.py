@@ -330,6 +330,8 @@ def main(argv=None):
     ap.add_argument("file", nargs="?", help="sweep file (YAML), e.g. sweeps/payload.yaml")
     ap.add_argument("--list-params", action="store_true", help="print every parameter (unit, default, allowed "
                     "values, who reads it) as a Markdown table and exit")
+    ap.add_argument("--schema", choices=("sweep", "ilc", "tune"), nargs="?", const="sweep",
+                    help="print the JSON Schema of sweep (default), ILC or tune files and exit (docs/schema/)")
     ap.add_argument("--out", type=Path, help="output folder (default results/<name>)")
     ap.add_argument("--overwrite", action="store_true", help="replace results of a changed sweep file")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
@@ -350,8 +352,13 @@ def main(argv=None):
 
         print(paramdoc.markdown(), end="")
         return 0
+    if args.schema:
+        from . import schema
+
+        print(schema.text(args.schema), end="")
+        return 0
     if args.file is None:
-        ap.error("a sweep file is required (or --list-params)")
+        ap.error("a sweep file is required (or --list-params, --schema)")
     try:
         if args.chunk_size is not None and args.chunk_size < 1:
             raise io.FileError(args.file, "--chunk-size", None, f"must be >= 1; got {args.chunk_size}")

@@ -19,7 +19,17 @@ MODEL_KEYS = ("road", "t_end", "dt_save", "dtype", "max_steps", "ride", "road_li
 ILC_TOP = ("name", "description", "base", "model", "controllers", "axes", "samples", "plot", "chunk_size", "trials")
 MAX_TRIALS = 1000
 CTRL_KEYS = ("label", "controller", "loop", "mass", "outer", "base_file", "base")
+AXIS_KEYS = ("values", "linspace", "logspace")
+SAMPLE_KEYS = ("n", "method", "seed", "ranges")
+SAMPLE_METHODS = ("lhs", "random")
+PLOT_KEYS = ("x", "y", "reduce", "threshold", "scale", "clip", "capacity", "ratio_to")
+PLOT_SCALES = ("shared", "panel")
+THRESHOLD_KEYS = ("metric", "value")
+TRAJECTORY_KEYS = ("worst", "scenarios")
+WORST_KEYS = ("metric", "n")
+DTYPES = ("float64", "float32")
 REDUCE = ("max", "mean", "min")
+NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._+-]*"  # a results folder's name
 # Rows (scenarios x controllers) a sweep may have without --force: about 2 h at the measured
 # 1 500-1 900 rows/s on 2 cores, and a results table of a few GB that is read back whole.
 MAX_ROWS = 10_000_000
@@ -96,7 +106,7 @@ def _axis(doc, key, path, spec):
         raise doc.error(key, f"unknown parameter {path!r}" + (f"; did you mean {hint!r}?" if hint else ""))
     if isinstance(spec, list):
         spec = {"values": spec}
-    check_keys(doc, spec, ("values", "linspace", "logspace"), key)
+    check_keys(doc, spec, AXIS_KEYS, key)
     if len(spec) != 1:
         raise doc.error(key, "give exactly one of values:, linspace: [start, stop, num] or logspace: [start, stop, num]")
     (kind, v), = spec.items()
@@ -202,11 +212,11 @@ def _trial_checks(doc, key, ilc, controller, mass, loop):
 
 
 def _samples(doc, s):
-    check_keys(doc, s, ("n", "method", "seed", "ranges"), "samples")
+    check_keys(doc, s, SAMPLE_KEYS, "samples")
     n = number(doc, "samples.n", s.get("n"), integer=True)
     if n < 1:
         raise doc.error("samples.n", f"must be >= 1; got {n}")
-    method = _choice(doc, "samples.method", s.get("method", "lhs"), ("lhs", "random"))
+    method = _choice(doc, "samples.method", s.get("method", "lhs"), SAMPLE_METHODS)
     seed = number(doc, "samples.seed", s.get("seed", 0), integer=True)
     if seed < 0:
         raise doc.error("samples.seed", f"must be >= 0; got {seed}")
@@ -242,7 +252,7 @@ def _model(doc, m):
     out = {"road": _choice(doc, "model.road", m.get("road", "bump_hole"), P.ROADS)}
     out["t_end"] = float(number(doc, "model.t_end", m.get("t_end", 20.0)))
     out["dt_save"] = float(number(doc, "model.dt_save", m.get("dt_save", 1e-3)))
-    out["dtype"] = _choice(doc, "model.dtype", m.get("dtype", "float64"), ("float64", "float32"))
+    out["dtype"] = _choice(doc, "model.dtype", m.get("dtype", "float64"), DTYPES)
     out["max_steps"] = number(doc, "model.max_steps", m.get("max_steps", 0), integer=True)
     if not 0 < out["t_end"] <= MAX_T_END:
         raise doc.error("model.t_end", f"must be in (0, {MAX_T_END:g}] s; got {out['t_end']}")
@@ -323,14 +333,14 @@ def _metric_in(doc, key, metric, made, what):
 
 def _plot(doc, p, axis_names, metric_names, made=None):
     p = p or {}
-    check_keys(doc, p, ("x", "y", "reduce", "threshold", "scale", "clip", "capacity", "ratio_to"), "plot")
+    check_keys(doc, p, PLOT_KEYS, "plot")
     x = p.get("x", axis_names[0] if axis_names else None)
     y = p.get("y", axis_names[1] if len(axis_names) > 1 else None)
     for k, v in (("x", x), ("y", y)):
         if v is not None and v not in axis_names:
             raise doc.error(f"plot.{k}", f"must be one of the swept parameters {axis_names}; got {v!r}")
     out = dict(x=x, y=y, reduce=_choice(doc, "plot.reduce", p.get("reduce", "max"), REDUCE), threshold=None,
-               scale=_choice(doc, "plot.scale", p.get("scale", "shared"), ("shared", "panel")), clip=None,
+               scale=_choice(doc, "plot.scale", p.get("scale", "shared"), PLOT_SCALES), clip=None,
                capacity=p.get("capacity"), ratio_to=p.get("ratio_to"))
     if p.get("clip") is not None:
         clip = float(number(doc, "plot.clip", p["clip"]))
@@ -342,7 +352,7 @@ def _plot(doc, p, axis_names, metric_names, made=None):
                         f"got {out['capacity']!r}")
     t = p.get("threshold")
     if t is not None:
-        check_keys(doc, t, ("metric", "value"), "plot.threshold")
+        check_keys(doc, t, THRESHOLD_KEYS, "plot.threshold")
         metric = _metric_in(doc, "plot.threshold.metric", t.get("metric"), made or M.SWEEP_METRICS,
                             "in this run's results")
         value = float(number(doc, "plot.threshold.value", t.get("value")))
@@ -354,7 +364,7 @@ def _plot(doc, p, axis_names, metric_names, made=None):
 
 def _trajectories(doc, t, n, made=None):
     t = t or {}
-    check_keys(doc, t, ("worst", "scenarios"), "trajectories")
+    check_keys(doc, t, TRAJECTORY_KEYS, "trajectories")
     out = {"scenarios": [], "worst": None}
     if "scenarios" in t:
         s = t["scenarios"]
@@ -368,7 +378,7 @@ def _trajectories(doc, t, n, made=None):
             out["scenarios"].append(i)
     if "worst" in t:
         w = t["worst"]
-        check_keys(doc, w, ("metric", "n"), "trajectories.worst")
+        check_keys(doc, w, WORST_KEYS, "trajectories.worst")
         k = number(doc, "trajectories.worst.n", w.get("n", 3), integer=True)
         if not 1 <= k <= 100:
             raise doc.error("trajectories.worst.n", f"must be 1 to 100 (scenarios rerun per controller); got {k}")
@@ -384,7 +394,7 @@ def header(path, top):
     d = doc.data
     check_keys(doc, d, top, "")
     name = d.get("name")
-    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._+-]*", name):
+    if not isinstance(name, str) or not re.fullmatch(NAME_PATTERN, name):
         raise doc.error("name", "must be a non-empty string naming the results folder (results/<name>): letters, "
                         f"digits and . _ + -, starting with a letter or digit; got {name!r}")
     base = flatten(doc, d.get("base"), "", "base")

@@ -13,6 +13,11 @@ from .sweepfile import _axis, _choice, _model, _samples, afc_only, header
 TOP = ("name", "description", "controller", "loop", "mass", "outer", "base", "model", "tune", "objective", "batch",
        "optimizer", "front")
 OPTIMIZERS = ("adam", "lbfgs")
+GAIN_KEYS = ("init", "bounds")
+OBJECTIVE_KEYS = ("weights", "limits", "penalty", "aggregate", "temperature", "alpha")
+OBJECTIVE_LIMITS = ("fa_peak", "travel_max", "accel_peak", "fa_rms")
+OPTIMIZER_KEYS = ("name", "learning_rate", "steps", "tol")
+BATCH_KEYS = ("axes", "samples")
 
 
 @dataclass
@@ -60,7 +65,7 @@ def _tune(doc, t, static):
                             + f"; allowed: {', '.join(allowed)}"
                             + (f" (did you mean {hint!r}?)" if hint and hint != g else ""))
         spec = spec or {}
-        check_keys(doc, spec, ("init", "bounds"), key)
+        check_keys(doc, spec, GAIN_KEYS, key)
         init = float(number(doc, f"{key}.init", spec.get("init", getattr(P.Gains, g))))
         b = spec.get("bounds", [init / 10, init * 10])
         if not isinstance(b, list) or len(b) != 2:
@@ -76,7 +81,7 @@ def _tune(doc, t, static):
 
 def _objective(doc, o):
     o = o or {}
-    check_keys(doc, o, ("weights", "limits", "penalty", "aggregate", "temperature", "alpha"), "objective")
+    check_keys(doc, o, OBJECTIVE_KEYS, "objective")
     w = o.get("weights", {"itae": 1.0})
     if not isinstance(w, dict) or not w:
         raise doc.error("objective.weights", f"must map metrics ({', '.join(WEIGHTABLE)}) to weights")
@@ -89,7 +94,7 @@ def _objective(doc, o):
     limits = {}
     for m, v in (o.get("limits") or {}).items():
         key = f"objective.limits.{m}"
-        _choice(doc, key, m, ("fa_peak", "travel_max", "accel_peak", "fa_rms"))
+        _choice(doc, key, m, OBJECTIVE_LIMITS)
         limits[m] = float(number(doc, key, v))
         if limits[m] <= 0:
             raise doc.error(key, "must be > 0")
@@ -109,7 +114,7 @@ def _objective(doc, o):
 
 def _optimizer(doc, o):
     o = o or {}
-    check_keys(doc, o, ("name", "learning_rate", "steps", "tol"), "optimizer")
+    check_keys(doc, o, OPTIMIZER_KEYS, "optimizer")
     out = dict(name=_choice(doc, "optimizer.name", o.get("name", "adam"), OPTIMIZERS),
                learning_rate=float(number(doc, "optimizer.learning_rate", o.get("learning_rate", 0.05))),
                steps=number(doc, "optimizer.steps", o.get("steps", 30), integer=True),
@@ -134,7 +139,7 @@ def load(path) -> TuneSpec:
     if outer != "pd" and controller != "afc":
         raise doc.error("outer", f"is the outer law under AFC; controller {controller!r} is its own law")
     batch = d.get("batch") or {}
-    check_keys(doc, batch, ("axes", "samples"), "batch")
+    check_keys(doc, batch, BATCH_KEYS, "batch")
     axes = {str(k): _axis(doc, f"batch.axes.{k}", str(k), v) for k, v in (batch.get("axes") or {}).items()}
     samples = _samples(doc, batch["samples"]) if batch.get("samples") else None
     if axes and samples:
