@@ -66,6 +66,11 @@ def test_a_sweep_without_axes_runs_one_scenario_and_draws_no_map(tmp_path):
     assert not list((tmp_path / "out").glob("heatmap_*"))
 
 
+# each command's input file, where it takes one
+INPUTS = {"sweep": ["sweeps/payload.yaml"], "tune": ["sweeps/tune_pd.yaml"], "ilc": ["sweeps/ilc_paper.yaml"],
+          "compare": ["sweeps/tune_pd.yaml"]}
+
+
 @pytest.mark.parametrize("command", ["sweep", "tune", "ilc", "ride", "paper", "fronts", "compare", "linear"])
 def test_an_output_that_cannot_be_written_is_refused_before_work(tmp_path, capsys, command):
     """--out a dangling symbolic link: exit 2 and a message, before anything is computed."""
@@ -73,11 +78,27 @@ def test_an_output_that_cannot_be_written_is_refused_before_work(tmp_path, capsy
 
     link = tmp_path / "gone"
     link.symlink_to(tmp_path / "nowhere")
-    files = {"sweep": ["sweeps/payload.yaml"], "tune": ["sweeps/tune_pd.yaml"], "ilc": ["sweeps/ilc_paper.yaml"],
-             "compare": ["sweeps/tune_pd.yaml"], "linear": []}
-    assert cli.main([command, *files.get(command, []), "--out", str(link)]) == 2
+    assert cli.main([command, *INPUTS.get(command, []), "--out", str(link)]) == 2
     err = capsys.readouterr().err
     assert "symbolic link" in err and "does not exist" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("command", ["sweep", "tune", "ilc", "ride", "paper", "fronts", "compare", "linear"])
+def test_a_folder_without_write_permission_is_refused_before_work(tmp_path, capsys, monkeypatch, command):
+    """--out inside a folder the user may not write: exit 2 and a message naming it, before anything is
+    computed. This VM and CI run as root, whom the kernel lets write anywhere, so the permission is
+    denied through os.access, the call io.check_out asks."""
+    import os
+
+    from afcjax import cli
+
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    real = os.access
+    monkeypatch.setattr(os, "access", lambda p, mode, **kw: False if os.fspath(p) == str(locked) else real(p, mode, **kw))
+    assert cli.main([command, *INPUTS.get(command, []), "--out", str(locked / "out")]) == 2
+    err = capsys.readouterr().err
+    assert f"cannot write into {locked}" in err and "Traceback" not in err and not (locked / "out").exists()
 
 
 @pytest.mark.parametrize("gains,needle", [("{kp: 1.0, kq: 2.0}", "unknown parameter 'gains.kq'"),
