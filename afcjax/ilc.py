@@ -101,18 +101,26 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None) -> pd.DataFrame:
         size = T.chunk_size(static, n, chunk_size or spec.chunk_size)
         plan.append((ctrl, static, size, float(np.max(possible_values(spec, ctrl, "trial.f_Q")))))
     total = sum(-(-n // size) * J for _, _, size, _ in plan)
+    chunks = _chunk_folder(spec, out, plan, quiet)
     bar = tqdm(total=total, unit="trial", disable=quiet, desc=spec.name, dynamic_ncols=True)
     frames, compile_s, lanes_trials = [], {}, 0
     t_run = time.perf_counter()
-    for ctrl, static, size, f_q_max in plan:
-        t0 = time.perf_counter()
-        T.warm(static, chunk_params(spec, ctrl, spec.columns(0, min(size, n)), size), f_q_max)
-        compile_s[ctrl.label] = time.perf_counter() - t0
+    for ci, (ctrl, static, size, f_q_max) in enumerate(plan):
         for lo in range(0, n, size):
             hi = min(lo + size, n)
+            done = chunks / f"{ci}-{lo}.parquet"
+            if done.exists():  # finished by an earlier, interrupted run of this file
+                frames.append(pd.read_parquet(done))
+                bar.update(J)
+                continue
+            if ctrl.label not in compile_s:
+                t0 = time.perf_counter()
+                T.warm(static, chunk_params(spec, ctrl, spec.columns(0, min(size, n)), size), f_q_max)
+                compile_s[ctrl.label] = time.perf_counter() - t0
             cols = spec.columns(lo, hi)
             hist = T.run(static, chunk_params(spec, ctrl, cols, size), J, f_q_max, on_trial=lambda j: bar.update(1))
             frames.append(_frame(hist, lo, hi - lo, ctrl.label, cols))
+            io.atomic_write(done, lambda p, f=frames[-1]: f.to_parquet(p, index=False))
             lanes_trials += (hi - lo) * J
     bar.close()
     run_s = time.perf_counter() - t_run - sum(compile_s.values())
@@ -133,8 +141,29 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None) -> pd.DataFrame:
                 trials_per_s=lanes_trials / run_s if run_s > 0 else None, chunk_sizes={c.label: s for c, _, s, _ in plan},
                 device_count=ndev, peak_rss_mb=peak_rss_mb(), versions=_versions(),
                 converged_share=float(summary.converged.mean()))
-    io.atomic_json(out / "meta.json", meta)
+    if lanes_trials or not (out / "meta.json").exists():  # a run that computed nothing keeps the timing it found
+        io.atomic_json(out / "meta.json", meta)
     return df
+
+
+STATE = ".ilc-state.json"  # which file and chunking the folder's finished chunks belong to
+
+
+def _chunk_folder(spec, out: Path, plan, quiet) -> Path:
+    """out/chunks/, holding each finished chunk (all its trials) of this file and chunking: an
+    interrupted run resumes from them. Chunks of another file or chunking are removed first."""
+    chunks = out / "chunks"
+    state = {"hash": spec.hash, "trials": spec.trials, "chunk_sizes": [size for _, _, size, _ in plan]}
+    old = json.loads((out / STATE).read_text()) if (out / STATE).exists() else None
+    if old != state and chunks.exists():
+        for f in chunks.glob("*.parquet"):
+            f.unlink()
+    chunks.mkdir(parents=True, exist_ok=True)
+    io.atomic_json(out / STATE, state)
+    kept = len(list(chunks.glob("*.parquet")))
+    if kept and not quiet:
+        print(f"{out}: {kept} chunk(s) were finished by an earlier run of this file; computing the rest", flush=True)
+    return chunks
 
 
 def peak_rss_mb() -> float:
@@ -174,9 +203,10 @@ def main(argv=None):
     spec, out = loaded
     try:
         df = run(spec, out, quiet=args.quiet, chunk_size=args.chunk_size)
-    except KeyboardInterrupt:  # the outputs are written once every trial of every scenario is done
-        print(f"\ninterrupted; nothing written to {out}/ (an ILC run writes when all its trials are done); "
-              "rerun the same command to start again", file=sys.stderr)
+    except KeyboardInterrupt:  # finished chunks are kept in out/chunks/
+        kept = len(list((out / "chunks").glob("*.parquet"))) if (out / "chunks").exists() else 0
+        print(f"\ninterrupted; {kept} finished chunk(s) kept in {out}/chunks/; rerun the same command to resume",
+              file=sys.stderr)
         return 130
     if not args.quiet:
         print(io.terminal_table(pd.read_csv(out / "summary.csv").head(20)))

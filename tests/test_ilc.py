@@ -206,3 +206,32 @@ def test_converged_needs_a_settled_estimate():
     assert not T.converged(e, ok, [settled, drifting])[0]  # min, mean, max: each must settle
     assert T.converged(e, ok)[0]  # without M^, the e_rms criterion alone
     assert not T.converged(e, ok + np.array([[0], [0], [2], [0]]), [settled])[0]  # a failed trial
+
+
+def test_an_interrupted_run_keeps_its_finished_chunks_and_resumes(tmp_path, monkeypatch, capsys):
+    """Ctrl-C during the second of two chunks: exit 130, the first chunk kept. The rerun computes only the
+    second, and its learning rows equal those of an uninterrupted run."""
+    from afcjax import trials as T
+
+    f = tmp_path / "ilc.yaml"
+    f.write_text("name: resume\ntrials: 2\nmodel: {t_end: 1.0}\nbase: {trial.t_l: 0.5}\nchunk_size: 2\naxes:\n"
+                 "  trial.gamma: [0.0, 0.1, 0.2]\n")
+    assert ilc.main([str(f), "--out", str(tmp_path / "whole"), "--quiet"]) == 0
+    real, calls = T.run, []
+
+    def interrupted(*a, **kw):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*a, **kw)
+
+    monkeypatch.setattr(T, "run", interrupted)
+    assert ilc.main([str(f), "--out", str(tmp_path / "out"), "--quiet"]) == 130
+    assert "1 finished chunk(s) kept" in capsys.readouterr().err
+    assert [p.name for p in (tmp_path / "out" / "chunks").iterdir()] == ["0-0.parquet"]
+    calls.clear()
+    monkeypatch.setattr(T, "run", lambda *a, **kw: (calls.append(1), real(*a, **kw))[1])
+    assert ilc.main([str(f), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    assert len(calls) == 1  # only the chunk the interruption lost
+    pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "out" / "learning.parquet"),
+                                  pd.read_parquet(tmp_path / "whole" / "learning.parquet"))
