@@ -67,3 +67,32 @@ def markdown() -> str:
     cell = lambda v: str(v).replace("|", "\\|")
     return head + "".join("| " + " | ".join(cell(r[k]) for k in ("key", "unit", "default", "allowed", "read_by",
                                                                       "linear", "doc")) + " |\n" for r in rows())
+
+
+def metrics_markdown() -> str:
+    """docs/METRICS.md: every result column's unit, meaning and how its values read, from metrics.DECLARED."""
+    from . import metrics as M
+
+    groups = [("simulated, whole run", [k for k in M.METRICS if k not in M.RIDE_METRICS + M.LINEAR_METRICS]),
+              ("simulated, ride window (docs/MODEL.md 8.2)", list(M.RIDE_METRICS)),
+              ("linear analysis, no integration (8.5)", [k for k in M.LINEAR_METRICS if k not in M.SPECTRAL_METRICS
+                                                         + M.ENVELOPE_METRICS]),
+              ("spectral and envelope, no integration (9.1-9.2)", list(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS)),
+              ("bookkeeping and learning", [k for k in M.DECLARED if k not in M.METRICS + M.LINEAR_METRICS])]
+    assert sorted(k for _, g in groups for k in g) == sorted(M.DECLARED), "every declared column in one group"
+    reads = {"magnitude": ">= 0", "signed": "either sign", "fraction": "0 to 1", "state": "a label or a flag"}
+    head = ("# Metric reference\n\nGenerated from `metrics.DECLARED` in `afcjax/metrics.py` by "
+            "`python -m afcjax.sweep --list-metrics > docs/METRICS.md`; tests/test_registry.py checks it is current. "
+            "Every column of `results.parquet` and `summary.csv` (as `<metric>_worst` and `<metric>_median`) is one "
+            "of these; `meta.json` lists their units. *Worst* is the summary's worst value: the largest, or the "
+            "smallest where lower is worse; it is NaN where any scenario of the controller failed (see `share_ok`).\n")
+    cell = lambda v: str(v).replace("|", "\\|")  # noqa: E731
+    out = [head]
+    for title, names in groups:
+        out.append(f"\n## {title[0].upper() + title[1:]}\n\n| metric | unit | meaning | values | worst |\n|---|---|---|---|---|\n")
+        for k in names:
+            d = M.declared(k)
+            out.append(f"| `{k}` | {cell(d.unit) or '-'} | {cell(d.words)} | {reads[d.kind]}"
+                       f"{f' (about {d.centre:g})' if d.kind == 'signed' and d.centre else ''} | "
+                       f"{'smallest' if d.worse == 'lower' else 'largest'} |\n")
+    return "".join(out)

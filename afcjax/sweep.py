@@ -330,6 +330,8 @@ def main(argv=None):
     ap.add_argument("file", nargs="?", help="sweep file (YAML), e.g. sweeps/payload.yaml")
     ap.add_argument("--list-params", action="store_true", help="print every parameter (unit, default, allowed "
                     "values, who reads it) as a Markdown table and exit")
+    ap.add_argument("--list-metrics", action="store_true", help="print every result column (unit, meaning, which way "
+                    "is worse) as a Markdown table and exit (docs/METRICS.md)")
     ap.add_argument("--schema", choices=("sweep", "ilc", "tune"), nargs="?", const="sweep",
                     help="print the JSON Schema of sweep (default), ILC or tune files and exit (docs/schema/)")
     ap.add_argument("--out", type=Path, help="output folder (default results/<name>)")
@@ -351,6 +353,11 @@ def main(argv=None):
         from . import paramdoc
 
         print(paramdoc.markdown(), end="")
+        return 0
+    if args.list_metrics:
+        from . import paramdoc
+
+        print(paramdoc.metrics_markdown(), end="")
         return 0
     if args.schema:
         from . import schema

@@ -154,3 +154,14 @@ def test_parameter_reference_is_current():
     committed = (Path(__file__).parent.parent / "docs" / "PARAMETERS.md").read_text()
     assert committed == paramdoc.markdown(), "regenerate: python -m afcjax.sweep --list-params > docs/PARAMETERS.md"
     assert all(f"| {p} |" in committed for p in P.PATHS)
+
+
+def test_metric_reference_is_current():
+    """docs/METRICS.md is what `python -m afcjax.sweep --list-metrics` prints today, one row per declared column."""
+    from pathlib import Path
+
+    from afcjax import metrics as M, paramdoc
+
+    committed = (Path(__file__).parent.parent / "docs" / "METRICS.md").read_text()
+    assert committed == paramdoc.metrics_markdown(), "regenerate: python -m afcjax.sweep --list-metrics > docs/METRICS.md"
+    assert all(committed.count(f"| `{k}` |") == 1 for k in M.DECLARED)
