@@ -112,7 +112,8 @@ def refine(spec, fr, anchors, U, say=print) -> pd.DataFrame:
     for key in ("converged", "steps"):
         out[f"ref_{key}"] = np.concatenate([a[key], f[key]])
     out["ref_nondominated"] = Fr.nondominated(F, out.ref_feasible.to_numpy())
-    say(f"  refined: {len(out)} points x {s.steps} simulated L-BFGS steps on {fr.batch.vehicle.ms0.shape[0]} lanes "
+    say(f"  refined: {len(out)} points x {s.steps} simulated {'L-BFGS' if s.method == 'lbfgs' else 'Adam'} steps on "
+        f"{fr.batch.vehicle.ms0.shape[0]} lanes "
         f"in {time.perf_counter() - t0:.1f} s; {int(out.ref_converged.sum())} converged, "
         f"{int(out.ref_feasible.sum())} feasible")
     return out
@@ -125,16 +126,21 @@ def efficiency(fr, U, batch) -> dict:
     (and the nonlinear tyre or stops) can put them a little above 1."""
     v, ok = fr.lanes(U)
     k, n = ok.shape
+    none = {name: np.full(k, np.nan) for name in ("envelope_efficiency", "envelope_efficiency_aw")}
+    if not np.all(np.asarray(batch.disturbance.road.waviness) == 2.0) or (
+            fr.simulated and fr.static_config.road != "iso8608"):
+        return none  # the envelope is the rational road's (waviness 2): another road has no envelope here
     p = jax.tree_util.tree_map(lambda x: jnp.tile(jnp.asarray(x, jnp.float64), k), batch)
     accel, tyre, travel, aw = (np.where(ok, v[name] ** 2, np.nan).ravel() for name in EFFICIENCY_READS[fr.simulated])
     e = envelope.efficiency(p, accel, tyre, travel, aw)
-    return {name: np.nanmean(e[name].reshape(k, n), 1) if np.any(np.isfinite(e[name])) else np.full(k, np.nan)
-            for name in ("envelope_efficiency", "envelope_efficiency_aw")}
+    return {name: np.nanmean(e[name].reshape(k, n), 1) if np.any(np.isfinite(e[name])) else none[name]
+            for name in none}
 
 
 def validate(spec, points: pd.DataFrame, say=print) -> pd.DataFrame:
     """Every point re-simulated on the held-out set: the mean of each VALIDATION metric over the
-    scenarios that finished ok (tyre load over F_st, as the spectral one), and how many failed."""
+    scenarios that finished ok (tyre load over F_st, as the spectral one), and how many failed.
+    A refined front's points are validated at their refined gains (ref_<parameter>)."""
     v = spec.front["validate"]
     grid = Space(v["axes"], None).all() if v["axes"] else {}
     n_s = len(next(iter(grid.values()))) if grid else 1
@@ -142,8 +148,9 @@ def validate(spec, points: pd.DataFrame, say=print) -> pd.DataFrame:
     over = {**spec.base, **v["base"]}
     over = {p_: np.tile(np.asarray(x), k) if np.ndim(x) else x for p_, x in over.items()}
     over.update({p_: np.tile(np.asarray(x), k) for p_, x in grid.items()})
+    gain = "ref_{}" if spec.front["refine"] is not None else "{}"
     for knob in spec.front["knobs"]:
-        over[knob.path] = np.repeat(points[short(knob.path)].to_numpy(), n_s)
+        over[knob.path] = np.repeat(points[gain.format(short(knob.path))].to_numpy(), n_s)
     t0 = time.perf_counter()
     r = core.simulate(spec.controller, loop=spec.loop, mass=spec.mass, outer=spec.outer, road="iso8608",
                       t_end=v["t_end"], overrides=P.resolve_derived(over), ride=True, road_lines=v["road_lines"])

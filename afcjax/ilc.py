@@ -16,6 +16,7 @@ import argparse
 import dataclasses
 import json
 import resource
+import shutil
 import sys
 import time
 from datetime import datetime, timezone
@@ -87,8 +88,9 @@ def learn(trials: int = 10, *, loop: str = "filtered", outer: str = "pd", road: 
     return pd.concat(frames, ignore_index=True)
 
 
-def run(spec, out: Path, *, quiet=False, chunk_size=None) -> pd.DataFrame:
-    """All controllers and chunks of an ILC file, J trials each; writes the outputs into `out`."""
+def run(spec, out: Path, *, quiet=False, chunk_size=None, overwrite=False) -> pd.DataFrame:
+    """All controllers and chunks of an ILC file, J trials each; writes the outputs into `out`,
+    resuming from the chunks an interrupted run of the same file left there."""
     from tqdm import tqdm
 
     t_start, wall0 = datetime.now(timezone.utc), time.perf_counter()
@@ -101,7 +103,7 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None) -> pd.DataFrame:
         size = T.chunk_size(static, n, chunk_size or spec.chunk_size)
         plan.append((ctrl, static, size, float(np.max(possible_values(spec, ctrl, "trial.f_Q")))))
     total = sum(-(-n // size) * J for _, _, size, _ in plan)
-    chunks = _chunk_folder(spec, out, plan, quiet)
+    chunks = _chunk_folder(spec, out, plan, quiet, overwrite)
     bar = tqdm(total=total, unit="trial", disable=quiet, desc=spec.name, dynamic_ncols=True)
     frames, compile_s, lanes_trials = [], {}, 0
     t_run = time.perf_counter()
@@ -149,20 +151,29 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None) -> pd.DataFrame:
 STATE = ".ilc-state.json"  # which file and chunking the folder's finished chunks belong to
 
 
-def _chunk_folder(spec, out: Path, plan, quiet) -> Path:
+def _chunk_folder(spec, out: Path, plan, quiet, overwrite=False) -> Path:
     """out/chunks/, holding each finished chunk (all its trials) of this file and chunking: an
-    interrupted run resumes from them. Chunks of another file or chunking are removed first."""
+    interrupted run resumes from them. Chunks of another version of the file, or of another
+    chunking, are refused (sweep.Refused) unless `overwrite`, which starts afresh."""
+    from .sweep import Refused
+
     chunks = out / "chunks"
-    state = {"hash": spec.hash, "trials": spec.trials, "chunk_sizes": [size for _, _, size, _ in plan]}
+    state = {"hash": spec.hash, "file": spec.file, "trials": spec.trials,
+             "chunk_sizes": [size for _, _, size, _ in plan]}
     old = json.loads((out / STATE).read_text()) if (out / STATE).exists() else None
-    if old != state and chunks.exists():
-        for f in chunks.glob("*.parquet"):
-            f.unlink()
+    if overwrite:
+        shutil.rmtree(chunks, ignore_errors=True)
+    elif old is not None and old != state and chunks.exists() and any(chunks.glob("*.parquet")):
+        what = ("another version of the ILC file" if old.get("hash") != spec.hash or old.get("trials") != spec.trials
+                else f"chunks of {old.get('chunk_sizes')} scenarios (this run makes {state['chunk_sizes']})")
+        raise Refused(f"{out} holds {what} ({old.get('file')}); pass --overwrite to replace them, or --out to "
+                      "write elsewhere")
     chunks.mkdir(parents=True, exist_ok=True)
     io.atomic_json(out / STATE, state)
     kept = len(list(chunks.glob("*.parquet")))
     if kept and not quiet:
-        print(f"{out}: {kept} chunk(s) were finished by an earlier run of this file; computing the rest", flush=True)
+        print(f"{out}: {kept} chunk(s) were finished by an earlier run of this file; computing the rest "
+              "(--overwrite recomputes them all)", flush=True)
     return chunks
 
 
@@ -185,6 +196,8 @@ def main(argv=None):
     ap.add_argument("file", help="ILC file (YAML): a sweep file plus trials:, e.g. sweeps/ilc_convergence.yaml")
     ap.add_argument("--out", type=Path, help="output folder (default results/<name>)")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("--overwrite", action="store_true", help="recompute every chunk (an interrupted run of the same "
+                    "file resumes from its finished chunks; another file's are refused without this)")
     ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default: the file's chunk_size, "
                     f"else what fits {T.MEMORY_BUDGET / 2**30:g} GiB)")
     args = ap.parse_args(argv)
@@ -201,8 +214,13 @@ def main(argv=None):
     if loaded is None:
         return code
     spec, out = loaded
+    from .sweep import Refused
+
     try:
-        df = run(spec, out, quiet=args.quiet, chunk_size=args.chunk_size)
+        df = run(spec, out, quiet=args.quiet, chunk_size=args.chunk_size, overwrite=args.overwrite)
+    except Refused as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:  # finished chunks are kept in out/chunks/
         kept = len(list((out / "chunks").glob("*.parquet"))) if (out / "chunks").exists() else 0
         print(f"\ninterrupted; {kept} finished chunk(s) kept in {out}/chunks/; rerun the same command to resume",

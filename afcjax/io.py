@@ -307,7 +307,8 @@ def terminal_table(df, key: str | None = None) -> str:
     if fits(text):
         return text
     if key is not None and key in df and len(df) <= 12:
-        turned = df.set_index(key).T.to_string(float_format=lambda x: f"{x:.6g}")  # ints stay ints
+        whole = lambda x: float(x).is_integer() and abs(x) < 1e15  # noqa: E731  (counts: all their digits)
+        turned = df.set_index(key).T.to_string(float_format=lambda x: f"{x:.0f}" if whole(x) else f"{x:.6g}")
         if fits(turned):
             return turned
     return df.to_string(index=False, line_width=width)

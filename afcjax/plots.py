@@ -532,8 +532,10 @@ def front_figure(points, settings, title):
         panels.append((f"ref_{sim(x)}", f"ref_{sim(y)}", "refined by simulated steps on the file's road batch",
                        " (simulated)", "ref_"))
     if f"val_{sim(x)}" in points and f"val_{sim(y)}" in points:
-        panels.append((f"val_{sim(x)}", f"val_{sim(y)}", "validation: simulated, held-out set",
-                       " (held-out)" if simulated(obj) else " (simulated)", ""))
+        refined = f"ref_{sim(x)}" in points  # the refined gains are the ones validated
+        panels.append((f"val_{sim(x)}", f"val_{sim(y)}", "validation of the refined gains: simulated, held-out set"
+                       if refined else "validation: simulated, held-out set",
+                       " (held-out)" if simulated(obj) else " (simulated)", "ref_" if refined else ""))
     fig, axes = plt.subplots(1, len(panels), figsize=(6.5 + 5.5 * (len(panels) - 1), 4.8), squeeze=False,
                              layout="constrained")
     front = points[points.kind == "front"]
@@ -546,7 +548,7 @@ def front_figure(points, settings, title):
         bad = front[~ok]
         if len(bad):
             ax.scatter(bad[cx], bad[cy], marker="x", color="tab:red", zorder=3, label="infeasible (breaks a limit)")
-        nd = front[front[f"{flag}nondominated"].astype(bool)].sort_values(cx if flag else x)
+        nd = front[front[f"{flag}nondominated"].astype(bool)].sort_values(f"{flag}{sim(x)}" if flag else x)
         ax.plot(nd[cx], nd[cy], color="0.3", lw=1, zorder=2,
                 label="non-dominated" + ("" if flag else ", in the tuning's order"))
         ax.scatter(anchors[cx], anchors[cy], marker="*", s=120, color="tab:orange", edgecolor="k", zorder=4,

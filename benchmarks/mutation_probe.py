@@ -116,7 +116,7 @@ def run_one(name, tests, timeout, first_only=True):
     tests = ordered(file, tests)
     with tempfile.TemporaryDirectory(prefix=f"mut-{name}-") as tmp:
         tmp = Path(tmp)
-        for part in ("afcjax", "tests", "sweeps", "pyproject.toml"):
+        for part in ("afcjax", "tests", "sweeps", "docs", "pyproject.toml"):  # docs: the generated references
             src = ROOT / part
             (shutil.copytree if src.is_dir() else shutil.copy2)(src, tmp / part)
         target = tmp / file

@@ -38,5 +38,7 @@ def test_summary_tables_fit_the_terminal(monkeypatch):
     assert len(lines) == 1 + 16 and lines[1].split()[0] == "metric_0_worst"
     long = pd.concat([summary] * 5, ignore_index=True)  # 20 rows: wrapped, not turned
     assert max(map(len, io.terminal_table(long, "controller").splitlines())) <= 100
+    counts = summary.iloc[:, :12].assign(scenarios=1_234_567.0)
+    assert "1234567" in io.terminal_table(counts, "controller")  # a count keeps all its digits
     narrow = summary.iloc[:, :3]
     assert io.terminal_table(narrow, "controller") == narrow.to_string(index=False)

@@ -133,4 +133,17 @@ def test_a_spectral_front_refined_by_simulated_steps(tmp_path, run):
         assert row.ref_aw == pytest.approx(m.aw.mean(), rel=1e-7)
         assert row.ref_ride_tyre_load_rms == pytest.approx(m.ride_tyre_load_rms.mean(), rel=1e-7)
         assert row.ref_feasible == (m.fa_rms.max() <= 3300.0)
+        v = _simulate({"gains.kp": row.ref_kp, "gains.kd": row.ref_kd}, [0.0, 400.0], t_end=3.0, road_lines=4,
+                      over={"actuator.tau": 0.01})
+        assert row.val_aw == pytest.approx(v.aw.mean(), rel=1e-7)  # the refined gains are the ones validated
     assert (tmp_path / "out" / "front.png").stat().st_size > 0
+
+
+def test_no_envelope_efficiency_off_the_rational_road(front):
+    """The LQ envelope is the rational road's (waviness 2): another waviness gets NaN, not a crash."""
+    from afcjax import params as P
+
+    U = np.array([[0.4, 0.6]])
+    assert np.all(np.isfinite(list(front_report.efficiency(front, U, front.batch).values())))
+    other = P.set_path(front.batch, "disturbance.road.waviness", np.full(2, 2.5))
+    assert all(np.isnan(v).all() for v in front_report.efficiency(front, U, other).values())

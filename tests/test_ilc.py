@@ -235,3 +235,6 @@ def test_an_interrupted_run_keeps_its_finished_chunks_and_resumes(tmp_path, monk
     assert len(calls) == 1  # only the chunk the interruption lost
     pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "out" / "learning.parquet"),
                                   pd.read_parquet(tmp_path / "whole" / "learning.parquet"))
+    f.write_text(f.read_text().replace("trials: 2", "trials: 3"))  # another version of the file: refused
+    assert ilc.main([str(f), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    assert "--overwrite" in capsys.readouterr().err and len(list((tmp_path / "out" / "chunks").iterdir())) == 2
