@@ -10,6 +10,7 @@ at least one test; the table goes into TESTING.md.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import shutil
@@ -101,19 +102,23 @@ MUTANTS = {
 
 # The test files that exercise a module most directly run first: with -x a bug is reported as soon
 # as any test fails, and every file still runs until one does, so the verdict is the same.
+# Bugs in model.py whose nearest tests live elsewhere, by name.
+FIRST_BY_BUG = {"liftoff_half_load": ["tests/test_ride.py"], "stop_force_sign": ["tests/test_ride.py"],
+                "lag_twice_as_slow": ["tests/test_comparators.py"], "force_scale_sign": ["tests/test_sensors.py"],
+                "vdv_square_root": ["tests/test_ride.py"]}
 FIRST = {"roads": ["tests/test_ride.py"], "ride": ["tests/test_ride.py"], "controllers": ["tests/test_comparators.py"],
          "linear": ["tests/test_linear.py"], "learning": ["tests/test_ilc.py"], "trials": ["tests/test_ilc.py"],
          "spectral": ["tests/test_spectral.py"], "front": ["tests/test_front.py"], "sensors": ["tests/test_sensors.py"]}
 
 
-def ordered(file, tests):
-    first = [t for t in FIRST.get(Path(file).stem, []) if t in tests]
+def ordered(file, tests, name=None):
+    first = [t for t in FIRST_BY_BUG.get(name, FIRST.get(Path(file).stem, [])) if t in tests]
     return first + [t for t in tests if t not in first]
 
 
 def run_one(name, tests, timeout, first_only=True):
     file, old, new, _ = MUTANTS[name]
-    tests = ordered(file, tests)
+    tests = ordered(file, tests, name)
     with tempfile.TemporaryDirectory(prefix=f"mut-{name}-") as tmp:
         tmp = Path(tmp)
         for part in ("afcjax", "tests", "sweeps", "docs", "pyproject.toml"):  # docs: the generated references
@@ -151,13 +156,17 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "mutation_probe.md")
     ap.add_argument("--timeout", type=int, default=1200)
     ap.add_argument("--all-failures", action="store_true", help="run every test against each bug (slow)")
+    ap.add_argument("--log", type=Path, help="append each bug's result to this JSON-lines file as it finishes")
     a = ap.parse_args(argv)
     rows = []
     for name in a.only or list(MUTANTS):
         res = run_one(name, a.tests, a.timeout, first_only=not a.all_failures)
         rows.append(res)
         print(f"{name}: {res.get('failed', '?')} failed / {res.get('passed', '?')} passed "
-              f"in {res.get('wall', 0):.0f} s {res.get('error', '')}", flush=True)
+              f"in {res.get('wall', 0):.0f} s {res.get('error', '')} {' '.join(res.get('tests', [])[:2])}", flush=True)
+        if a.log:  # one JSON line per bug as it finishes: a stopped run keeps what it found
+            with open(a.log, "a") as f:
+                f.write(json.dumps(res) + "\n")
     head = "first test that failed (-x)" if not a.all_failures else "tests that failed"
     lines = [f"| bug planted | {head} | which (first 4) |", "|---|---|---|"]
     for r in rows:
