@@ -69,7 +69,17 @@ def drawing_hash(fn) -> str:
     return hashlib.sha256("\n".join(sorted(parts)).encode()).hexdigest()[:16]
 
 
+def _importable(fn):
+    """fn as its module's importable copy: under `python -m afcjax.x` a drawer defined in afcjax.x
+    lives in __main__, whose name neither the hash's walk nor a later test can follow."""
+    import sys
+
+    spec = getattr(sys.modules["__main__"], "__spec__", None) if fn.__module__ == "__main__" else None
+    return getattr(importlib.import_module(spec.name), fn.__qualname__) if spec is not None else fn
+
+
 def metadata(drawer, command: str) -> dict:
+    drawer = _importable(drawer)
     return {"afcjax-command": command, "afcjax-drawing": drawing_hash(drawer),
             "afcjax-drawer": f"{drawer.__module__}.{drawer.__qualname__}"}
 

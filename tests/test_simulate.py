@@ -129,3 +129,25 @@ def test_compilation_cache_location(monkeypatch, tmp_path):
     for off in ("off", "0", "", "none"):
         monkeypatch.setenv("AFCJAX_CACHE_DIR", off)
         assert afcjax.cache_dir() is None
+
+
+def test_the_actuator_lag_is_first_order_against_scipy():
+    """PD through a first-order actuator lag F_a' = (u - F_a) / tau on a flat road, against the same car written
+    out by hand and solved by scipy's DOP853: z_s(t) to 1e-8 m over 2 s (rtol 1e-10). Checks tau itself."""
+    from scipy.integrate import solve_ivp
+
+    v, g = afcjax.params.Vehicle(), afcjax.params.Gains()
+    tau, r = 0.02, afcjax.params.Reference().height
+    over = {"actuator.tau": tau, "disturbance.constant.on": 0.0, "disturbance.harmonic.on": 0.0,
+            "solver.rtol": 1e-10, "solver.atol": 1e-13}
+    sim = afcjax.simulate("pd", road="flat", t_end=2.0, overrides=over, trajectory_dt=1e-3)
+
+    def rhs(t, x):
+        zs, vs, zu, vu, fa = x
+        u = g.ka * (g.kp * (r - zs) - g.kd * vs)
+        spring = v.ks * (zu - zs) + v.c * (vu - vs)
+        return [vs, (spring + fa) / v.ms0, vu, (-v.kt * zu - spring - fa) / v.mu, (u - fa) / tau]
+
+    ref = solve_ivp(rhs, (0.0, 2.0), np.zeros(5), method="DOP853", t_eval=sim.t, rtol=1e-12, atol=1e-14).y[0]
+    np.testing.assert_allclose(sim.traj["zs"][0], ref, atol=1e-8)
+    assert np.max(np.abs(ref)) > 1e-3  # the car moves: the comparison is not 0 = 0

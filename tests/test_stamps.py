@@ -1,5 +1,5 @@
 """Committed figures are current: each stamped PNG (afcjax.stamp) was drawn by today's drawing code,
-and the figures the sweep, ILC, paper, linear and tune commands write are all stamped."""
+and every committed figure is stamped (sweep, ILC, paper, linear, tune, envelope, fronts and ride)."""
 import importlib
 import subprocess
 from pathlib import Path
@@ -10,8 +10,6 @@ import pytest
 from afcjax import plots, stamp
 
 ROOT = Path(__file__).resolve().parent.parent
-STAMPED = ("heatmap_", "learning_curves", "trajectories")  # every sweep and ILC figure
-STAMPED_DIRS = ("results/paper", "results/linear", "results/tune-")  # and every paper, linear and tune figure
 
 
 def committed_pngs():
@@ -51,9 +49,8 @@ def test_committed_figures_are_drawn_by_the_current_code():
     for png in pngs:
         meta = stamp.read(png)
         rel = png.relative_to(ROOT).as_posix()
-        if "afcjax-drawing" not in meta:
-            if png.name.startswith(STAMPED) or rel.rpartition("/")[0].startswith(STAMPED_DIRS):
-                unstamped.append(rel)
+        if "afcjax-drawing" not in meta:  # every command's figures are stamped
+            unstamped.append(rel)
             continue
         if meta["afcjax-drawing"] != stamp.drawing_hash(drawer(meta["afcjax-drawer"])):
             stale.append(f"{rel} (rerun: {meta['afcjax-command']})")
