@@ -10,7 +10,7 @@ Rows:
   front         the anchors (2 objectives x 8 starts) and W weight vectors, S L-BFGS steps each,
                 first solve (compile included) and second solve (programs reused)
 
-    python benchmarks/front_simulated.py [--weights 8] [--steps 10] [--reps 3]
+    python benchmarks/front_simulated.py [--seeds 16] [--t-end 8] [--weights 8] [--steps 10] [--reps 3] [--no-front]
 """
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ tune:
   kp: {init: 0.3, bounds: [0, 3]}
   c_sky: {init: 2500, bounds: [10, 100000]}
   c_gnd: {init: 0, bounds: [-2500, 2500]}
-model: {road: iso8608, t_end: 8}
+model: {road: iso8608, t_end: {t_end}}
 base:
   disturbance:
     constant: {on: 0}
@@ -43,7 +43,7 @@ base:
 batch:
   axes:
     vehicle.payload: [0, 150, 300]
-    disturbance.road.seed: {linspace: [0, 15, 16]}
+    disturbance.road.seed: {linspace: [0, {last_seed}, {seeds}]}
 front:
   objectives: [aw, ride_tyre_load_rms]
   limits: {ride_travel_rms: 0.0104, fa_rms: 3300}
@@ -68,10 +68,15 @@ def main():
     ap.add_argument("--weights", type=int, default=8)
     ap.add_argument("--steps", type=int, default=10)
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--seeds", type=int, default=16)
+    ap.add_argument("--t-end", type=float, default=8.0)
+    ap.add_argument("--no-front", action="store_true", help="the throughput rows only")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "front_sim_hook.yaml"
-        path.write_text(FILE.replace("{weights}", str(a.weights)).replace("{steps}", str(a.steps)))
+        path.write_text(FILE.replace("{weights}", str(a.weights)).replace("{steps}", str(a.steps))
+                        .replace("{t_end}", f"{a.t_end:g}").replace("{seeds}", str(a.seeds))
+                        .replace("{last_seed}", str(a.seeds - 1)))
         spec = tunefile.load(path)
     static, batch = front_report.lanes(spec)
     s, knobs = spec.front["settings"], spec.front["knobs"]
@@ -100,6 +105,8 @@ def main():
     print(f"  value         {scenarios / t_val:8.1f} scenarios/s  ({t_val:6.2f} s)  {t_val / t_sim:.2f}x simulate")
     print(f"  value + grad  {scenarios / t_grad:8.1f} scenario-gradients/s  ({t_grad:6.2f} s)  "
           f"{t_grad / t_sim:.2f}x simulate, {t_grad / t_val:.2f}x value", flush=True)
+    if a.no_front:
+        return
 
     W = Fr.weight_vectors(2, a.weights)
     t0 = time.perf_counter()
