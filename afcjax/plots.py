@@ -368,19 +368,26 @@ def trajectories_figure(tr, labels=None):
     return fig
 
 
-def save_heatmap(spec, df, metric, out, title=None):
+def save_heatmap(spec, df, metric, out, title=None, positive=None):
     """heatmap_<metric>.png/svg; with plot.ratio_to, also heatmap_<metric>_vs_<label>.png/svg for
-    a magnitude that controller never has at 0 (the other controllers' cells divided by its own)."""
+    a magnitude that controller never has at 0 (the other controllers' cells divided by its own).
+
+    df: the scenarios, or what reduce.sweep makes of them (one row per cell and status; a scatter's
+    sample, every `df.attrs["stride"]`-th scenario); positive: whether the ratio_to controller has
+    the metric > 0 in every ok scenario (None: read off df's rows)."""
     from .metrics import declared
 
     grid = not spec.samples and spec.plot["y"] is not None
     drawer = heatmap_figure if grid else scatter_figure
     fig = heatmap_figure(spec, df, metric, title) if grid else scatter_figure(spec, df, metric)
+    if not grid and df.attrs.get("stride", 1) > 1:
+        fig.text(0.01, 0.01, f"every {df.attrs['stride']}th scenario drawn", fontsize=7, color="0.35")
     command = file_command(spec)
     _save(fig, out / f"heatmap_{metric}", drawer, command)
     ref = spec.plot.get("ratio_to")
-    reference = df[(df.controller == ref) & (df.status == "ok")][metric] if ref is not None else None
-    if grid and ref is not None and declared(metric).kind == "magnitude" and bool((reference > 0).all()):
+    if positive is None and ref is not None:
+        positive = bool((df[(df.controller == ref) & (df.status == "ok")][metric] > 0).all())
+    if grid and ref is not None and declared(metric).kind == "magnitude" and positive:
         _save(heatmap_figure(spec, df, metric, title, ratio_to=ref), out / f"heatmap_{metric}_vs_{ref}", drawer, command)
     return fig
 

@@ -16,11 +16,12 @@ import sys
 import time
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
-from . import cluster, core, dryrun, io, metrics as M, params as P, parallel, plots, stamp, sweepfile
+from . import cluster, core, dryrun, io, metrics as M, params as P, parallel, plots, reduce, stamp, sweepfile
 from .chunks import chunk_frame, chunk_params, linear_chunk, linear_only, static_for, with_linear
 
 STATE = ".sweep-state.json"  # what the chunks in this folder were computed from
@@ -112,13 +113,15 @@ def n_jobs(spec, size):
 
 
 def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_workers=None, scheduler=None,
-        cache_dir=None):
-    """Run (or resume) a sweep into `out`; returns the results DataFrame.
+        cache_dir=None, load=True):
+    """Run (or resume) a sweep into `out`; returns the results DataFrame, or with load=False only
+    a `Ran` (row count, chunks computed by this run, the summary table).
 
     dask_workers / scheduler: run the chunks on a Dask LocalCluster of that many worker
     processes, or on the cluster at that address (see afcjax.cluster); same files either way.
     Scenarios are built chunk by chunk from their indices (afcjax.scenarios): memory is bounded
-    by the chunk size, not the sweep size, until the results table is assembled.
+    by the chunk size, not the sweep size: the results files, summaries, cells and maps are
+    streamed from the chunk files (afcjax.reduce). Only load=True reads the whole table back.
     """
     from tqdm import tqdm
 
@@ -176,52 +179,53 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     bar.close()
     run_s = time.perf_counter() - t_run
     wall = time.perf_counter() - wall0
-    df = assemble(out, lambda: all_jobs(spec, size), lambda ci, lo: chunk_path(out, ci, lo))
+    paths = lambda: (p for p in (chunk_path(out, ci, lo) for ci, lo, _ in all_jobs(spec, size)) if p.exists())
+    assemble(out, paths)
+    red = reduce.sweep(spec, paths)
     meta = dict(
         name=spec.name, sweep_file=spec.file, sweep_hash=spec.hash, sweep=spec.parsed,
         versions=versions(), start_time=t_start.isoformat(), wall_time_s=wall,
         scenarios_per_s=(count["scenarios"] / run_s) if count["scenarios"] else None,
-        scenarios=n, rows=len(df), chunk_size=size, device_count=ndev, compile_s=compile_s,
+        scenarios=n, rows=red.rows, chunk_size=size, device_count=ndev, compile_s=compile_s,
         backend=("dask " + (scheduler or f"LocalCluster({dask_workers})")) if (dask_workers or scheduler) else "local",
         resumed_chunks=resumed, computed_chunks=count["chunks"], failed_chunks=failed, units=units(spec),
-        warnings=spec.warnings,
-        status_counts=df.groupby("controller")["status"].value_counts().unstack(fill_value=0).to_dict("index"),
+        warnings=spec.warnings, status_counts=red.status_counts,
     )
     if count["chunks"] or not (out / "meta.json").exists():  # a run that computed nothing keeps the timing it found
         io.atomic_json(out / "meta.json", meta)
-    df.attrs["computed_chunks"] = count["chunks"]
-    write_summary(spec, df, out)
+    io.atomic_write(out / "summary.csv", lambda p: red.summary.to_csv(p, index=False, float_format="%.6g"))
+    if red.cells is not None:
+        io.atomic_write(out / "cells.csv", lambda p: red.cells.to_csv(p, index=False, float_format="%.6g"))
     if spec.plot["x"] is not None:  # no axis (one scenario, or samples only): no map to draw
-        write_cells(spec, df, out)
         for metric in spec.metrics:
-            plots.save_heatmap(spec, df, metric, out)
+            plots.save_heatmap(spec, red.plot_frame, metric, out, positive=red.positive[metric])
     if spec.trajectories["scenarios"] or spec.trajectories["worst"]:
-        save_trajectories(spec, df, out)
+        save_trajectories(spec, red.picks, out)
     if failed:
         raise ChunksFailed(failed)
+    if not load:
+        return Ran(red.rows, count["chunks"], red.summary)
+    df = pd.read_parquet(out / "results.parquet")
+    df.attrs["computed_chunks"] = count["chunks"]
     return df
+
+
+class Ran(NamedTuple):
+    rows: int
+    computed_chunks: int
+    summary: pd.DataFrame
 
 
 class ChunksFailed(Exception):
     """Some chunks raised on every retry; they are listed in meta.json and missing from the results."""
 
 
-def pick_scenarios(spec, df, label):
-    """Listed scenarios plus the worst N by a metric (failed ones first: they are the worst)."""
-    picked = list(spec.trajectories["scenarios"])
-    if spec.trajectories["worst"]:
-        metric, k = spec.trajectories["worst"]
-        g = df[df.controller == label].assign(_bad=lambda d: d.status != "ok")
-        g = g.sort_values(["_bad", metric], ascending=False, na_position="first")
-        picked += [int(i) for i in g.scenario.head(k)]
-    return sorted(set(picked))  # listed indices were checked against the sweep's size when it was loaded
-
-
-def save_trajectories(spec, df, out):
-    """Rerun the picked scenarios with trajectories kept (10 ms grid) -> trajectories.parquet + .png."""
+def save_trajectories(spec, picks, out):
+    """Rerun the picked scenarios ({controller: indices}: listed plus the worst N, reduce.sweep)
+    with trajectories kept (10 ms grid) -> trajectories.parquet + .png."""
     frames = []
     for ctrl in spec.controllers:
-        idx = pick_scenarios(spec, df, ctrl.label)
+        idx = picks[ctrl.label]
         if not idx:
             continue
         over = P.resolve_derived({**spec.base, **ctrl.base, **spec.space.at(idx)})
@@ -245,18 +249,17 @@ def save_trajectories(spec, df, out):
     return tr
 
 
-def assemble(out, jobs, path):
-    """Chunks -> results.parquet and results.csv, each written atomically. jobs() yields the chunks."""
+def assemble(out, paths):
+    """Chunks -> results.parquet and results.csv, streamed chunk by chunk, each written atomically.
+    paths() yields the finished chunks' files in job order (failed chunks are reported, not invented)."""
     import pyarrow.csv as pc
     import pyarrow.parquet as pq
 
     def stream(open_writer):
-        """A writer for path p that receives every chunk's table in order (failed chunks are
-        reported, not invented)."""
         def write(p):
             writer = None
-            for ci, lo, _ in (j for j in jobs() if path(j[0], j[1]).exists()):
-                t = pq.read_table(path(ci, lo))
+            for f in paths():
+                t = pq.read_table(f)
                 writer = writer or open_writer(p, t.schema)
                 writer.write_table(t)
             writer.close()
@@ -266,7 +269,6 @@ def assemble(out, jobs, path):
     # pyarrow's CSV writer: ~8x faster than pandas' (1.8 s per 100 000 rows), full precision
     csv_options = pc.WriteOptions(quoting_style="needed")
     io.atomic_write(out / "results.csv", stream(lambda p, schema: pc.CSVWriter(p, schema, write_options=csv_options)))
-    return pd.read_parquet(out / "results.parquet")
 
 
 def units(spec):
@@ -280,40 +282,6 @@ def versions():
     import afcjax
 
     return {"afcjax": afcjax.__version__, "jax": jax.__version__, "numpy": np.__version__}
-
-
-def write_summary(spec, df, out):
-    rows = []
-    thr = spec.plot["threshold"]
-    for label, g in df.groupby("controller", sort=False):
-        ok = g.status == "ok"
-        row = {"controller": label, "scenarios": len(g), "share_ok": ok.mean()}
-        if thr:
-            row[f"share_{thr[0]}<={thr[1]:g}"] = (ok & (g[thr[0]] <= thr[1])).mean()
-        for m in spec.metrics:
-            worst = g[m].min() if m in M.HIGHER_IS_BETTER else g[m].max()
-            row[f"{m}_worst"] = worst if ok.all() else np.nan  # a failed scenario is the worst case
-            row[f"{m}_median"] = g.loc[ok, m].median()
-        row["steps_mean"] = g.steps.mean()
-        row["steps_max"] = g.steps.max()
-        rows.append(row)
-    s = pd.DataFrame(rows)
-    io.atomic_write(out / "summary.csv", lambda p: s.to_csv(p, index=False, float_format="%.6g"))
-    return s
-
-
-def write_cells(spec, df, out):
-    """cells.csv: what each heatmap cell shows (every metric reduced over the other axes, per
-    controller and (x, y) cell, with `failed` where any scenario of the cell is not ok)."""
-    x, y = spec.plot["x"], spec.plot["y"]
-    if not (x and y and spec.axes):
-        return None
-    keys = ["controller", x, y]
-    g = df.assign(**{m: df[m].where(df.status == "ok") for m in spec.metrics}).groupby(keys, sort=False)
-    cells = getattr(g[spec.metrics], spec.plot["reduce"])().join((df.status != "ok").groupby(
-        [df[k] for k in keys], sort=False).any().rename("failed")).reset_index()
-    io.atomic_write(out / "cells.csv", lambda p: cells.to_csv(p, index=False, float_format="%.6g"))
-    return cells
 
 
 def load_results(folder) -> tuple[pd.DataFrame, dict]:
@@ -381,8 +349,8 @@ def main(argv=None):
             import jax
 
             jax.config.update("jax_compilation_cache_dir", args.cache_dir)
-        df = run(spec, out, overwrite=args.overwrite, quiet=args.quiet, chunk_size=args.chunk_size,
-                 dask_workers=args.dask, scheduler=args.scheduler, cache_dir=args.cache_dir)
+        ran = run(spec, out, overwrite=args.overwrite, quiet=args.quiet, chunk_size=args.chunk_size,
+            dask_workers=args.dask, scheduler=args.scheduler, cache_dir=args.cache_dir, load=False)
     except ChunksFailed as e:
         print(f"error: {len(e.args[0])} chunk(s) failed after retries and are missing from the results "
               f"(listed in meta.json): {e.args[0]}", file=sys.stderr)
@@ -399,10 +367,10 @@ def main(argv=None):
     meta = json.loads((out / "meta.json").read_text())
     if not args.quiet:
         print(io.terminal_table(pd.read_csv(out / "summary.csv"), "controller"))
-        if df.attrs.get("computed_chunks", 1):
-            print(f"{len(df)} rows in {meta['wall_time_s']:.1f} s on {meta['device_count']} device(s) -> {out}/")
+        if ran.computed_chunks:
+            print(f"{ran.rows} rows in {meta['wall_time_s']:.1f} s on {meta['device_count']} device(s) -> {out}/")
         else:
-            print(f"{len(df)} rows, all computed by an earlier run (in {meta['wall_time_s']:.1f} s) -> {out}/")
+            print(f"{ran.rows} rows, all computed by an earlier run (in {meta['wall_time_s']:.1f} s) -> {out}/")
     return 0
 
 
