@@ -8,10 +8,6 @@ through the sweep's own writer, so files, resume and progress bar are the same.
 """
 from __future__ import annotations
 
-import os
-import time
-from pathlib import Path
-
 import jax
 import numpy as np
 
@@ -21,29 +17,11 @@ from .chunks import chunk_frame, chunk_params, linear_chunk, linear_only, static
 _EXES: dict = {}  # per worker process: (static, lanes) -> compiled executable
 
 
-def _fault_hook(ci, lo):
-    """Fault injection for the tests; inert unless AFCJAX_HOOK_CHUNK names this chunk ("ci:lo").
-
-    Each attempt at the chunk leaves a file attempt-<n>-<pid> in AFCJAX_HOOK_DIR. AFCJAX_HOOK_MODE:
-    `fail` raises on every attempt, `fail_once` on the first only, `hold` makes the first attempt
-    wait until a file `release` appears there, or 300 s (so a test can kill the worker that holds it)."""
-    if os.environ.get("AFCJAX_HOOK_CHUNK") != f"{ci}:{lo}":
-        return
-    d = Path(os.environ["AFCJAX_HOOK_DIR"])
-    n = len(list(d.glob("attempt-*")))  # attempts at one chunk are sequential
-    (d / f"attempt-{n}-{os.getpid()}").touch()
-    mode = os.environ["AFCJAX_HOOK_MODE"]
-    if mode == "fail" or (mode == "fail_once" and n == 0):
-        raise RuntimeError(f"injected failure in chunk {ci}:{lo} (attempt {n})")
-    if mode == "hold" and n == 0:  # at most 300 s, so a test whose kill went wrong fails instead of hanging
-        deadline = time.monotonic() + 300
-        while not (d / "release").exists() and time.monotonic() < deadline:
-            time.sleep(0.05)
-
-
-def compute_chunk(spec, ci, lo, hi, size, blocks, static):
-    """On a worker: the chunk's scenarios [lo, hi) -> its results DataFrame (built there from their indices)."""
-    _fault_hook(ci, lo)
+def compute_chunk(spec, ci, lo, hi, size, blocks, static, before=None):
+    """On a worker: the chunk's scenarios [lo, hi) -> its results DataFrame (built there from their
+    indices). before(ci, lo), if given, runs first (sweep.run's before_chunk)."""
+    if before is not None:
+        before(ci, lo)
     ctrl = spec.controllers[ci]
     cols = spec.columns(lo, hi)
     p = chunk_params(spec, ctrl, cols, size)
@@ -67,7 +45,8 @@ def _set_cache(cache_dir):
     jax.config.update("jax_compilation_cache_dir", cache_dir)
 
 
-def run_chunks(spec, size, ndev, todo, done, *, n_workers=None, address=None, cache_dir=None, retries=2):
+def run_chunks(spec, size, ndev, todo, done, *, n_workers=None, address=None, cache_dir=None, retries=2,
+               before_chunk=None):
     """Submit the chunks, a bounded window at a time; write each as it completes.
     Returns (compile_s {}, failed chunks)."""
     from distributed import Client, LocalCluster, as_completed
@@ -95,7 +74,7 @@ def run_chunks(spec, size, ndev, todo, done, *, n_workers=None, address=None, ca
             if job is None:
                 return None
             ci, lo, hi = job
-            fut = client.submit(compute_chunk, spec_f, ci, lo, hi, size, ndev, statics[ci],
+            fut = client.submit(compute_chunk, spec_f, ci, lo, hi, size, ndev, statics[ci], before_chunk,
                                 retries=retries, pure=False, key=f"chunk-{spec.hash[:8]}-{ci}-{lo}")
             futures[fut] = job
             return fut

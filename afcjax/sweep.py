@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
-import os
 import re
 import shutil
 import sys
@@ -113,7 +112,7 @@ def n_jobs(spec, size):
 
 
 def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_workers=None, scheduler=None,
-        cache_dir=None, load=True):
+        cache_dir=None, load=True, after_chunk=None, before_chunk=None):
     """Run (or resume) a sweep into `out`; returns the results DataFrame, or with load=False only
     a `Ran` (row count, chunks computed by this run, the summary table).
 
@@ -122,6 +121,9 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     Scenarios are built chunk by chunk from their indices (afcjax.scenarios): memory is bounded
     by the chunk size, not the sweep size: the results files, summaries, cells and maps are
     streamed from the chunk files (afcjax.reduce). Only load=True reads the whole table back.
+    after_chunk(n): called once the n-th chunk of this run is on disk (the tests stop or pause a
+    run there); before_chunk(ci, lo): called on a Dask worker before it computes a chunk (the
+    tests inject faults there); it must pickle.
     """
     from tqdm import tqdm
 
@@ -139,9 +141,6 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         print(f"{out}: {resumed} of {total} chunk(s) were computed by an earlier run of this file; "
               + ("nothing to compute" if resumed == total else f"computing the other {total - resumed}")
               + " (--overwrite recomputes them all)", flush=True)
-    # Test hooks: stop after N chunks (deterministic interruption), or pause after each chunk (to kill by PID).
-    stop_after = int(os.environ.get("AFCJAX_STOP_AFTER_CHUNKS", "0"))
-    pause = float(os.environ.get("AFCJAX_SLOW_CHUNKS_S", "0"))
     bar = tqdm(total=total, initial=resumed, unit="chunk", disable=quiet, desc=spec.name, dynamic_ncols=True)
     count = {"chunks": 0, "scenarios": 0}
     t_run = time.perf_counter()
@@ -154,10 +153,8 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         count["scenarios"] += hi - lo
         bar.update(1)
         bar.set_postfix(scen_per_s=f"{count['scenarios'] / (time.perf_counter() - clock['rate_from']):.0f}")
-        time.sleep(pause)
-        if stop_after and count["chunks"] >= stop_after:
-            bar.close()
-            raise KeyboardInterrupt(f"stopped after {stop_after} chunks (AFCJAX_STOP_AFTER_CHUNKS)")
+        if after_chunk is not None:
+            after_chunk(count["chunks"])
 
     def compiling(label, seconds=None):
         """Say what the bar is waiting for, and keep compile time out of its rate and ETA."""
@@ -173,7 +170,7 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
 
     if dask_workers or scheduler:
         compile_s, failed = cluster.run_chunks(spec, size, ndev, todo, done, n_workers=dask_workers,
-                                               address=scheduler, cache_dir=cache_dir)
+                                               address=scheduler, cache_dir=cache_dir, before_chunk=before_chunk)
     else:
         compile_s, failed = run_local(spec, size, todo, done, compiling)
     bar.close()
@@ -290,7 +287,8 @@ def load_results(folder) -> tuple[pd.DataFrame, dict]:
     return pd.read_parquet(folder / "results.parquet"), json.loads((folder / "meta.json").read_text())
 
 
-def main(argv=None):
+def main(argv=None, hooks=None):
+    """hooks: sweep.run's after_chunk / before_chunk, for the tests."""
     ap = argparse.ArgumentParser(
         prog="afcjax sweep", description="Run a sweep file: scenarios x controllers, in parallel, "
         "into results/<name>/ (results.parquet/csv, summary.csv, meta.json, heatmaps).",
@@ -350,7 +348,8 @@ def main(argv=None):
 
             jax.config.update("jax_compilation_cache_dir", args.cache_dir)
         ran = run(spec, out, overwrite=args.overwrite, quiet=args.quiet, chunk_size=args.chunk_size,
-            dask_workers=args.dask, scheduler=args.scheduler, cache_dir=args.cache_dir, load=False)
+            dask_workers=args.dask, scheduler=args.scheduler, cache_dir=args.cache_dir, load=False,
+                  **(hooks or {}))
     except ChunksFailed as e:
         print(f"error: {len(e.args[0])} chunk(s) failed after retries and are missing from the results "
               f"(listed in meta.json): {e.args[0]}", file=sys.stderr)

@@ -41,11 +41,11 @@ def main():
         f.write_text(yaml.safe_dump(spec_d))
         spec = sweepfile.load(f)
         t0 = time.perf_counter()
-        df = sweep.run(spec, out, overwrite=True, quiet=a.quiet)
+        ran = sweep.run(spec, out, overwrite=True, quiet=a.quiet, load=False)  # the table is never read back
         wall = time.perf_counter() - t0
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"scenarios={len(df)} wall_s={wall:.1f} scenarios_per_s={len(df) / wall:.0f} peak_rss_mb={rss:.0f} "
-          f"ok={(df.status == 'ok').mean():.4f} dtype={a.dtype}")
+    print(f"scenarios={ran.rows} wall_s={wall:.1f} scenarios_per_s={ran.rows / wall:.0f} peak_rss_mb={rss:.0f} "
+          f"ok={float(ran.summary.share_ok.iloc[0]):.4f} dtype={a.dtype}")
 
 
 if __name__ == "__main__":

@@ -34,6 +34,14 @@ def write(tmp_path, text, name="s.yaml"):
     return p
 
 
+def stop_after(n):
+    """sweep.run's after_chunk: a deterministic interruption once n chunks are on disk."""
+    def hook(done):
+        if done >= n:
+            raise KeyboardInterrupt(f"stopped after {n} chunks")
+    return hook
+
+
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
     d = tmp_path_factory.mktemp("tiny")
@@ -235,16 +243,14 @@ def chunk_files(out):
     return {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in (out / "chunks").glob("*.parquet")}
 
 
-def test_resume_recomputes_only_the_missing_chunks(tmp_path, tiny_run, monkeypatch):
+def test_resume_recomputes_only_the_missing_chunks(tmp_path, tiny_run):
     _, full, _ = tiny_run
     spec = sweepfile.load(write(tmp_path, SMALL))
     out = tmp_path / "out"
-    monkeypatch.setenv("AFCJAX_STOP_AFTER_CHUNKS", "2")
     with pytest.raises(KeyboardInterrupt):
-        sweep.run(spec, out, quiet=True)
+        sweep.run(spec, out, quiet=True, after_chunk=stop_after(2))
     before = chunk_files(out)
     assert len(before) == 2 and not (out / "results.parquet").exists()
-    monkeypatch.delenv("AFCJAX_STOP_AFTER_CHUNKS")
     resumed = sweep.run(spec, out, quiet=True)
     pd.testing.assert_frame_equal(resumed, full, check_exact=True)
     after = chunk_files(out)
@@ -277,9 +283,10 @@ def test_real_kill_then_resume(tmp_path, tiny_run):
     f = write(tmp_path, SMALL)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "afcjax.sweep", str(f), "--out", str(out), "--quiet"]
-    env = dict(os.environ, AFCJAX_SLOW_CHUNKS_S="600")  # pause after each chunk: the kill lands in it
+    paused = ("import sys, time; from afcjax import sweep; "  # pause after each chunk: the kill lands in it
+              "sys.exit(sweep.main(sys.argv[1:], hooks={'after_chunk': lambda n: time.sleep(600)}))")
     with open(tmp_path / "stderr.txt", "w") as err:
-        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=err)
+        proc = subprocess.Popen([sys.executable, "-c", paused, *cmd[3:]], stdout=subprocess.DEVNULL, stderr=err)
         deadline = time.monotonic() + 300
         while not list(out.glob("chunks/*.parquet")) and time.monotonic() < deadline and proc.poll() is None:
             time.sleep(0.05)
@@ -362,7 +369,7 @@ def test_dry_run_calibrates_a_large_sweep(tmp_path, capsys):
     assert not out.exists()
 
 
-def test_forced_huge_grid_starts_at_once(tmp_path, monkeypatch):
+def test_forced_huge_grid_starts_at_once(tmp_path):
     """10^10 scenarios with --force: the first chunk is built from its indices and written
     (nothing is expanded up front), then the run is stopped by the test hook."""
     f = write(tmp_path, """\
@@ -375,10 +382,9 @@ def test_forced_huge_grid_starts_at_once(tmp_path, monkeypatch):
     chunk_size: 4
     """)
     spec = sweepfile.load(f, force=True)
-    monkeypatch.setenv("AFCJAX_STOP_AFTER_CHUNKS", "1")
     t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
-        sweep.run(spec, tmp_path / "out", quiet=True)
+        sweep.run(spec, tmp_path / "out", quiet=True, after_chunk=stop_after(1))
     assert time.perf_counter() - t0 < 60
     (chunk,) = (tmp_path / "out" / "chunks").glob("*.parquet")
     df = pd.read_parquet(chunk)
@@ -399,14 +405,12 @@ def test_base_file_supplies_gains_and_counts_in_the_hash(tmp_path):
     assert again.controllers[0].base["gains.kp"] == 4.5 and again.hash != spec.hash
 
 
-def test_resume_with_another_chunk_size_is_refused(tmp_path, tiny_run, monkeypatch):
+def test_resume_with_another_chunk_size_is_refused(tmp_path, tiny_run):
     """Chunk files are named by their first scenario: resuming with chunks of 2 would take the
     finished chunk 4-7 for the chunk 4-5 and leave 6-7 out."""
     spec = sweepfile.load(write(tmp_path, SMALL))
-    monkeypatch.setenv("AFCJAX_STOP_AFTER_CHUNKS", "2")
     with pytest.raises(KeyboardInterrupt):
-        sweep.run(spec, tmp_path / "out", quiet=True)
-    monkeypatch.delenv("AFCJAX_STOP_AFTER_CHUNKS")
+        sweep.run(spec, tmp_path / "out", quiet=True, after_chunk=stop_after(2))
     with pytest.raises(sweep.Refused, match="--chunk-size 4"):
         sweep.run(spec, tmp_path / "out", quiet=True, chunk_size=2)
 
