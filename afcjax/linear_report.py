@@ -11,10 +11,11 @@ import argparse
 import sys
 from pathlib import Path
 
+import jax
 import numpy as np
 import pandas as pd
 
-from . import io, linear, params as P, stamp
+from . import core, io, linear, params as P, stamp
 from .plots import finish_axes
 
 CONTROLLERS = {  # label -> analyse() keywords
@@ -77,11 +78,14 @@ def unwrapped_phase(deg) -> np.ndarray:
     return phase - 360 * np.ceil((phase[-1] - 180) / 360)
 
 
-def bode_figure(frf: pd.DataFrame):
+def bode_figure(frf: pd.DataFrame, vehicles=()):
     """Body-acceleration and tyre-load transmissibility, magnitude and phase. `ideal` is drawn
     honestly: its body response is identically 0 (drawn at the floor) and its wheel hop undamped
-    (the peak is clipped at the ceiling)."""
+    (the peak is clipped at the ceiling). vehicles: the params.Vehicle of the loops drawn; each
+    distinct one marks its invariant point on the acceleration panel (no controller changes
+    |z_s''/z_r| there, docs/MODEL.md 9.1)."""
     from .plots import plt
+    from .spectral import invariant_points
 
     fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True, layout="constrained")
     panels = (("accel", "body acceleration / road (1/s²)"), ("tyre_force", "tyre load / road (N/m)"))
@@ -95,7 +99,7 @@ def bode_figure(frf: pd.DataFrame):
             ax[1, col].semilogx(g.f_hz, np.where(g.magnitude > 1e-9 * frf.magnitude.max(), phase, np.nan),
                                 color=line.get_color())
             if out == "accel" and g.magnitude.max() < 1e-9:
-                ax[0, col].annotate(f"{label}: identically 0", (g.f_hz.iloc[len(g) // 3], floor), xytext=(0, 8),
+                ax[0, col].annotate(f"{label}: identically 0", (g.f_hz.iloc[2], floor), xytext=(0, 8),
                                     textcoords="offset points", fontsize=8, color=line.get_color())
             if out == "tyre_force" and unresolved_peak(g.magnitude.to_numpy()):
                 k = int(np.argmax(g.magnitude.to_numpy()))
@@ -103,13 +107,18 @@ def bode_figure(frf: pd.DataFrame):
                                     (g.f_hz.iloc[k], min(g.magnitude.max(), ceil)), xytext=(-8, -6), ha="right",
                                     textcoords="offset points", fontsize=8,
                                     color=line.get_color())
+        if out == "accel":
+            marks = {(float(q["f1_hz"]), float(q["accel_per_road"])) for q in map(invariant_points, vehicles)}
+            for i, (f1, gain) in enumerate(sorted(marks)):
+                ax[0, col].plot(f1, gain, "kD", ms=7, mfc="none", mew=1.5, zorder=5, label=None if i else
+                                "invariant point k_t/m_s at sqrt(k_t/m_u): no controller moves it")
         ax[0, col].set_title(title)
         ax[0, col].set_ylabel("magnitude")
         ax[1, col].set_ylabel("phase (deg)")
         ax[1, col].set_xlabel("frequency (Hz)")
         for a in ax[:, col]:
             a.grid(alpha=0.3, which="both")
-    ax[0, 0].legend(fontsize=8)
+    fig.legend(*ax[0, 0].get_legend_handles_labels(), loc="outside lower center", ncols=7, fontsize=8)
     fig.suptitle("Transmissibility from the road, linearised at the paper's operating point")
     return fig
 
@@ -224,7 +233,8 @@ def main(argv=None):
     io.atomic_write(args.out / "modes.csv", lambda p: modes.to_csv(p, index=False, float_format="%.8g"))
     io.atomic_write(args.out / "frf.csv", lambda p: frf.to_csv(p, index=False, float_format="%.6g"))
     continuous = frf.magnitude.notna().any()  # the sampled loop has no frequency response
-    figs = {"bode": bode_figure(frf)} if continuous else {}
+    vehicles = [core.batch_params({**overrides, **kw.get("base", {})})[0].vehicle for kw in controllers.values()]
+    figs = {"bode": bode_figure(frf, [jax.tree_util.tree_map(lambda v: v[0], v) for v in vehicles])} if continuous else {}
     figs["poles"] = pole_figure(models)
     print("wheel-hop damping over M^_0 / m_s and the filter time constant ...", flush=True)
     figs["wheel_hop_damping"], wh = wheel_hop_figure()

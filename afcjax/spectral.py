@@ -197,6 +197,17 @@ def sweep_metrics(lin: linear.Linearised, p, road_model: str) -> tuple[dict, np.
     return {m: np.sqrt(var[k]) for m, k in zip(METRICS, ("accel", "aw", "tyre_load", "travel"))}, status
 
 
+def invariant_points(vehicle) -> dict:
+    """Hedrick and Butsuen's invariant points (docs/MODEL.md 9.1) of a vehicle (params.Vehicle,
+    scalars or lanes): whatever the controller whose force acts between body and wheel,
+    |z_s'' / z_r| = k_t / m_s at f_1 = sqrt(k_t / m_u) / 2 pi, and |(z_s - z_u) / z_r| =
+    (m_s + m_u) / m_s at f_2 = sqrt(k_t / (m_s + m_u)) / 2 pi, with m_s = m_s0 + payload."""
+    ms = np.asarray(vehicle.ms0) + np.asarray(vehicle.payload)
+    kt, mu = np.asarray(vehicle.kt), np.asarray(vehicle.mu)
+    return {"f1_hz": np.sqrt(kt / mu) / (2 * np.pi), "accel_per_road": kt / ms,
+            "f2_hz": np.sqrt(kt / (ms + mu)) / (2 * np.pi), "travel_per_road": (ms + mu) / ms}
+
+
 def analyse(controller: str = "afc", *, loop: str = "filtered", mass: str = "ilc", outer: str = "pd",
             overrides: dict | None = None, road: str = "band") -> pd.DataFrame:
     """Per lane: the four spectral metrics, spectral_force_rms (N), the road model and the status,

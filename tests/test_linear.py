@@ -3,6 +3,7 @@ central differences, the sampled loop's one-period map built from it with scipy'
 frequency response against a simulated sine road, and MODEL.md section 4's account of wheel hop."""
 import functools
 
+import jax
 import numpy as np
 import pytest
 import reference
@@ -196,6 +197,26 @@ def test_report_tables_and_the_ideal_loops_honest_bode():
     fig = linear_report.bode_figure(frf)
     notes = [t.get_text() for a in fig.axes for t in a.texts]
     assert any("identically 0" in n for n in notes) and any("undamped wheel hop" in n for n in notes)
+
+
+def test_bode_marks_each_vehicles_invariant_point():
+    """The marker sits at sqrt(k_t/m_u)/2 pi and k_t/m_s, computed here from the defaults, one per
+    distinct vehicle; the passive loop's |z_s''/z_r| passes through it (to 1e-12)."""
+    import math
+
+    from afcjax import core, linear_report, params as P
+
+    V = P.Params().vehicle
+    _, frf, models = linear_report.tables({"passive": dict(controller="passive")})
+    vehicles = [core.batch_params({"vehicle.payload": m})[0].vehicle for m in (0.0, 300.0, 0.0)]
+    fig = linear_report.bode_figure(frf, [jax.tree_util.tree_map(lambda v: v[0], v) for v in vehicles])
+    marks = sorted((float(x), float(y)) for line in fig.axes[0].lines if line.get_marker() == "D"
+                   for x, y in zip(line.get_xdata(), line.get_ydata()))
+    f1 = math.sqrt(V.kt / V.mu) / (2 * math.pi)
+    np.testing.assert_allclose(marks, [(f1, V.kt / (V.ms0 + 300)), (f1, V.kt / V.ms0)], rtol=1e-14)
+    lin, _ = models["passive"]
+    h = linear.frequency_response(lin, [f1])[0, 0, linear.OUTPUTS.index("accel"), linear.INPUTS.index("zr")]
+    assert abs(h) == pytest.approx(V.kt / V.ms0, rel=1e-12)
 
 
 def test_a_linear_sweep_warns_for_what_the_linearisation_does_not_read(tmp_path):
