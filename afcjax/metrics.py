@@ -71,6 +71,9 @@ DECLARED = {
     "spectral_aw": Metric("m/s^2", "comfort: a_w RMS (spectral)", bands=COMFORT),
     "spectral_tyre_load_rms": Metric("1", "road holding: dynamic tyre load RMS / F_st (spectral)"),
     "spectral_travel_rms": Metric("m", "working space: travel RMS (spectral)"),
+    "spectral_force_rms": Metric("N", "actuator force RMS (spectral; a front's limit, docs/MODEL.md 9.4)"),
+    "liftoff_probability": Metric("1", "Gaussian lift-off probability Phi(-1 / sigma_t) (spectral; a front's limit)",
+                                  "fraction"),
     "envelope_efficiency": Metric("1", "LQ-envelope efficiency, acceleration", "fraction", worse="lower"),
     "envelope_efficiency_aw": Metric("1", "LQ-envelope efficiency, a_w", "fraction", worse="lower"),
     # iteration-domain learning (afcjax.ilc, docs/MODEL.md 8.6): per trial, and per scenario

@@ -408,7 +408,10 @@ def _save(fig, stem, drawer, command):
 
 # ---------------------------------------------------------------- tuning
 
-def convergence_figure(hist, names):
+def convergence_figure(hist, names, bounds=None):
+    """Objective and gains (over their start, log scale: they are tuned in log space) per
+    iteration; bounds {gain: (start, lo, hi)} draws each gain's bounds in its colour, dashed, and
+    names in the legend the gains that end on one."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6), layout="constrained")
     a1.plot(hist.iteration, hist.objective, "o-", ms=3)
     a1.set_yscale("log")
@@ -417,8 +420,18 @@ def convergence_figure(hist, names):
     a1.set_title("objective")
     a1.grid(alpha=0.3)
     for g in names:
-        a2.plot(hist.iteration, hist[g] / hist[g].iloc[0], label=g)
-    finish_axes(a2, "iteration", "gain / initial gain", "gains")
+        ratio = hist[g] / hist[g].iloc[0]
+        line, = a2.plot(hist.iteration, ratio, label=g)
+        if bounds and g in bounds:
+            start, lo, hi = bounds[g]
+            edges = [b / start for b in (lo, hi)]
+            a2.hlines(edges, hist.iteration.iloc[0], hist.iteration.iloc[-1], colors=line.get_color(), linestyles="--",
+                      lw=0.9, alpha=0.8)
+            end = float(ratio.iloc[-1])
+            if any(abs(np.log(end / e)) < 1e-6 for e in edges):
+                line.set_label(f"{g} (ends on its bound)")
+    a2.set_yscale("log")
+    finish_axes(a2, "iteration", "gain / start (log)", "gains; dashed: each gain's bounds" if bounds else "gains")
     return fig
 
 
@@ -567,5 +580,11 @@ def front_figure(points, settings, title):
         ax.grid(alpha=0.3)
     fig.colorbar(sc, ax=axes[0, -1], label=f"weight on {y}")
     axes[0, 0].legend(fontsize=7)
+    if settings.limits:  # on the worst lane, while the axes show the batch's aggregate: a note, not a line
+        from .metrics import declared
+
+        note = ", ".join(f"{k} <= {v:g} {declared(k).unit}".rstrip() for k, v in settings.limits)
+        axes[0, 0].set_title(f"{axes[0, 0].get_title()}\n{textwrap.fill('hard limits on the worst lane: ' + note, 70)}",
+                             fontsize=8)
     fig.suptitle(title, fontsize=10)
     return fig

@@ -115,7 +115,8 @@ def write_outputs(spec, hist, gains, info, out: Path):
     table = pd.DataFrame(rows)
     io.atomic_write(out / "comparison.csv", lambda p: table.to_csv(p, index=False, float_format="%.6g"))
     command = f"python -m afcjax.tune {spec.file}"
-    for name, drawer, fig in (("convergence", plots.convergence_figure, plots.convergence_figure(hist, names)),
+    bounds = {g: tuple(spec.tune[g][:3]) for g in names}
+    for name, drawer, fig in (("convergence", plots.convergence_figure, plots.convergence_figure(hist, names, bounds)),
                               ("comparison", plots.tune_comparison_figure,
                                plots.tune_comparison_figure(runs, c_paper, c_tuned, spec.aggregate))):
         stamp.save_png(fig, out / f"{name}.png", drawer, command)

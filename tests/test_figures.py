@@ -216,3 +216,19 @@ def test_aw_maps_mark_the_iso_2631_comfort_bands_in_range():
     side = [a for a in fig.axes if a not in panels(fig, ("afc",))][0].child_axes[0]
     assert list(side.get_yticks()) == [0.5, 0.8, 1.25, 2.0]  # 0.315 lies below the range
     assert [t.get_text() for t in side.get_yticklabels()][0] == "fairly uncomfortable > 0.5"
+
+
+def test_tuning_convergence_draws_each_gains_bounds_and_names_those_it_ends_on():
+    """Gains over their start on a log scale, with dashed lines at bound / start in the gain's
+    colour; a gain that ends on a bound says so in the legend, one inside its bounds does not."""
+    hist = pd.DataFrame({"iteration": range(4), "objective": [4.0, 3.0, 2.5, 2.4],
+                         "kp": [0.3, 0.9, 2.0, 3.0], "kd": [0.05, 0.06, 0.07, 0.07]})
+    fig = plots.convergence_figure(hist, ["kp", "kd"], {"kp": (0.3, 0.03, 3.0), "kd": (0.05, 0.005, 0.5)})
+    ax = fig.axes[1]
+    assert ax.get_yscale() == "log"
+    labels = [line.get_label() for line in ax.get_lines()]
+    assert labels == ["kp (ends on its bound)", "kd"]
+    dashed = [c for c in ax.collections if c.get_linestyle()[0][1] is not None]
+    levels = sorted(round(float(seg[0][1]), 12) for c in dashed for seg in c.get_segments())
+    assert levels == [0.1, 0.1, 10.0, 10.0]
+    plots.plt.close(fig)
