@@ -15,7 +15,7 @@ import jax
 import numpy as np
 import pandas as pd
 
-from . import core, io, linear, params as P, stamp
+from . import core, io, linear, linear_plots, params as P, stamp
 from .plots import finish_axes
 
 CONTROLLERS = {  # label -> analyse() keywords
@@ -234,20 +234,29 @@ def main(argv=None):
     io.atomic_write(args.out / "frf.csv", lambda p: frf.to_csv(p, index=False, float_format="%.6g"))
     continuous = frf.magnitude.notna().any()  # the sampled loop has no frequency response
     vehicles = [core.batch_params({**overrides, **kw.get("base", {})})[0].vehicle for kw in controllers.values()]
-    figs = {"bode": bode_figure(frf, [jax.tree_util.tree_map(lambda v: v[0], v) for v in vehicles])} if continuous else {}
+    vehicles = [jax.tree_util.tree_map(lambda v: v[0], v) for v in vehicles]
+    figs = {"bode": bode_figure(frf, vehicles), "disturbance": linear_plots.disturbance_figure(frf, vehicles)
+            } if continuous else {}
     figs["poles"] = pole_figure(models)
+    print("the sampled loop's z-plane and the filtered loop's root loci ...", flush=True)
+    for name, table in (("z_plane", linear_plots.z_plane_table()), ("root_locus", linear_plots.root_locus_table())):
+        io.atomic_write(args.out / f"{name}.csv", lambda p: table.to_csv(p, index=False, float_format="%.8g"))
+        figs[name] = getattr(linear_plots, f"{name}_figure")(table)
     print("wheel-hop damping over M^_0 / m_s and the filter time constant ...", flush=True)
     figs["wheel_hop_damping"], wh = wheel_hop_figure()
     io.atomic_write(args.out / "wheel_hop_damping.csv", lambda p: wh.to_csv(p, index=False, float_format="%.6g"))
     lin_cells, sim_cells = Path("results/afc_mass_linear/cells.csv"), Path("results/afc_mass/cells.csv")
     if lin_cells.is_file() and sim_cells.is_file():
         figs["band"] = band_figure(pd.read_csv(lin_cells), pd.read_csv(sim_cells))
-    drawers = {"bode": bode_figure, "poles": pole_figure, "wheel_hop_damping": wheel_hop_figure, "band": band_figure}
+    drawers = {"bode": bode_figure, "poles": pole_figure, "wheel_hop_damping": wheel_hop_figure, "band": band_figure,
+               "disturbance": linear_plots.disturbance_figure, "z_plane": linear_plots.z_plane_figure,
+               "root_locus": linear_plots.root_locus_figure}
     for name, fig in figs.items():
         stamp.save_png(fig, args.out / f"{name}.png", drawers[name], "python -m afcjax.linear")
         plt.close(fig)
     print(io.terminal_table(modes))
-    print(f"-> {args.out}/ ({', '.join(f'{n}.png' for n in figs)}, modes.csv, frf.csv, wheel_hop_damping.csv)")
+    print(f"-> {args.out}/ ({', '.join(f'{n}.png' for n in figs)}, modes.csv, frf.csv, wheel_hop_damping.csv, "
+          "z_plane.csv, root_locus.csv)")
     return 0
 
 

@@ -242,3 +242,53 @@ def test_an_undamped_mode_reads_zero_not_unstable():
     assert linear.metrics(lin)["max_real_pole"][0] == 0.0 and not np.signbit(linear.metrics(lin)["max_real_pole"][0])
     lin_pd, _ = linear.analyse("pd")  # a damped loop keeps every real part
     assert np.all(linear.modes(lin_pd)["eig"][0].real < -0.1)
+
+
+def test_z_plane_points_are_the_one_period_maps_eigenvalues():
+    """The plotted eigenvalues are those of lin.M (numpy's eigvals, not linear.modes), and a lane
+    diverges (growth_rate > 0) exactly when one lies outside the unit circle."""
+    from afcjax import linear_plots
+
+    t = linear_plots.z_plane_table(ratios=(0.5, 2.2), periods=(0.001, 0.005))
+    lin, _ = linear.analyse("afc", loop="sampled", mass="fixed",
+                            overrides={"afc.mass0_ratio": [0.5, 2.2, 0.5, 2.2], "afc.Ts": [0.001, 0.001, 0.005, 0.005]})
+    for (ts, r), g in t.groupby(["Ts", "mass0_ratio"], sort=True):
+        lane = [0.5, 2.2].index(r) + 2 * [0.001, 0.005].index(ts)
+        want = np.sort_complex(np.linalg.eigvals(lin.M[lane]))
+        got = np.sort_complex(g.re.to_numpy() + 1j * g.im.to_numpy())
+        np.testing.assert_allclose(got, want, atol=1e-10)
+        assert (np.abs(got).max() > 1) == (g.growth_rate.iloc[0] > 0)
+    assert (t.groupby(["Ts", "mass0_ratio"]).growth_rate.first() > 0).any()  # both sides are exercised
+    fig = linear_plots.z_plane_figure(t)
+    assert any(line.get_label() == "unit circle" for line in fig.axes[0].get_lines())
+
+
+def test_root_locus_points_are_the_filtered_loops_poles():
+    from afcjax import linear_plots
+
+    t = linear_plots.root_locus_table(ratios=(0.5, 1.5), taus=(0.005,))
+    lin, _ = linear.analyse("afc", mass="fixed", overrides={"afc.mass0_ratio": [0.5, 1.5], "afc.tau_f": 0.005})
+    for lane, r in enumerate((0.5, 1.5)):
+        g = t[t.mass0_ratio == r]
+        want = np.sort_complex(np.linalg.eigvals(lin.A[lane]))
+        np.testing.assert_allclose(np.sort_complex(g.re.to_numpy() + 1j * g.im.to_numpy()), want, rtol=1e-9, atol=1e-9)
+    fig = linear_plots.root_locus_figure(t)
+    assert len(fig.axes) == 2  # one panel per tau_f and the colour bar
+
+
+def test_travel_panel_marks_the_second_invariant_point():
+    """(m_s + m_u)/m_s at sqrt(k_t/(m_s + m_u))/2 pi, from the defaults; passive's travel
+    transmissibility passes through it (1e-12)."""
+    import math
+
+    from afcjax import linear_plots, linear_report, params as P
+
+    V = P.Params().vehicle
+    _, frf, models = linear_report.tables({"passive": dict(controller="passive")})
+    fig = linear_plots.disturbance_figure(frf, [V])
+    (mark,) = [line for line in fig.axes[1].get_lines() if line.get_marker() == "D"]
+    f2 = math.sqrt(V.kt / (V.ms0 + V.mu)) / (2 * math.pi)
+    np.testing.assert_allclose([mark.get_xdata()[0], mark.get_ydata()[0]], [f2, (V.ms0 + V.mu) / V.ms0], rtol=1e-14)
+    lin, _ = models["passive"]
+    h = linear.frequency_response(lin, [f2])[0, 0, linear.OUTPUTS.index("travel"), linear.INPUTS.index("zr")]
+    assert abs(h) == pytest.approx((V.ms0 + V.mu) / V.ms0, rel=1e-12)

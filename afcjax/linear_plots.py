@@ -1,0 +1,117 @@
+"""The linear report's standard plots beyond the Bode plot (`python -m afcjax.linear`): the force
+disturbance's compliance and the travel transmissibility, the sampled loop's z-plane, and the
+filtered AFC loop's root loci against M^/m_s and tau_f. Each drawer takes a table (the data it
+draws, written beside the figure) so that it can be redrawn from it."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from . import linear
+
+RATIOS = np.linspace(0.3, 2.5, 45)  # M^ / m_s for the root loci (the wheel-hop damping figure's range)
+TAUS = (0.002, 0.005, 0.01, 0.02)  # s, tau_f
+Z_RATIOS = (0.5, 1.0, 1.6, 2.2)  # M^_0 / m_s on the z-plane
+Z_TS = (0.0005, 0.001, 0.002, 0.005)  # s
+
+
+def disturbance_figure(frf: pd.DataFrame, vehicles=()):
+    """|z_s / F_d| (how far a force on the body moves it) and |(z_s - z_u) / z_r| (travel per unit
+    road), with the travel invariant point (m_s + m_u)/m_s at sqrt(k_t/(m_s + m_u)) (docs/MODEL.md
+    9.1) of each distinct vehicle."""
+    from .plots import finish_axes, plt
+    from .spectral import invariant_points
+
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    panels = ((ax[0], "zs", "fd", "body displacement / force on the body (m/N)", "compliance to a force on the body"),
+              (ax[1], "travel", "zr", "suspension travel / road (1)", "travel transmissibility"))
+    for a, out, inp, ylabel, title in panels:
+        sel = frf[(frf.output == out) & (frf.input == inp)]
+        top = sel.magnitude.max()
+        for label, g in sel.groupby("controller", sort=False):
+            mag = g.magnitude.to_numpy()
+            if mag.max() > 1e-9 * top:  # below: rounding of an identically zero response (the Bode plot's rule)
+                a.loglog(g.f_hz, mag, label=label)
+            else:
+                a.plot([], [], label=f"{label}: identically 0")
+        a.set_xscale("log")
+        finish_axes(a, "frequency (Hz)", ylabel, title, legend=False)
+        a.grid(alpha=0.3, which="both")
+    marks = {(float(q["f2_hz"]), float(q["travel_per_road"])) for q in map(invariant_points, vehicles)}
+    for i, (f2, gain) in enumerate(sorted(marks)):
+        ax[1].plot(f2, gain, "kD", ms=7, mfc="none", mew=1.5, zorder=5,
+                   label=None if i else "invariant point (m_s+m_u)/m_s at sqrt(k_t/(m_s+m_u)): no controller moves it")
+    handles, labels = ax[1].get_legend_handles_labels()
+    more = [(h, lab) for h, lab in zip(*ax[0].get_legend_handles_labels()) if lab not in labels]
+    fig.legend(handles + [h for h, _ in more], labels + [lab for _, lab in more], loc="outside lower center",
+               ncols=4, fontsize=8)
+    fig.suptitle("Force disturbance and working space, linearised at the paper's operating point")
+    return fig
+
+
+def z_plane_table(ratios=Z_RATIOS, periods=Z_TS) -> pd.DataFrame:
+    """The sampled AFC loop's (mass fixed) one-period eigenvalues over M^_0/m_s x T_s."""
+    R, T = np.meshgrid(ratios, periods)
+    lin, m = linear.analyse("afc", loop="sampled", mass="fixed",
+                            overrides={"afc.mass0_ratio": R.ravel(), "afc.Ts": T.ravel()})
+    z = linear.modes(lin)["discrete"]
+    rows = [{"mass0_ratio": r, "Ts": t, "re": v.real, "im": v.imag, "growth_rate": g}
+            for r, t, zs, g in zip(R.ravel(), T.ravel(), z, m["growth_rate"]) for v in zs]
+    return pd.DataFrame(rows)
+
+
+def z_plane_figure(table: pd.DataFrame):
+    """Eigenvalues of the one-period map with the unit circle: outside it the loop diverges."""
+    from .plots import finish_axes, plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5), layout="constrained", gridspec_kw={"width_ratios": [1, 1]})
+    t = np.linspace(0, 2 * np.pi, 400)
+    periods = sorted(table.Ts.unique())
+    for ax, zoom in zip(axes, (False, True)):
+        ax.plot(np.cos(t), np.sin(t), color="0.3", lw=1, label="unit circle")
+        for i, ts in enumerate(periods):
+            for j, (r, g) in enumerate(table[table.Ts == ts].groupby("mass0_ratio")):
+                ax.scatter(g.re, g.im, marker="os^vD"[j % 5], s=28, facecolors="none", edgecolors=f"C{i}", lw=1.1,
+                           label=f"T_s {ts * 1e3:g} ms, M^_0/m_s {r:g}" + (" (diverges)" if g.growth_rate.iloc[0] > 0
+                                                                            else ""))
+        ax.set_aspect("equal")
+        if zoom:  # the modes that decide stability sit near z = 1
+            ax.set_xlim(0.9, 1.02)
+            ax.set_ylim(-0.06, 0.06)
+        finish_axes(ax, "Re z", "Im z", "near z = 1 (slow modes)" if zoom else "one-period map, every mode",
+                    legend=False)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside right", fontsize=7)
+    fig.suptitle("Sampled AFC loop (mass fixed): eigenvalues of the exact one-period map")
+    return fig
+
+
+def root_locus_table(ratios=RATIOS, taus=TAUS) -> pd.DataFrame:
+    """The filtered AFC loop's (mass fixed) continuous poles over M^/m_s x tau_f."""
+    R, T = np.meshgrid(ratios, taus)
+    lin, _ = linear.analyse("afc", mass="fixed", overrides={"afc.mass0_ratio": R.ravel(), "afc.tau_f": T.ravel()})
+    s = linear.modes(lin)["eig"]
+    return pd.DataFrame([{"mass0_ratio": r, "tau_f": t, "re": v.real, "im": v.imag}
+                         for r, t, ss in zip(R.ravel(), T.ravel(), s) for v in ss])
+
+
+def root_locus_figure(table: pd.DataFrame):
+    """One panel per tau_f: the poles as M^/m_s goes from its smallest to its largest value
+    (colour), the upper half-plane, with the imaginary axis."""
+    import matplotlib.colors as mcolors
+
+    from .plots import finish_axes, plt
+
+    taus = sorted(table.tau_f.unique())
+    fig, axes = plt.subplots(1, len(taus), figsize=(3.4 * len(taus) + 1.2, 4.2), sharey=True, layout="constrained",
+                             squeeze=False)
+    norm = mcolors.Normalize(table.mass0_ratio.min(), table.mass0_ratio.max())
+    for ax, tau in zip(axes[0], taus):
+        g = table[(table.tau_f == tau) & (table.im >= 0)]
+        sc = ax.scatter(g.re, g.im, c=g.mass0_ratio, cmap="viridis", norm=norm, s=9)
+        ax.axvline(0, color="0.3", lw=0.8)
+        ax.set_xlim(-80, 5)
+        finish_axes(ax, "Re s (1/s)", "Im s (rad/s)" if ax is axes[0][0] else "", f"tau_f = {tau * 1e3:g} ms",
+                    legend=False)
+    fig.colorbar(sc, ax=axes[0].tolist(), label="M^ / m_s")
+    fig.suptitle("Filtered AFC loop (mass fixed): root loci against M^/m_s (poles left of -80 1/s not shown)")
+    return fig
