@@ -4,7 +4,8 @@ Each tune file's tuned gains (results/tune-<name>/tuned.yaml, written by `afcjax
 on that file's batch and on its nominal scenario (the file's base: the paper's scenario). The files
 must share one objective and batch, so that the table compares like with like; that is checked.
 Ride metrics (aw, power_mean) are computed on the bump road over [onset + fade, t_end] = [6, 20] s.
-Writes results/compare/tuned_vs_tuned.csv and prints it.
+Writes results/compare/tuned_vs_tuned.csv and tuned_vs_tuned.png, and prints the table;
+--redraw draws the figure again from the CSV.
 """
 from __future__ import annotations
 
@@ -19,6 +20,41 @@ from . import core, io, params as P, tunefile
 from .objective import FAILED_COST, aggregate, scenario_costs
 
 COLUMNS = ("e_max_after_2s", "fa_peak", "power_mean", "aw")
+PANELS = (("objective", 1.0, "objective (log)"), ("e_max_after_2s", 1e3, "largest error after 2 s (mm)"),
+          ("fa_peak", 1e-3, "peak actuator force (kN)"), ("power_mean", 1.0, "mean actuator power (W)"),
+          ("aw", 1.0, "a_w over 6-20 s (m/s²)"))  # (column, scale, label): nominal and worst bars where both exist
+
+
+def compare_figure(table: pd.DataFrame):
+    """One panel per column of the table: each controller's nominal and batch-worst value (the
+    objective: one bar, on a log scale)."""
+    from .plots import plt
+
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(3.1 * len(PANELS), 3.8), layout="constrained")
+    x = np.arange(len(table))
+    for ax, (col, scale, title) in zip(axes, PANELS):
+        if col == "objective":
+            ax.bar(x, table[col], color="0.45")
+            ax.set_yscale("log")
+        else:
+            for dx, kind, colour in ((-0.2, "nominal", "tab:blue"), (0.2, "worst", "tab:orange")):
+                ax.bar(x + dx, table[f"{kind}_{col}"] * scale, width=0.4, color=colour,
+                       label=kind if kind == "nominal" else "worst over the batch")
+        ax.set_xticks(x, table.controller, rotation=30, ha="right")
+        ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3, axis="y")
+    fig.legend(*axes[1].get_legend_handles_labels(), loc="outside lower center", ncols=2, fontsize=8)
+    fig.suptitle("Tuned against tuned: each controller at its own tuned gains, nominal scenario and 9-scenario batch")
+    return fig
+
+
+def draw(table: pd.DataFrame, out: Path):
+    from . import stamp
+    from .plots import plt
+
+    fig = compare_figure(table)
+    stamp.save_png(fig, out / "tuned_vs_tuned.png", compare_figure, "python -m afcjax.compare")
+    plt.close(fig)
 DEFAULT = ["sweeps/tune_pd_common.yaml", "sweeps/tune_pid.yaml", "sweeps/tune_lqi.yaml", "sweeps/tune_afc.yaml",
            "sweeps/tune_afc_pid.yaml"]
 
@@ -92,7 +128,17 @@ def main(argv=None):
                                  "gains on the shared batch and nominal scenario; writes tuned_vs_tuned.csv.")
     ap.add_argument("files", nargs="*", default=DEFAULT, help=f"tune files (default: {' '.join(DEFAULT)})")
     ap.add_argument("--out", type=Path, default=Path("results/compare"), help="output folder (default results/compare)")
+    ap.add_argument("--redraw", action="store_true", help="draw tuned_vs_tuned.png again from the tuned_vs_tuned.csv "
+                    "already in the output folder, without running anything")
     args = ap.parse_args(argv)
+    if args.redraw:
+        csv = args.out / "tuned_vs_tuned.csv"
+        if not csv.is_file():
+            print(f"error: --redraw reads {csv}, which is missing: run `python -m afcjax.compare` first", file=sys.stderr)
+            return 2
+        draw(pd.read_csv(csv), args.out)
+        print(f"-> {args.out}/tuned_vs_tuned.png (redrawn from tuned_vs_tuned.csv)")
+        return 0
     try:
         specs = [tunefile.load(f) for f in args.files]
         _same_task(specs)
@@ -116,6 +162,7 @@ def main(argv=None):
     table = pd.DataFrame(rows)
     args.out.mkdir(parents=True, exist_ok=True)
     io.atomic_write(args.out / "tuned_vs_tuned.csv", lambda p: table.to_csv(p, index=False, float_format="%.6g"))
+    draw(table, args.out)
     print(io.terminal_table(table, "controller"))
     return 0
 

@@ -97,8 +97,9 @@ LINEAR_METRICS = ("max_real_pole", "min_damping", "wheel_hop_damping", "spectral
                   *SPECTRAL_METRICS, *ENVELOPE_METRICS)
 # Per trial and scenario under `ilc-trial`; mhat_* describe the M^_j(t) the trial ran with, on the save grid.
 TRIAL_METRICS = ("e_rms", "e_max_after_2s", "e_ss", "fa_peak", "mhat_min", "mhat_max", "mhat_mean")
+FRONT_LIMITS = ("spectral_force_rms", "liftoff_probability")  # a spectral front's limits only, never sweep columns
 METRICS = tuple(k for k in UNITS if k not in ("status", "steps", "rejected", "rhs_evals", "mhat_mean", "converged")
-                + LINEAR_METRICS)
+                + LINEAR_METRICS + FRONT_LIMITS)
 SWEEP_METRICS = METRICS + LINEAR_METRICS  # what a sweep may ask for
 RIDE_METRICS = ("aw", "vdv", "liftoff_share", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_max",
                 "ride_travel_rms", "power_mean")

@@ -39,13 +39,26 @@ def write(results: dict, out: Path) -> pd.DataFrame:
         tr = {k: v[0, ::every] for k, v in r.traj.items()}
         rows.append(pd.DataFrame({"t": t[::every], "controller": ctrl, **{k: tr[k] for k in
                                   ("zs", "zu", "zr", "e", "accel", "fa", "mhat")}}))
-    pd.concat(rows).to_csv(out / "trajectories.csv", index=False, float_format="%.8g")
+    table = pd.concat(rows)
+    table.to_csv(out / "trajectories.csv", index=False, float_format="%.8g")
+    draw_wheel(table, out)
     trajs = {c: {k: v[0] for k, v in r.traj.items()} for c, r in results.items()}
     for name, key, ylabel, window in plots.PAPER_FIGURES:
         fig = plots.paper_figure(name, key, ylabel, window, t, trajs, reference=0.04, road=trajs["pd"]["zr"])
         stamp.save_png(fig, out / f"{name}.png", plots.paper_figure, "python -m afcjax.paper")
         plots.plt.close(fig)
     return summary
+
+
+def draw_wheel(table: pd.DataFrame, out: Path):
+    """wheel_tyre_travel.png from the trajectories table (the paper's vehicle and forces)."""
+    from . import model, plots
+    from .params import Params
+
+    p = Params()
+    fig = plots.wheel_figure(table, p.vehicle.kt, float(model.static_wheel_load(p)), float(model.wheel_load(p)))
+    stamp.save_png(fig, out / "wheel_tyre_travel.png", plots.wheel_figure, "python -m afcjax.paper")
+    plots.plt.close(fig)
 
 
 def main(argv=None):

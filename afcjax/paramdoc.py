@@ -78,7 +78,9 @@ def metrics_markdown() -> str:
               ("linear analysis, no integration (8.5)", [k for k in M.LINEAR_METRICS if k not in M.SPECTRAL_METRICS
                                                          + M.ENVELOPE_METRICS]),
               ("spectral and envelope, no integration (9.1-9.2)", list(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS)),
-              ("bookkeeping and learning", [k for k in M.DECLARED if k not in M.METRICS + M.LINEAR_METRICS])]
+              ("a trade-off front's spectral limits (9.4; front.csv, not sweep columns)", list(M.FRONT_LIMITS)),
+              ("bookkeeping and learning", [k for k in M.DECLARED if k not in M.METRICS + M.LINEAR_METRICS
+                                            + M.FRONT_LIMITS])]
     assert sorted(k for _, g in groups for k in g) == sorted(M.DECLARED), "every declared column in one group"
     reads = {"magnitude": ">= 0", "signed": "either sign", "fraction": "0 to 1", "state": "a label or a flag"}
     head = ("# Metric reference\n\nGenerated from `metrics.DECLARED` in `afcjax/metrics.py` by "

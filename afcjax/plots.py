@@ -49,6 +49,28 @@ def paper_figure(name, key, ylabel, window, t, trajs: dict, reference=None, road
     return fig
 
 
+def wheel_figure(tr, kt: float, nominal_load: float, wheel_load: float):
+    """The wheel side of the paper's scenario (trajectories.csv): wheel position with the road,
+    the tyre's contact force F0 - k_t (z_u - z_r) over F_st (F0 the nominal load at the states'
+    origin, model.static_wheel_load; at 0 a real tyre leaves the road, the paper's is bilateral),
+    and the travel z_s - z_u."""
+    fig, axes = plt.subplots(1, 3, figsize=(15, 3.8), layout="constrained")
+    for ctrl, g in tr.groupby("controller", sort=False):
+        style = STYLE.get(ctrl, {"label": ctrl, "color": "0.5"})
+        axes[0].plot(g.t, g.zu, lw=1, **style)
+        axes[1].plot(g.t, (nominal_load - kt * (g.zu - g.zr)) / wheel_load, lw=1, **style)
+        axes[2].plot(g.t, g.zs - g.zu, lw=1, **style)
+    g = tr[tr.controller == tr.controller.iloc[0]]
+    axes[0].plot(g.t, g.zr, color="0.6", lw=0.8, label="road $z_r$")
+    axes[1].axhline(0.0, color="tab:red", ls="--", lw=1, label="lift-off: contact force 0")
+    for ax, ylabel, title in zip(axes, ("wheel position $z_u$ (m)", "tyre contact force / $F_{st}$",
+                                        "suspension travel $z_s - z_u$ (m)"),
+                                 ("wheel", f"tyre load (F_st = {wheel_load:.0f} N)", "working space")):
+        finish_axes(ax, "time t (s)", ylabel, title)
+    fig.suptitle("The paper's scenario, wheel side: passive, PD and AFC")
+    return fig
+
+
 # ---------------------------------------------------------------- robustness heatmaps
 
 FAILED_COLOR = "#d9d9d9"
@@ -353,18 +375,27 @@ def scenario_label(values: dict) -> str:
 
 
 def trajectories_figure(tr, labels=None):
-    """Body travel and track error of the scenarios a sweep kept trajectories for; labels:
-    {scenario index: its parameter values in words} for the legend (default: the index)."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
+    """Body travel and track error of the scenarios a sweep kept trajectories for, and AFC's mass
+    estimate M^(t) where a kept scenario learns one; labels: {scenario index: its parameter values in
+    words} for the legend (default: the index)."""
+    estimate = "mhat" in tr and any(np.nanmax(g.mhat) > np.nanmin(g.mhat) for _, g in tr.groupby(["controller", "scenario"])
+                                    if np.isfinite(g.mhat).any())  # a learned estimate; a fixed one is in the legend
+    fig, axes = plt.subplots(1, 2 + estimate, figsize=(11 + 4.5 * estimate, 3.8), layout="constrained")
+    a1, a2 = axes[:2]
     for (label, i), g in tr.groupby(["controller", "scenario"], sort=False):
-        a1.plot(g.t, g.zs, lw=1, label=f"{label}: " + (labels[i] if labels and i in labels else f"#{i}"))
+        line, = a1.plot(g.t, g.zs, lw=1, label=f"{label}: " + (labels[i] if labels and i in labels else f"#{i}"))
         a2.plot(g.t, g.e, lw=1)
+        if estimate and np.isfinite(g.mhat).any():
+            axes[2].plot(g.t, g.mhat, lw=1, color=line.get_color())
     a1.set_ylabel("body travel $z_s$ (m)")
     a2.set_ylabel("track error $e$ (m)")
-    for a in (a1, a2):
+    if estimate:
+        axes[2].set_ylabel("AFC's mass estimate $\\hat M$ (kg)")
+    for a in axes:
         a.set_xlabel("time t (s)")
         a.grid(alpha=0.3)
-    a1.legend(fontsize=7, ncols=1 if labels else 2)
+    fig.legend(*a1.get_legend_handles_labels(), loc="outside lower center", fontsize=7,
+               ncols=(2 + estimate) if labels else 6)  # one column of long labels per panel
     return fig
 
 

@@ -231,8 +231,10 @@ def save_trajectories(spec, picks, out):
                           trajectory_dt=round(0.01 / spec.model["dt_save"]) * spec.model["dt_save"],
                           dtype=spec.model["dtype"], ride=spec.model["ride"], road_lines=spec.model["road_lines"])
         for row, i in enumerate(idx):
-            frames.append(pd.DataFrame({"scenario": i, "controller": ctrl.label, "t": r.t,
-                                        **{k: v[row] for k, v in r.traj.items()}}))
+            traj = {k: v[row] for k, v in r.traj.items()}
+            if ctrl.controller != "afc" and "mhat" in traj:  # no estimate outside AFC: not its unused parameter
+                traj["mhat"] = np.full_like(traj["mhat"], np.nan)
+            frames.append(pd.DataFrame({"scenario": i, "controller": ctrl.label, "t": r.t, **traj}))
     if not frames:
         return None
     tr = pd.concat(frames, ignore_index=True)

@@ -4,7 +4,7 @@
 # Continuous-loop noise is band-limited to 50 Hz (docs/MODEL.md 8.3), one realisation (seed 0).
 # Expected: with mass fixed the error is M^ b_a / (K_a K_p), linear in the bias and symmetric in
 # its sign; under ILC a positive bias makes M^ grow and a negative one makes it decay, so the
-# map is asymmetric.
+# map is asymmetric; trajectories.png shows M^(t) at bias -1, 0 and +1 m/s^2 without noise.
 name: afc_sensors
 description: Accelerometer bias x noise RMS; AFC (fixed mass, ILC) and PID.
 controllers:
@@ -21,3 +21,4 @@ plot:
   reduce: max
   threshold: {metric: e_max_after_2s, value: 0.005}
 chunk_size: 231
+trajectories: {scenarios: [0, 110, 220]}   # no noise, bias -1, 0 and +1 m/s^2: M^(t) under each

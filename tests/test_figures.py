@@ -232,3 +232,56 @@ def test_tuning_convergence_draws_each_gains_bounds_and_names_those_it_ends_on()
     levels = sorted(round(float(seg[0][1]), 12) for c in dashed for seg in c.get_segments())
     assert levels == [0.1, 0.1, 10.0, 10.0]
     plots.plt.close(fig)
+
+
+def test_tuned_against_tuned_figure_draws_the_tables_values():
+    """Each bar is its table value in the panel's unit: nominal and worst per controller."""
+    from afcjax import compare
+
+    t = pd.DataFrame({"controller": ["pd", "afc"], "objective": [61.6, 1.07],
+                      "nominal_e_max_after_2s": [0.0162, 0.0027], "worst_e_max_after_2s": [0.0348, 0.0027],
+                      "nominal_fa_peak": [14087.0, 6200.0], "worst_fa_peak": [15136.0, 15500.0],
+                      "nominal_power_mean": [82.0, 100.0], "worst_power_mean": [191.0, 217.0],
+                      "nominal_aw": [0.056, 0.038], "worst_aw": [0.056, 0.038]})
+    fig = compare.compare_figure(t)
+    heights = [[round(b.get_height(), 9) for b in ax.patches] for ax in fig.axes]
+    assert heights[0] == [61.6, 1.07] and fig.axes[0].get_yscale() == "log"
+    assert heights[1] == [16.2, 2.7, 34.8, 2.7]  # mm: the nominal bars, then the worst
+    assert heights[2] == [14.087, 6.2, 15.136, 15.5]  # kN
+    plots.plt.close(fig)
+
+
+def test_paper_wheel_figure_plots_the_contact_force_that_carries_the_static_load():
+    """The tyre panel is (F0 - k_t (z_u - z_r)) / F_st from the committed trajectories; over the
+    last 10 s (the harmonic force's whole cycles, no road) each controller's mean is 1 to 2e-5:
+    the tyre carries the static wheel load F_st, payload and constant force included."""
+    from pathlib import Path
+
+    from afcjax import model
+    from afcjax.params import Params
+
+    tr = pd.read_csv(Path(__file__).parent.parent / "results/paper/trajectories.csv")
+    p = Params()
+    fig = plots.wheel_figure(tr, p.vehicle.kt, float(model.static_wheel_load(p)), float(model.wheel_load(p)))
+    lines = {line.get_label(): line for line in fig.axes[1].get_lines()}
+    for ctrl, label in (("passive", "passive"), ("pd", "PD"), ("afc", "AFC + PD (ILC)")):
+        t, f = lines[label].get_xdata(), lines[label].get_ydata()
+        g = tr[tr.controller == ctrl]
+        np.testing.assert_allclose(f, (float(model.static_wheel_load(p)) - p.vehicle.kt * (g.zu - g.zr))
+                                   / float(model.wheel_load(p)), rtol=1e-12)
+        assert abs(f[t >= 10].mean() - 1) < 2e-5
+    assert lines["lift-off: contact force 0"].get_ydata()[0] == 0
+    plots.plt.close(fig)
+
+
+def test_trajectories_draw_the_mass_estimate_only_where_it_is_learned():
+    t = np.linspace(0, 1, 5)
+    rows = lambda ctrl, i, mhat: pd.DataFrame({"controller": ctrl, "scenario": i, "t": t, "zs": t, "e": -t, "mhat": mhat})
+    learned = pd.concat([rows("afc_ilc", 0, 290 + 10 * t), rows("pid", 0, np.nan), rows("afc_fixed", 1, 290.0)])
+    fig = plots.trajectories_figure(learned)
+    assert len(fig.axes) == 3
+    drawn = [line.get_ydata() for line in fig.axes[2].get_lines()]
+    assert len(drawn) == 2 and np.allclose(drawn[0], 290 + 10 * t)  # the learned and the fixed estimate, not PID
+    plots.plt.close(fig)
+    fixed = pd.concat([rows("pid", 0, np.nan), rows("afc_fixed", 1, 290.0)])
+    assert len(plots.trajectories_figure(fixed).axes) == 2
