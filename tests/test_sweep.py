@@ -303,6 +303,31 @@ def test_real_kill_then_resume(tmp_path, tiny_run):
     assert (meta["resumed_chunks"], meta["computed_chunks"]) == (1, 5)
 
 
+def test_sigint_exits_130_with_a_message_and_resumes(tmp_path, tiny_run):
+    """Ctrl-C as a terminal sends it (SIGINT to the process, here while it pauses after its first
+    chunk): exit 130, a one-line message that says how to resume, no traceback; the finished
+    chunk stays on disk and the rerun computes only the other five."""
+    _, full, _ = tiny_run
+    f = write(tmp_path, SMALL)
+    out = tmp_path / "out"
+    paused = ("import sys, time; from afcjax import sweep; "
+              "sys.exit(sweep.main(sys.argv[1:], hooks={'after_chunk': lambda n: time.sleep(600)}))")
+    proc = subprocess.Popen([sys.executable, "-c", paused, str(f), "--out", str(out), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while not list(out.glob("chunks/*.parquet")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "rerun the same command to resume" in err and "Traceback" not in err
+    assert len(chunk_files(out)) == 1 and not (out / "results.parquet").exists()
+    assert sweep.main([str(f), "--out", str(out), "--quiet"]) == 0
+    pd.testing.assert_frame_equal(pd.read_parquet(out / "results.parquet"), full, check_exact=True)
+    _, meta = sweep.load_results(out)
+    assert (meta["resumed_chunks"], meta["computed_chunks"]) == (1, 5)
+
+
 def test_one_device_without_sharding_gives_the_same_rows(tmp_path, tiny_run):
     """The path a GPU takes: one device, plain jit (no shard_map), the backend's default chunk (no
     chunk_size in the file). Same rows, statuses and steps as two CPU devices in chunks of 4."""
