@@ -44,7 +44,8 @@ def compare_figure(table: pd.DataFrame):
         ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3, axis="y")
     fig.legend(*axes[1].get_legend_handles_labels(), loc="outside lower center", ncols=2, fontsize=8)
-    fig.suptitle("Tuned against tuned: each controller at its own tuned gains, nominal scenario and 9-scenario batch")
+    batch = f"{int(table.batch_n.iloc[0])}-scenario batch" if "batch_n" in table else "batch"
+    fig.suptitle(f"Tuned against tuned: each controller at its own tuned gains, nominal scenario and {batch}")
     return fig
 
 

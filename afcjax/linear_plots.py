@@ -40,7 +40,7 @@ def disturbance_figure(frf: pd.DataFrame, vehicles=()):
     marks = {(float(q["f2_hz"]), float(q["travel_per_road"])) for q in map(invariant_points, vehicles)}
     for i, (f2, gain) in enumerate(sorted(marks)):
         ax[1].plot(f2, gain, "kD", ms=7, mfc="none", mew=1.5, zorder=5,
-                   label=None if i else "invariant point (m_s+m_u)/m_s at sqrt(k_t/(m_s+m_u)): no controller moves it")
+                   label=None if i else "invariant point (m_s+m_u)/m_s at sqrt(k_t/(m_s+m_u))/2π Hz: every loop passes through it")
     handles, labels = ax[1].get_legend_handles_labels()
     more = [(h, lab) for h, lab in zip(*ax[0].get_legend_handles_labels()) if lab not in labels]
     fig.legend(handles + [h for h, _ in more], labels + [lab for _, lab in more], loc="outside lower center",
@@ -61,25 +61,31 @@ def z_plane_table(ratios=Z_RATIOS, periods=Z_TS) -> pd.DataFrame:
 
 
 def z_plane_figure(table: pd.DataFrame):
-    """Eigenvalues of the one-period map with the unit circle: outside it the loop diverges."""
+    """Eigenvalues of the one-period map with the unit circle (outside it the loop diverges), and
+    each mode's growth rate ln|z| / T_s against its frequency arg z / (2 pi T_s): the slow modes
+    that decide stability sit within 0.1% of the circle, too close to see on the z-plane."""
+    import matplotlib.colors as mcolors
+
     from .plots import finish_axes, plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5), layout="constrained", gridspec_kw={"width_ratios": [1, 1]})
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5), layout="constrained")
     t = np.linspace(0, 2 * np.pi, 400)
-    periods = sorted(table.Ts.unique())
-    for ax, zoom in zip(axes, (False, True)):
-        ax.plot(np.cos(t), np.sin(t), color="0.3", lw=1, label="unit circle")
-        for i, ts in enumerate(periods):
-            for j, (r, g) in enumerate(table[table.Ts == ts].groupby("mass0_ratio")):
-                ax.scatter(g.re, g.im, marker="os^vD"[j % 5], s=28, facecolors="none", edgecolors=f"C{i}", lw=1.1,
-                           label=f"T_s {ts * 1e3:g} ms, M^_0/m_s {r:g}" + (" (diverges)" if g.growth_rate.iloc[0] > 0
-                                                                            else ""))
-        ax.set_aspect("equal")
-        if zoom:  # the modes that decide stability sit near z = 1
-            ax.set_xlim(0.9, 1.02)
-            ax.set_ylim(-0.06, 0.06)
-        finish_axes(ax, "Re z", "Im z", "near z = 1 (slow modes)" if zoom else "one-period map, every mode",
-                    legend=False)
+    axes[0].plot(np.cos(t), np.sin(t), color="0.3", lw=1, label="unit circle")
+    axes[1].axhline(0.0, color="0.3", lw=1)
+    for i, ts in enumerate(sorted(table.Ts.unique())):
+        for j, (r, g) in enumerate(table[table.Ts == ts].groupby("mass0_ratio")):
+            z = g.re.to_numpy() + 1j * g.im.to_numpy()
+            style = dict(marker="os^vD"[j % 5], s=28, facecolors="none", edgecolors=f"C{i}", lw=1.1)
+            label = f"T_s {ts * 1e3:g} ms, M^_0/m_s {r:g}" + (" (diverges)" if g.growth_rate.iloc[0] > 0 else "")
+            axes[0].scatter(z.real, z.imag, label=label, **style)
+            up = z.imag >= 0
+            axes[1].scatter(np.angle(z[up]) / (2 * np.pi * ts), np.log(np.abs(z[up])) / ts, **style)
+    axes[0].set_aspect("equal")
+    finish_axes(axes[0], "Re z", "Im z", "one-period map, every mode", legend=False)
+    axes[1].set_yscale("symlog", linthresh=0.1)
+    axes[1].set_xscale("symlog", linthresh=1.0)  # real modes at 0 Hz, the wheel hop near 10, the held force at Nyquist
+    finish_axes(axes[1], "mode frequency arg z / (2 pi T_s) (Hz), symlog", "growth rate ln|z| / T_s (1/s), symlog",
+                "each mode's growth rate: above 0 it diverges", legend=False)
     fig.legend(*axes[0].get_legend_handles_labels(), loc="outside right", fontsize=7)
     fig.suptitle("Sampled AFC loop (mass fixed): eigenvalues of the exact one-period map")
     return fig

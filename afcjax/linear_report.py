@@ -111,14 +111,15 @@ def bode_figure(frf: pd.DataFrame, vehicles=()):
             marks = {(float(q["f1_hz"]), float(q["accel_per_road"])) for q in map(invariant_points, vehicles)}
             for i, (f1, gain) in enumerate(sorted(marks)):
                 ax[0, col].plot(f1, gain, "kD", ms=7, mfc="none", mew=1.5, zorder=5, label=None if i else
-                                "invariant point k_t/m_s at sqrt(k_t/m_u): no controller moves it")
+                                "invariant point k_t/m_s at sqrt(k_t/m_u)/2π Hz: every loop passes through it, "
+                                "but ideal AFC, whose wheel hop is undamped there")
         ax[0, col].set_title(title)
         ax[0, col].set_ylabel("magnitude")
         ax[1, col].set_ylabel("phase (deg)")
         ax[1, col].set_xlabel("frequency (Hz)")
         for a in ax[:, col]:
             a.grid(alpha=0.3, which="both")
-    fig.legend(*ax[0, 0].get_legend_handles_labels(), loc="outside lower center", ncols=7, fontsize=8)
+    fig.legend(*ax[0, 0].get_legend_handles_labels(), loc="outside lower center", ncols=4, fontsize=8)
     fig.suptitle("Transmissibility from the road, linearised at the paper's operating point")
     return fig
 

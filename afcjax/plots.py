@@ -412,7 +412,8 @@ def save_heatmap(spec, df, metric, out, title=None, positive=None):
     drawer = heatmap_figure if grid else scatter_figure
     fig = heatmap_figure(spec, df, metric, title) if grid else scatter_figure(spec, df, metric)
     if not grid and df.attrs.get("stride", 1) > 1:
-        fig.text(0.01, 0.01, f"every {df.attrs['stride']}th scenario drawn", fontsize=7, color="0.35")
+        fig.text(0.01, 0.01, f"about 1 in {df.attrs['stride']} ok scenarios drawn, every failed one", fontsize=7,
+                 color="0.35")
     command = file_command(spec)
     _save(fig, out / f"heatmap_{metric}", drawer, command)
     ref = spec.plot.get("ratio_to")
@@ -442,7 +443,7 @@ def _save(fig, stem, drawer, command):
 def convergence_figure(hist, names, bounds=None):
     """Objective and gains (over their start, log scale: they are tuned in log space) per
     iteration; bounds {gain: (start, lo, hi)} draws each gain's bounds in its colour, dashed, and
-    names in the legend the gains that end on one."""
+    names in the legend the gains whose best iterate (the tuned gains) sits on one."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6), layout="constrained")
     a1.plot(hist.iteration, hist.objective, "o-", ms=3)
     a1.set_yscale("log")
@@ -458,9 +459,9 @@ def convergence_figure(hist, names, bounds=None):
             edges = [b / start for b in (lo, hi)]
             a2.hlines(edges, hist.iteration.iloc[0], hist.iteration.iloc[-1], colors=line.get_color(), linestyles="--",
                       lw=0.9, alpha=0.8)
-            end = float(ratio.iloc[-1])
+            end = float(ratio.loc[hist.objective.idxmin()])  # the best iterate: what tuned.yaml holds
             if any(abs(np.log(end / e)) < 1e-6 for e in edges):
-                line.set_label(f"{g} (ends on its bound)")
+                line.set_label(f"{g} (tuned value on its bound)")
     a2.set_yscale("log")
     finish_axes(a2, "iteration", "gain / start (log)", "gains; dashed: each gain's bounds" if bounds else "gains")
     return fig
@@ -614,7 +615,8 @@ def front_figure(points, settings, title):
     if settings.limits:  # on the worst lane, while the axes show the batch's aggregate: a note, not a line
         from .metrics import declared
 
-        note = ", ".join(f"{k} <= {v:g} {declared(k).unit}".rstrip() for k, v in settings.limits)
+        unit = lambda k: "" if declared(k).unit in ("", "1") else f" {declared(k).unit}"  # noqa: E731
+        note = ", ".join(f"{k} <= {v:g}{unit(k)}" for k, v in settings.limits)
         axes[0, 0].set_title(f"{axes[0, 0].get_title()}\n{textwrap.fill('hard limits on the worst lane: ' + note, 70)}",
                              fontsize=8)
     fig.suptitle(title, fontsize=10)

@@ -5,8 +5,9 @@ sweep's row count (a sweep of 10^9 rows assembles like one of 10^3).
 Medians stay exact. `order_statistics` selects the k-th value of a streamed set by radix passes
 over the values' order-preserving 64-bit keys, 16 bits a pass: a pass counts the next digit of the
 keys still in play and keeps the bin holding rank k, until at most SMALL values remain, which are
-then gathered and partitioned. A set of up to SMALL values takes one pass; a larger one one more
-per 16 bits it needs (at most 4), whatever the values' distribution, duplicates included.
+then gathered and partitioned. A set of up to SMALL values takes one pass; a larger one at most
+four in all (16, 32 and 48 key bits counted, then the gather; or 64 bits: one value), whatever the
+values' distribution, duplicates included.
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from . import metrics as M
 
 SMALL = 1 << 20  # values gathered into memory for the final selection
 DIGIT = 16  # key bits resolved by each counting pass
-SCATTER_POINTS = 100_000  # scenarios drawn per controller on a scatter (non-grid) map
+SCATTER_POINTS = 100_000  # ok scenarios drawn per controller on a scatter (non-grid) map, about; failed ones all
 _SIGN = np.uint64(1 << 63)
 
 
@@ -94,7 +95,12 @@ def exact_medians(scan, counts: dict) -> dict:
     count, as numpy and pandas give; NaN for an empty set)."""
     wanted = {k: (n, ((n - 1) // 2, n // 2)) for k, n in counts.items() if n}
     stats = order_statistics(scan, wanted)
-    return {k: ((stats[k, (n - 1) // 2] + stats[k, n // 2]) / 2 if n else np.nan) for k, n in counts.items()}
+    def middle(k, n):
+        if not n:
+            return np.nan
+        lo, hi = stats[k, (n - 1) // 2], stats[k, n // 2]
+        return lo if n % 2 else (lo + hi) / 2
+    return {k: middle(k, n) for k, n in counts.items()}
 
 
 class Reduced(NamedTuple):
@@ -120,9 +126,9 @@ def sweep(spec, paths) -> Reduced:
     stride = max(1, -(-spec.n_scenarios() // SCATTER_POINTS))
     columns = list(dict.fromkeys(["scenario", "controller", "status", "steps", *[a for a in (x, y) if a], *mets]))
 
-    def frames():
+    def frames(cols=columns):
         for p in paths():
-            yield pq.read_table(p, columns=columns).to_pandas()
+            yield pq.read_table(p, columns=cols).to_pandas()
 
     acc, status, cells, combos, scatter, worst_rows = {}, {}, None, None, [], {}
     for df in frames():
@@ -139,9 +145,9 @@ def sweep(spec, paths) -> Reduced:
             cells = _merge_cells(cells, _chunk_cells(df, ok, keys, mets, red), keys, red)
             combos = _merge_combos(combos, df.groupby(keys + ["status"], sort=False).size().reset_index()[keys + ["status"]])
         elif x:
-            scatter.append(df.loc[df.scenario % stride == 0, ["controller", x, *mets, "status"]])
+            scatter.append(df.loc[~ok | _sampled(df.scenario, stride), ["controller", x, *mets, "status"]])
     medians = exact_medians(lambda: ({(lab, m): _ok_values(g, m) for lab, g in df.groupby("controller", sort=False)
-                                      for m in spec.metrics} for df in frames()),
+                                      for m in spec.metrics} for df in frames(["controller", "status", *spec.metrics])),
                             {(lab, m): a.n_values[m] for lab, a in acc.items() for m in spec.metrics})
     summary = pd.DataFrame([a.row(lab, spec.metrics, thr, medians) for lab, a in acc.items()])
     all_status = sorted({s for d in status.values() for s in d})
@@ -163,6 +169,15 @@ def sweep(spec, paths) -> Reduced:
         top = worst_rows.get(c.label)
         picks[c.label] = sorted(set(listed + ([int(i) for i in top.scenario] if top is not None else [])))
     return Reduced(sum(a.n for a in acc.values()), status_counts, summary, cell_table, plot_frame, positive, picks)
+
+
+def _sampled(scenario, stride):
+    """About one scenario in `stride`, by a multiplicative hash of its index: no aliasing with a
+    grid axis whose length divides the stride."""
+    if stride == 1:
+        return np.ones(len(scenario), bool)
+    h = (scenario.to_numpy(np.uint64) * np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(40)
+    return (h % np.uint64(stride)) == 0
 
 
 def _ok_values(g, m) -> np.ndarray:
@@ -214,11 +229,13 @@ class _Totals:
 
 
 def _worst(best, g, ok, metric, k):
-    """The k worst scenarios so far (failed first: they are the worst), kept in scenario order
-    within ties, so the pick does not depend on the chunking."""
+    """The k worst scenarios so far: failed first (they are the worst), then by the metric, the
+    lowest first where lower is worse (metrics.HIGHER_IS_BETTER); ties in scenario order, so the
+    pick does not depend on the chunking."""
     rows = g.assign(_bad=~ok)[["scenario", "_bad", metric]]
     both = rows if best is None else pd.concat([best, rows], ignore_index=True)
-    return both.sort_values(["_bad", metric], ascending=False, na_position="first", kind="stable").head(k)
+    return both.sort_values(["_bad", metric], ascending=[False, metric in M.HIGHER_IS_BETTER], na_position="first",
+                            kind="stable").head(k)
 
 
 _COMBINE = {"max": "max", "min": "min", "mean": "sum"}

@@ -154,7 +154,11 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         bar.update(1)
         bar.set_postfix(scen_per_s=f"{count['scenarios'] / (time.perf_counter() - clock['rate_from']):.0f}")
         if after_chunk is not None:
-            after_chunk(count["chunks"])
+            try:
+                after_chunk(count["chunks"])
+            except BaseException:
+                bar.close()
+                raise
 
     def compiling(label, seconds=None):
         """Say what the bar is waiting for, and keep compile time out of its rate and ETA."""
@@ -177,6 +181,8 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     run_s = time.perf_counter() - t_run
     wall = time.perf_counter() - wall0
     paths = lambda: (p for p in (chunk_path(out, ci, lo) for ci, lo, _ in all_jobs(spec, size)) if p.exists())
+    if failed and next(paths(), None) is None:  # every chunk failed: nothing to assemble
+        raise ChunksFailed(failed)
     assemble(out, paths)
     red = reduce.sweep(spec, paths)
     meta = dict(

@@ -220,14 +220,15 @@ def test_aw_maps_mark_the_iso_2631_comfort_bands_in_range():
 
 def test_tuning_convergence_draws_each_gains_bounds_and_names_those_it_ends_on():
     """Gains over their start on a log scale, with dashed lines at bound / start in the gain's
-    colour; a gain that ends on a bound says so in the legend, one inside its bounds does not."""
-    hist = pd.DataFrame({"iteration": range(4), "objective": [4.0, 3.0, 2.5, 2.4],
-                         "kp": [0.3, 0.9, 2.0, 3.0], "kd": [0.05, 0.06, 0.07, 0.07]})
+    colour; a gain whose best iterate (the tuned value) sits on a bound says so in the legend, even
+    where a later, worse iterate left it; one inside its bounds does not."""
+    hist = pd.DataFrame({"iteration": range(4), "objective": [4.0, 3.0, 2.4, 2.5],
+                         "kp": [0.3, 0.9, 3.0, 2.0], "kd": [0.05, 0.06, 0.07, 0.5]})
     fig = plots.convergence_figure(hist, ["kp", "kd"], {"kp": (0.3, 0.03, 3.0), "kd": (0.05, 0.005, 0.5)})
     ax = fig.axes[1]
     assert ax.get_yscale() == "log"
     labels = [line.get_label() for line in ax.get_lines()]
-    assert labels == ["kp (ends on its bound)", "kd"]
+    assert labels == ["kp (tuned value on its bound)", "kd"]  # kd reaches its bound only after the best iterate
     dashed = [c for c in ax.collections if c.get_linestyle()[0][1] is not None]
     levels = sorted(round(float(seg[0][1]), 12) for c in dashed for seg in c.get_segments())
     assert levels == [0.1, 0.1, 10.0, 10.0]
@@ -285,3 +286,23 @@ def test_trajectories_draw_the_mass_estimate_only_where_it_is_learned():
     plots.plt.close(fig)
     fixed = pd.concat([rows("pid", 0, np.nan), rows("afc_fixed", 1, 290.0)])
     assert len(plots.trajectories_figure(fixed).axes) == 2
+
+
+def test_front_figure_states_its_limits_with_units():
+    """The tuning panel names each worst-lane limit of the file, with its declared unit (none for
+    a unit of 1)."""
+    import dataclasses
+    from pathlib import Path
+
+    from afcjax import tunefile
+
+    root = Path(__file__).parent.parent
+    spec = tunefile.load(root / "sweeps/front_hook.yaml")
+    points = pd.read_csv(root / "results/tune-front_hook/front.csv")
+    settings = dataclasses.replace(spec.front["settings"], limits=(("spectral_force_rms", 3300.0),
+                                                                   ("liftoff_probability", 0.05)))
+    fig = plots.front_figure(points, settings, "t")
+    title = fig.axes[0].get_title()
+    assert "spectral_force_rms <= 3300 N" in title and "liftoff_probability <= 0.05" in title
+    assert "0.05 1" not in title
+    plots.plt.close(fig)

@@ -1,6 +1,7 @@
 """What a file names is checked against what the run reads: no silent no-op (warnings), and
 `afcjax linear FILE` analyses each controller with its own base (in-process, no simulation)."""
 import textwrap
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -144,6 +145,22 @@ def test_a_rerun_computes_nothing_says_so_and_keeps_meta(tmp_path, capsys):
     said = capsys.readouterr().out
     assert "1 of 1 chunk(s) were computed by an earlier run" in said and "nothing to compute" in said
     assert "all computed by an earlier run" in said and (out / "meta.json").read_bytes() == meta
+    ran = sweep.run(sweep.sweepfile.load(f), out, quiet=True, load=False)  # the CLI's path: the table is not read back
+    assert (ran.rows, ran.computed_chunks) == (2, 0)
+    assert ran.summary.scenarios.tolist() == [2] and ran.summary.share_ok.tolist() == [1.0]
+
+
+def test_compare_redraw_draws_from_the_csv_alone(tmp_path, capsys):
+    import pandas as pd
+
+    from afcjax import compare
+
+    assert compare.main(["--redraw", "--out", str(tmp_path)]) == 2
+    assert "tuned_vs_tuned.csv, which is missing" in capsys.readouterr().err
+    t = pd.read_csv(Path(__file__).parent.parent / "results/compare/tuned_vs_tuned.csv")
+    t.to_csv(tmp_path / "tuned_vs_tuned.csv", index=False)
+    assert compare.main(["--redraw", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "tuned_vs_tuned.png").stat().st_size > 10_000
 
 
 def test_ctrl_c_in_tune_keeps_the_finished_steps(tmp_path, monkeypatch, capsys):

@@ -201,22 +201,23 @@ def test_report_tables_and_the_ideal_loops_honest_bode():
 
 def test_bode_marks_each_vehicles_invariant_point():
     """The marker sits at sqrt(k_t/m_u)/2 pi and k_t/m_s, computed here from the defaults, one per
-    distinct vehicle; the passive loop's |z_s''/z_r| passes through it (to 1e-12)."""
+    distinct vehicle; passive's, PD's and filtered AFC's |z_s''/z_r| pass through it (to 1e-12)."""
     import math
 
     from afcjax import core, linear_report, params as P
 
     V = P.Params().vehicle
-    _, frf, models = linear_report.tables({"passive": dict(controller="passive")})
+    _, frf, models = linear_report.tables({"passive": dict(controller="passive"), "pd": dict(controller="pd"),
+                                           "afc": dict(controller="afc")})
     vehicles = [core.batch_params({"vehicle.payload": m})[0].vehicle for m in (0.0, 300.0, 0.0)]
     fig = linear_report.bode_figure(frf, [jax.tree_util.tree_map(lambda v: v[0], v) for v in vehicles])
     marks = sorted((float(x), float(y)) for line in fig.axes[0].lines if line.get_marker() == "D"
                    for x, y in zip(line.get_xdata(), line.get_ydata()))
     f1 = math.sqrt(V.kt / V.mu) / (2 * math.pi)
     np.testing.assert_allclose(marks, [(f1, V.kt / (V.ms0 + 300)), (f1, V.kt / V.ms0)], rtol=1e-14)
-    lin, _ = models["passive"]
-    h = linear.frequency_response(lin, [f1])[0, 0, linear.OUTPUTS.index("accel"), linear.INPUTS.index("zr")]
-    assert abs(h) == pytest.approx(V.kt / V.ms0, rel=1e-12)
+    for label in models:  # the marker sits on every loop drawn, not only passive
+        h = linear.frequency_response(models[label][0], [f1])[0, 0, linear.OUTPUTS.index("accel"), linear.INPUTS.index("zr")]
+        assert abs(h) == pytest.approx(V.kt / V.ms0, rel=1e-12), label
 
 
 def test_a_linear_sweep_warns_for_what_the_linearisation_does_not_read(tmp_path):
@@ -277,18 +278,19 @@ def test_root_locus_points_are_the_filtered_loops_poles():
 
 
 def test_travel_panel_marks_the_second_invariant_point():
-    """(m_s + m_u)/m_s at sqrt(k_t/(m_s + m_u))/2 pi, from the defaults; passive's travel
-    transmissibility passes through it (1e-12)."""
+    """(m_s + m_u)/m_s at sqrt(k_t/(m_s + m_u))/2 pi, from the defaults; passive's, PID's and ideal
+    AFC's travel transmissibilities pass through it (1e-12)."""
     import math
 
     from afcjax import linear_plots, linear_report, params as P
 
     V = P.Params().vehicle
-    _, frf, models = linear_report.tables({"passive": dict(controller="passive")})
+    _, frf, models = linear_report.tables({"passive": dict(controller="passive"), "pid": dict(controller="pid"),
+                                           "afc (ideal)": dict(controller="afc", loop="ideal")})
     fig = linear_plots.disturbance_figure(frf, [V])
     (mark,) = [line for line in fig.axes[1].get_lines() if line.get_marker() == "D"]
     f2 = math.sqrt(V.kt / (V.ms0 + V.mu)) / (2 * math.pi)
     np.testing.assert_allclose([mark.get_xdata()[0], mark.get_ydata()[0]], [f2, (V.ms0 + V.mu) / V.ms0], rtol=1e-14)
-    lin, _ = models["passive"]
-    h = linear.frequency_response(lin, [f2])[0, 0, linear.OUTPUTS.index("travel"), linear.INPUTS.index("zr")]
-    assert abs(h) == pytest.approx((V.ms0 + V.mu) / V.ms0, rel=1e-12)
+    for label in models:
+        h = linear.frequency_response(models[label][0], [f2])[0, 0, linear.OUTPUTS.index("travel"), linear.INPUTS.index("zr")]
+        assert abs(h) == pytest.approx((V.ms0 + V.mu) / V.ms0, rel=1e-12), label

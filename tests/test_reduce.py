@@ -146,10 +146,49 @@ def test_plot_frame_draws_the_same_cells_as_the_scenarios(tmp_path):
     assert red.positive == {m: bool((ok_pd[m] > 0).all()) for m in ("e_rms", "mhat_min")}
 
 
-def test_scatter_sample_is_bounded(tmp_path, monkeypatch):
+def test_scatter_sample_is_bounded_and_keeps_every_failure(tmp_path, monkeypatch):
+    """A scatter map draws about 1 in `stride` ok scenarios, by a hash of the index (on this grid,
+    where x repeats every 30 scenarios, `index % 6` would draw one payload in five), and every
+    failed one."""
     monkeypatch.setattr(R, "SCATTER_POINTS", 100)
     df = _table(np.random.default_rng(2))
     spec = _spec(y=None)
     red = R.sweep(spec, _write(tmp_path, df, 50))
-    assert red.cells is None and red.plot_frame.attrs["stride"] == 6
-    assert (red.plot_frame.groupby("controller").size() == 100).all()
+    frame = red.plot_frame
+    assert red.cells is None and frame.attrs["stride"] == 6
+    for label, g in df.groupby("controller"):
+        drawn = frame[frame.controller == label]
+        assert (drawn.status != "ok").sum() == (g.status != "ok").sum()
+        assert 0.6 * (g.status == "ok").sum() / 6 < (drawn.status == "ok").sum() < 1.4 * (g.status == "ok").sum() / 6
+        assert drawn["vehicle.payload"].nunique() == 6  # every x value is drawn
+
+
+def test_summary_worst_and_picks_where_nothing_failed(small, tmp_path):
+    """With every scenario ok the worst values are real numbers (max, or min where lower is worse),
+    and the worst picks rank ok rows: the largest e_rms, the smallest mhat_min."""
+    df = _table(np.random.default_rng(4)).assign(status="ok")
+    df["e_rms"] = df.e_rms.fillna(0.0)  # a NaN metric would rank first (unknown counts as worst)
+    spec = _spec("max")
+    red = R.sweep(spec, _write(tmp_path, df, 50))
+    pd.testing.assert_frame_equal(red.summary, _reference_summary(spec, df), check_exact=True)
+    assert red.summary.e_rms_worst.notna().all() and "mhat_min" in M.HIGHER_IS_BETTER
+    for label, g in df.groupby("controller"):
+        assert red.picks[label] == sorted({7, *g.nlargest(4, "e_rms").scenario})
+    spec.trajectories["worst"] = ("mhat_min", 3)
+    red = R.sweep(spec, _write(tmp_path, df, 50))
+    for label, g in df.groupby("controller"):
+        assert red.picks[label] == sorted({7, *g.nsmallest(3, "mhat_min").scenario})
+
+
+def test_plot_frame_of_a_mean_map(tmp_path):
+    from afcjax import plots
+
+    df = _table(np.random.default_rng(9))
+    spec = _spec("mean")
+    red = R.sweep(spec, _write(tmp_path, df, 45))
+    x, y = spec.plot["x"], spec.plot["y"]
+    for label in ("pd", "afc"):
+        full = plots.cell_table(df[df.controller == label], x, y, "e_rms", "mean")
+        part = plots.cell_table(red.plot_frame[red.plot_frame.controller == label], x, y, "e_rms", "mean")
+        np.testing.assert_allclose(part[2], full[2], rtol=1e-13)
+        np.testing.assert_array_equal(part[3], full[3])
