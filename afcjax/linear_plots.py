@@ -1,6 +1,7 @@
 """The linear report's standard plots beyond the Bode plot (`python -m afcjax.linear`): the force
-disturbance's compliance and the travel transmissibility, the sampled loop's z-plane, and the
-filtered AFC loop's root loci against M^/m_s and tau_f. Each drawer takes a table (the data it
+disturbance's compliance and the travel transmissibility, the sampled loop's z-plane, the
+filtered AFC loop's root loci against M^/m_s and tau_f, and the a_w PSD on a class C road against
+the ISO 2631-1 comfort bands. Each drawer takes a table (the data it
 draws, written beside the figure) so that it can be redrawn from it."""
 from __future__ import annotations
 
@@ -120,4 +121,56 @@ def root_locus_figure(table: pd.DataFrame):
                     legend=False)
     fig.colorbar(sc, ax=axes[0].tolist(), label="M^ / m_s")
     fig.suptitle("Filtered AFC loop (mass fixed): root loci against M^/m_s (poles left of -80 1/s not shown)")
+    return fig
+
+
+PSD_LOOPS = {"passive": dict(controller="passive"), "pd": dict(controller="pd"), "pid": dict(controller="pid"),
+             "lqi": dict(controller="lqi"), "hook": dict(controller="hook"),
+             "afc (filtered, M^ fixed)": dict(controller="afc", mass="fixed")}
+PSD_FREQS = np.logspace(np.log10(0.1), np.log10(80.0), 400)  # Hz: the band at 20 m/s is 0.22-57 Hz
+
+
+def aw_psd_table(road_class="C", speed=20.0, loops=PSD_LOOPS, freqs=PSD_FREQS) -> pd.DataFrame:
+    """Per loop and frequency: the a_w PSD on the ISO band of a class `road_class` road at `speed`
+    (spectral.band_psd), and the a_w RMS accumulated up to that frequency (trapezoid in f)."""
+    from . import core, spectral
+    from .params import LABELS, resolve_derived
+
+    over = resolve_derived({"disturbance.road.class": LABELS["disturbance.road.class"].index(road_class),
+                            "disturbance.road.speed": speed})
+    road = core.batch_params(over)[0].disturbance.road
+    rows = []
+    for label, kw in loops.items():
+        lin, _ = linear.analyse(overrides=over, **kw)
+        psd = spectral.band_psd(lin, road, freqs)["aw"][0]
+        cum = np.sqrt(np.concatenate([[0.0], np.cumsum(0.5 * (psd[1:] + psd[:-1]) * np.diff(freqs))]))
+        rows.append(pd.DataFrame({"controller": label, "road_class": road_class, "speed": speed, "f_hz": freqs,
+                                  "psd_aw": psd, "aw_rms_below": cum}))
+    return pd.DataFrame(pd.concat(rows, ignore_index=True))
+
+
+def aw_psd_figure(table: pd.DataFrame):
+    """The a_w PSD per loop, and the a_w RMS accumulated up to each frequency against the ISO
+    2631-1 Annex C comfort bands (metrics.COMFORT): where a loop crosses into a band, and which
+    frequencies put it there."""
+    from .metrics import COMFORT
+    from .plots import finish_axes, plt
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.4), layout="constrained")
+    for label, g in table.groupby("controller", sort=False):
+        line, = a1.loglog(g.f_hz, np.where(g.psd_aw > 0, g.psd_aw, np.nan), lw=1.2, label=label)
+        a2.semilogx(g.f_hz, g.aw_rms_below, lw=1.2, color=line.get_color())
+    top = table.aw_rms_below.max()
+    for name, lo, _ in COMFORT:  # each band's lower edge (they overlap, as the standard gives them)
+        if 0 < lo <= 1.3 * top:
+            a2.axhline(lo, color="0.55", ls=":", lw=0.9)
+            a2.annotate(name, (table.f_hz.min(), lo), xytext=(2, 2), textcoords="offset points", fontsize=7, color="0.35")
+    finish_axes(a1, "frequency (Hz)", "a_w PSD ((m/s²)²/Hz)", "Wk-weighted body acceleration on the road's ISO band",
+                legend=False)
+    a1.grid(alpha=0.3, which="both")
+    finish_axes(a2, "frequency (Hz)", "a_w RMS below f (m/s²)", "accumulated a_w against the ISO 2631-1 comfort bands",
+                legend=False)
+    fig.legend(*a1.get_legend_handles_labels(), loc="outside lower center", ncols=6, fontsize=8)
+    fig.suptitle(f"Ride comfort, linearised loops on a class {table.road_class.iloc[0]} road at "
+                 f"{table.speed.iloc[0]:g} m/s (spectral, band road)")
     return fig

@@ -239,8 +239,9 @@ def main(argv=None):
     figs = {"bode": bode_figure(frf, vehicles), "disturbance": linear_plots.disturbance_figure(frf, vehicles)
             } if continuous else {}
     figs["poles"] = pole_figure(models)
-    print("the sampled loop's z-plane and the filtered loop's root loci ...", flush=True)
-    for name, table in (("z_plane", linear_plots.z_plane_table()), ("root_locus", linear_plots.root_locus_table())):
+    print("the sampled loop's z-plane, the filtered loop's root loci and the a_w PSD on a class C road ...", flush=True)
+    for name, table in (("z_plane", linear_plots.z_plane_table()), ("root_locus", linear_plots.root_locus_table()),
+                        ("aw_psd", linear_plots.aw_psd_table())):
         io.atomic_write(args.out / f"{name}.csv", lambda p: table.to_csv(p, index=False, float_format="%.8g"))
         figs[name] = getattr(linear_plots, f"{name}_figure")(table)
     print("wheel-hop damping over M^_0 / m_s and the filter time constant ...", flush=True)
@@ -251,13 +252,13 @@ def main(argv=None):
         figs["band"] = band_figure(pd.read_csv(lin_cells), pd.read_csv(sim_cells))
     drawers = {"bode": bode_figure, "poles": pole_figure, "wheel_hop_damping": wheel_hop_figure, "band": band_figure,
                "disturbance": linear_plots.disturbance_figure, "z_plane": linear_plots.z_plane_figure,
-               "root_locus": linear_plots.root_locus_figure}
+               "root_locus": linear_plots.root_locus_figure, "aw_psd": linear_plots.aw_psd_figure}
     for name, fig in figs.items():
         stamp.save_png(fig, args.out / f"{name}.png", drawers[name], "python -m afcjax.linear")
         plt.close(fig)
     print(io.terminal_table(modes))
     print(f"-> {args.out}/ ({', '.join(f'{n}.png' for n in figs)}, modes.csv, frf.csv, wheel_hop_damping.csv, "
-          "z_plane.csv, root_locus.csv)")
+          "z_plane.csv, root_locus.csv, aw_psd.csv)")
     return 0
 
 

@@ -148,6 +148,21 @@ def band_variances(lin: linear.Linearised, road, points: int = BAND_POINTS) -> d
     return out
 
 
+def band_psd(lin: linear.Linearised, road, f_hz) -> dict:
+    """{output: one-sided PSD (lanes, len(f_hz))} in time, on the ISO band (0 outside it): the
+    integrand of band_variances written per Hz, G_z(f) = G_d(f / v) / v times |H|^2, with `aw`
+    the acceleration through Wk (for figures; band_variances integrates the same in ln n)."""
+    f = np.asarray(f_hz, float)
+    n_lanes = lin.A.shape[0]
+    gd0, w, v = (np.broadcast_to(np.asarray(x, float), (n_lanes,))[:, None] for x in (road.gd0, road.waviness, road.speed))
+    n = f[None, :] / v
+    road_psd = np.where((n >= BAND[0]) & (n <= BAND[1]), gd0 * (n / N0) ** (-w) / v, 0.0)
+    H = _modal_response(lin, np.broadcast_to(2 * math.pi * f, (n_lanes, f.size)))
+    out = {name: np.abs(H[..., i]) ** 2 * road_psd for name, i in C_ROWS.items()}
+    out["aw"] = np.abs(H[..., C_ROWS["accel"]] * ride.response(f)[None, :]) ** 2 * road_psd
+    return out
+
+
 def lane_status(lin: linear.Linearised) -> np.ndarray:
     """linear's status, then `sampled_loop` (no single transfer function), `marginal` (a pole on
     the imaginary axis to rounding, as the ideal loop's undamped wheel hop or an exact zero pole)

@@ -294,3 +294,18 @@ def test_travel_panel_marks_the_second_invariant_point():
     for label in models:
         h = linear.frequency_response(models[label][0], [f2])[0, 0, linear.OUTPUTS.index("travel"), linear.INPUTS.index("zr")]
         assert abs(h) == pytest.approx((V.ms0 + V.mu) / V.ms0, rel=1e-12), label
+
+
+def test_aw_psd_integrates_to_the_band_roads_spectral_aw():
+    """The figure's accumulated a_w at the top of its frequency grid (a trapezoid in f over
+    spectral.band_psd) equals spectral_aw on the band road (Simpson in ln n over band_variances):
+    measured 2.4e-5 to 4.1e-5 relative (the trapezoid's error on 400 nodes) at class C, 20 m/s."""
+    from afcjax import linear_plots, spectral
+
+    loops = {k: linear_plots.PSD_LOOPS[k] for k in ("passive", "afc (filtered, M^ fixed)")}
+    t = linear_plots.aw_psd_table(loops=loops)
+    for label, kw in loops.items():
+        ref = spectral.analyse(**kw, overrides={"disturbance.road.class": 2, "disturbance.road.speed": 20.0})
+        got = t[t.controller == label].aw_rms_below.iloc[-1]
+        assert got == pytest.approx(float(ref.spectral_aw.iloc[0]), rel=5e-5), label
+    assert (t.groupby("controller").aw_rms_below.apply(lambda s: s.is_monotonic_increasing)).all()
