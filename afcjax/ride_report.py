@@ -2,7 +2,7 @@
 
 - road_psd.png: the generated road's displacement PSD on log-log axes over the ISO 8608 classes;
 - comfort_vs_holding.png: aw against the windowed tyre-load RMS, one point per scenario of a ride sweep;
-- trace_class_c.png: z_r, z_s, z_u and F_a on a class C road at 20 m/s;
+- trace_class_c.png: z_r, z_s, z_u, the tyre contact force (lift-off), travel and F_a on a class C road at 20 m/s;
 - response_psd.png: PSDs of the body acceleration and the tyre load for passive, PD and AFC.
 
     python -m afcjax.ride_report [--sweep results/ride] [--out results/ride]
@@ -93,36 +93,58 @@ def traces(t_end=36.0, dt=0.002, say=lambda _: None):
     return out
 
 
+def trace_loads():
+    """(F0, F_st) of the trace runs: the tyre's nominal load at the states' origin and the static
+    wheel load with the constant force (model.static_wheel_load, model.wheel_load)."""
+    from . import core, model
+
+    p = core.batch_params(TRACE)[0]
+    return float(model.static_wheel_load(p)[0]), float(model.wheel_load(p)[0])
+
+
 def trace_figure(runs, window=(6.0, 10.0)):
-    fig, axes = plt.subplots(4, 1, figsize=(7.2, 7.0), sharex=True, layout="constrained")
+    """Road, body, wheel, the tyre's contact force over F_st (floored at 0 by the unilateral tyre:
+    at 0 the wheel is off the road), travel and actuator force, on the class C trace."""
+    nominal, static = trace_loads()
+    v = P.Vehicle()
+    fig, axes = plt.subplots(6, 1, figsize=(7.2, 10.0), sharex=True, layout="constrained")
     for c, r in runs.items():
         sel = (r.t >= window[0]) & (r.t <= window[1])
-        for ax, key in zip(axes, ("zr", "zs", "zu", "fa")):
-            if key == "zr" and c != "passive":
+        tr = {k: r.traj[k][0][sel] for k in ("zr", "zs", "zu", "fa")}
+        contact = np.maximum(nominal - v.kt * (tr["zu"] - tr["zr"]), 0.0) / static
+        series = (tr["zr"], tr["zs"], tr["zu"], contact, tr["zs"] - tr["zu"], tr["fa"])
+        for i, (ax, y) in enumerate(zip(axes, series)):
+            if i == 0 and c != "passive":
                 continue
-            style = plots.STYLE[c] if key != "zr" else dict(color="k", label="road")
-            ax.plot(r.t[sel], r.traj[key][0][sel], lw=0.9, **style)
-    for ax, lab in zip(axes, ("road $z_r$ (m)", "body $z_s$ (m)", "wheel $z_u$ (m)", "actuator $F_a$ (N)")):
+            style = plots.STYLE[c] if i else dict(color="k", label="road")
+            ax.plot(r.t[sel], y, lw=0.9, **style)
+    lift = axes[3].axhline(0.0, color="tab:red", ls="--", lw=0.9, label="lift-off: contact force 0")
+    labels = ("road $z_r$ (m)", "body $z_s$ (m)", "wheel $z_u$ (m)", "tyre contact\nforce / $F_{st}$",
+              "travel $z_s - z_u$ (m)", "actuator $F_a$ (N)")
+    for ax, lab in zip(axes, labels):
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=8, ncols=3)
+    axes[3].legend(handles=[lift], fontsize=8, loc="upper left")
     axes[-1].set_xlabel("time t (s)")
-    fig.suptitle("Class C road at 20 m/s (unilateral tyre, 3500 N constant force, reference 0.04 m)")
+    fig.suptitle(f"Class C road at 20 m/s (unilateral tyre, 3500 N constant force, reference 0.04 m; "
+                 f"F_st = {static:.0f} N)", fontsize=10)
     return fig
 
 
 def response_psd_figure(runs, t_w=6.0):
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.0), layout="constrained")
     v = P.Vehicle()
+    static = trace_loads()[1]  # F_st, the normaliser of every tyre load, not (m_s0 + m_u) g
     for c, r in runs.items():
         sel = r.t >= t_w
         fs = 1 / (r.t[1] - r.t[0])
-        tyre = v.kt * (r.traj["zr"][0] - r.traj["zu"][0]) / ((v.ms0 + v.mu) * v.g)
+        tyre = v.kt * (r.traj["zr"][0] - r.traj["zu"][0]) / static
         for ax, sig in zip(axes, (r.traj["accel"][0][sel], tyre[sel])):
             f, pxx = welch(sig - sig.mean(), fs=fs, nperseg=8192)
             ax.loglog(*third_octaves(f, pxx, 0.4, 80.0), marker="o", ms=3, lw=1.2, **plots.STYLE[c])
     axes[0].set_ylabel("PSD of $\\ddot z_s$ ((m/s$^2$)$^2$/Hz)")
-    axes[1].set_ylabel("PSD of dynamic tyre load / static load (1/Hz)")
+    axes[1].set_ylabel("PSD of dynamic tyre load / $F_{st}$ (1/Hz)")
     for ax, title in zip(axes, ("body acceleration", "tyre load")):
         ax.set_xlabel("frequency (Hz)")
         ax.set_xlim(0.3, 100)

@@ -306,3 +306,24 @@ def test_front_figure_states_its_limits_with_units():
     assert "spectral_force_rms <= 3300 N" in title and "liftoff_probability <= 0.05" in title
     assert "0.05 1" not in title
     plots.plt.close(fig)
+
+
+def test_class_c_trace_draws_the_floored_contact_force_over_f_st():
+    """The trace's tyre panel is max(F0 - k_t (z_u - z_r), 0) / F_st with F_st = (m_s0 + m_u) g plus
+    the 3 500 N constant force (written out here), 0 where the wheel is off the road."""
+    from types import SimpleNamespace
+
+    from afcjax import params as P, ride_report
+
+    v = P.Vehicle()
+    t = np.linspace(6.0, 10.0, 9)
+    zu = np.array([0.0, -0.01, 0.02, 0.05, 0.0, 0.0, 0.01, -0.02, 0.0])  # 0.05 m up: off the road
+    traj = {"zr": np.zeros((1, 9)), "zs": np.full((1, 9), 0.04), "zu": zu[None], "fa": np.ones((1, 9))}
+    runs = {c: SimpleNamespace(t=t, traj=traj) for c in ("passive", "pd", "afc")}
+    fig = ride_report.trace_figure(runs)
+    nominal, static = (v.ms0 + v.mu) * v.g, (v.ms0 + v.mu) * v.g + 3500.0
+    assert ride_report.trace_loads() == pytest.approx((nominal, static), rel=1e-12)
+    contact = fig.axes[3].get_lines()[0].get_ydata()
+    np.testing.assert_allclose(contact, np.maximum(nominal - v.kt * zu, 0) / static, rtol=1e-12)
+    assert contact[3] == 0.0
+    plots.plt.close(fig)
