@@ -505,16 +505,40 @@ def tune_comparison_figure(runs, cost_paper, cost_tuned, how):
 MAX_LINES = 12  # learning curves: one line per scenario up to this many, else a band
 
 
+def _mass_over_trials(ax, groups, lines):
+    """M^_j across trials: per scenario its mean over the run with the band from its minimum to its
+    maximum (lines), or per controller the median of the means with their 10-90% band (many) over
+    the runs still going: an M^ has no worse direction to count a failed run as."""
+    for k, (label, g) in enumerate(groups):
+        if lines:
+            for i, (s, h) in enumerate(g.groupby("scenario", sort=False)):
+                h = h.sort_values("trial")
+                n = len(ax.lines)
+                line, = ax.plot(h.trial, h.mhat_mean, marker="os^vDx"[n % 6], ms=3.5, mfc="none",
+                                ls=("-", "--", "-.", ":")[n % 4], lw=1.2)
+                ax.fill_between(h.trial, h.mhat_min, h.mhat_max, color=line.get_color(), alpha=0.12, lw=0)
+        else:
+            q = g.pivot(index="trial", columns="scenario", values="mhat_mean").quantile([0.1, 0.5, 0.9], axis=1).T
+            ax.fill_between(q.index, q[0.1], q[0.9], color=f"C{k}", alpha=0.25, lw=0)
+            ax.plot(q.index, q[0.5], "-", color=f"C{k}", lw=1.5)
+    ax.axhline(0.0, color="tab:red", ls="--", lw=0.9)
+    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+    finish_axes(ax, "trial j", "mass estimate M^_j (kg); dashed: 0", "M^_j: mean over the run, " + (
+                "min-max shaded" if lines else "median, 10-90% of runs not failed"), legend=False)
+
+
 def learning_curves_figure(df, name):
     """Error against trial on a log scale: e_rms and e_max_after_2s, one line per scenario (few
     scenarios) or per controller the median with its 10-90% band (many), a failed run counting as
     the worst value from its failure on, with the share failed (dotted, right axis); failed trials
     end a line."""
-    fig, axes = plt.subplots(1, 2, figsize=(10.5, 3.8), layout="constrained")
+    fig, axes = plt.subplots(1, 3, figsize=(15.5, 3.8), layout="constrained")
     from .metrics import declared
 
     groups = list(df.groupby("controller", sort=False))
     lines = sum(g.scenario.nunique() for _, g in groups) <= MAX_LINES
+    _mass_over_trials(axes[2], groups, lines)
+    axes = axes[:2]
     failed_axes = {}
     for ax, metric in zip(axes, ("e_rms", "e_max_after_2s")):
         for k, (label, g) in enumerate(groups):

@@ -327,3 +327,20 @@ def test_class_c_trace_draws_the_floored_contact_force_over_f_st():
     np.testing.assert_allclose(contact, np.maximum(nominal - v.kt * zu, 0) / static, rtol=1e-12)
     assert contact[3] == 0.0
     plots.plt.close(fig)
+
+
+def test_learning_curves_draw_the_mass_estimate_per_trial():
+    """The third panel: each scenario's mean M^_j over the run per trial, its min-max band shaded."""
+    trial = np.arange(4)
+    df = pd.concat([pd.DataFrame({"controller": "ilc", "scenario": s, "trial": trial, "status": "ok",
+                                  "e_rms": 1e-3 * (1 + trial), "e_max_after_2s": 2e-3 * (1 + trial),
+                                  "mhat_mean": 290 - k * trial, "mhat_min": 280 - 2 * k * trial,
+                                  "mhat_max": 300 + k * trial}) for s, k in ((0, 1.0), (1, 5.0))])
+    fig = plots.learning_curves_figure(df, "t")
+    ax = fig.axes[2]
+    means = [line.get_ydata() for line in ax.get_lines() if len(line.get_xdata()) == 4]
+    np.testing.assert_allclose(means, [290 - trial, 290 - 5.0 * trial])
+    (band, _) = ax.collections[:2]
+    lo, hi = band.get_paths()[0].vertices[:, 1].min(), band.get_paths()[0].vertices[:, 1].max()
+    assert (lo, hi) == pytest.approx((280 - 2 * 3, 303))
+    plots.plt.close(fig)
