@@ -141,10 +141,23 @@ def capacity_margin(base: dict, x: str, y: str, xs, ys):
     return f_max - steady_force(base, at("disturbance.constant.force"), at("vehicle.payload"))
 
 
+def stability_margin(ctrl, base: dict, x: str, y: str, xs, ys):
+    """The linearised loop's growth rate on a map's (len(ys), len(xs)) grid (docs/MODEL.md 8.5,
+    M^ fixed at its start): ln(rho)/T_s for the sampled loop, the largest real part of a pole
+    otherwise (1/s). Its 0 contour is where the loop becomes unstable."""
+    from . import linear
+
+    X, Y = np.meshgrid(np.asarray(xs, float), np.asarray(ys, float))
+    over = {**base, x: X.ravel(), y: Y.ravel()}
+    _, m = linear.analyse(ctrl.controller, loop=ctrl.loop, mass="fixed", outer=ctrl.outer, overrides=over)
+    rate = m["growth_rate"] if ctrl.controller == "afc" and ctrl.loop == "sampled" else m["max_real_pole"]
+    return np.asarray(rate, float).reshape(X.shape)
+
+
 LOG_SPAN = 30  # a magnitude whose map spans more than this factor gets a log colour scale
 DIVERGING = "RdBu_r"
 STATE_COLORS = ("#c44e52", "#4c9a5b")  # no, yes
-CAPACITY_COLOR, LIMIT_COLOR = "#ff7f0e", "#e377c2"
+CAPACITY_COLOR, LIMIT_COLOR, STABILITY_COLOR = "#ff7f0e", "#e377c2", "#17becf"
 
 
 def colour_scale(values, info, clip=None):
@@ -279,6 +292,11 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
         margin = capacity_margin(base, x, y, value(x, xs), value(y, ys)) if spec.plot.get("capacity") is not False else None
         if margin is not None and _contour(ax, xs, ys, margin, 0.0, colors=CAPACITY_COLOR, linewidths=1.8):
             drawn.add("capacity")
+        if spec.plot.get("stability"):
+            ctrl = next(c for c in spec.controllers if c.label == lab)
+            rate = stability_margin(ctrl, base, x, y, value(x, xs), value(y, ys))
+            if _contour(ax, xs, ys, rate, 0.0, colors=STABILITY_COLOR, linewidths=2.2, linestyles=":"):
+                drawn.add("stability")
         if info.limit is not None and ratio_to is None:
             limit = float(_base_value(base, info.limit))
             if np.isfinite(limit) and _contour(ax, xs, ys, masked[lab], limit, colors=LIMIT_COLOR, linewidths=1.6,
@@ -316,6 +334,8 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
         handles.append(Line2D([], [], color="white", ls="--", lw=1.6, label=f"{m} = {v:g}"))
     if "capacity" in drawn:
         handles.append(Line2D([], [], color=CAPACITY_COLOR, lw=1.8, label="actuator capacity F* = F_max"))
+    if "stability" in drawn:
+        handles.append(Line2D([], [], color=STABILITY_COLOR, ls=":", lw=2.2, label="linear stability edge"))
     for item in sorted(d for d in drawn if isinstance(d, tuple)):
         handles.append(Line2D([], [], color=LIMIT_COLOR, ls="-.", lw=1.6, label=f"{info.limit} = {item[1]:g} {info.unit}"))
     leg = fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=8, facecolor="0.8",

@@ -108,7 +108,7 @@ def _plot(metrics) -> dict:
     keys = {"x": {"type": "string"}, "y": {"type": "string"}, "reduce": _choice(sweepfile.REDUCE),
             "threshold": _closed({"metric": _choice(metrics), "value": NUMBER}),
             "scale": _choice(sweepfile.PLOT_SCALES), "clip": {"type": "number", "minimum": 50, "exclusiveMaximum": 100},
-            "capacity": {"type": "boolean"}, "ratio_to": {"type": "string"}}
+            "capacity": {"type": "boolean"}, "ratio_to": {"type": "string"}, "stability": {"type": "boolean"}}
     assert tuple(keys) == sweepfile.PLOT_KEYS and tuple(keys["threshold"]["properties"]) == sweepfile.THRESHOLD_KEYS
     return _closed(keys)
 

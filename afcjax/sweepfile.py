@@ -22,7 +22,7 @@ CTRL_KEYS = ("label", "controller", "loop", "mass", "outer", "base_file", "base"
 AXIS_KEYS = ("values", "linspace", "logspace")
 SAMPLE_KEYS = ("n", "method", "seed", "ranges")
 SAMPLE_METHODS = ("lhs", "random")
-PLOT_KEYS = ("x", "y", "reduce", "threshold", "scale", "clip", "capacity", "ratio_to")
+PLOT_KEYS = ("x", "y", "reduce", "threshold", "scale", "clip", "capacity", "ratio_to", "stability")
 PLOT_SCALES = ("shared", "panel")
 THRESHOLD_KEYS = ("metric", "value")
 TRAJECTORY_KEYS = ("worst", "scenarios")
@@ -341,12 +341,15 @@ def _plot(doc, p, axis_names, metric_names, made=None):
             raise doc.error(f"plot.{k}", f"must be one of the swept parameters {axis_names}; got {v!r}")
     out = dict(x=x, y=y, reduce=_choice(doc, "plot.reduce", p.get("reduce", "max"), REDUCE), threshold=None,
                scale=_choice(doc, "plot.scale", p.get("scale", "shared"), PLOT_SCALES), clip=None,
-               capacity=p.get("capacity"), ratio_to=p.get("ratio_to"))
+               capacity=p.get("capacity"), ratio_to=p.get("ratio_to"), stability=p.get("stability", False))
     if p.get("clip") is not None:
         clip = float(number(doc, "plot.clip", p["clip"]))
         if not 50 <= clip < 100:
             raise doc.error("plot.clip", f"is the percentile the colour scale is clipped at: 50 to 100 (below 100); got {clip:g}")
         out["clip"] = clip
+    if not isinstance(out["stability"], bool):
+        raise doc.error("plot.stability", f"must be true or false (draws the linearised loop's stability edge, "
+                        f"docs/MODEL.md 8.5); got {out['stability']!r}")
     if out["capacity"] is not None and not isinstance(out["capacity"], bool):
         raise doc.error("plot.capacity", f"must be true or false (default: drawn wherever F* = F_max crosses the map); "
                         f"got {out['capacity']!r}")

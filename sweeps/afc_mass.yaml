@@ -14,5 +14,6 @@ plot:
   y: afc.Ts
   reduce: max
   threshold: {metric: e_max_after_2s, value: 0.005}
+  stability: true   # the exact one-period analysis's edge (growth rate 0) over the simulated map
 chunk_size: 570
 trajectories: {worst: {metric: e_max_after_2s, n: 3}, scenarios: [285]}   # 285: M^_0/m_s = 1.6, T_s = 0.5 ms

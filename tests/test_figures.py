@@ -344,3 +344,20 @@ def test_learning_curves_draw_the_mass_estimate_per_trial():
     lo, hi = band.get_paths()[0].vertices[:, 1].min(), band.get_paths()[0].vertices[:, 1].max()
     assert (lo, hi) == pytest.approx((280 - 2 * 3, 303))
     plots.plt.close(fig)
+
+
+def test_stability_edge_is_where_the_one_period_map_leaves_the_unit_circle():
+    """plot.stability's field (plots.stability_margin) on a sampled-AFC grid has the sign of
+    ln(spectral radius) of lin.M (numpy's eigenvalues), and the map draws its 0 contour."""
+    from afcjax import linear
+
+    ctrl = SimpleNamespace(controller="afc", loop="sampled", outer="pd", label="afc")
+    xs, ys = np.array([1.0, 1.7, 2.0]), np.array([0.0005, 0.005])
+    rate = plots.stability_margin(ctrl, {}, "afc.mass0_ratio", "afc.Ts", xs, ys)
+    X, Y = np.meshgrid(xs, ys)
+    lin, _ = linear.analyse("afc", loop="sampled", mass="fixed",
+                            overrides={"afc.mass0_ratio": X.ravel(), "afc.Ts": Y.ravel()})
+    rho = np.abs(np.linalg.eigvals(lin.M)).max(1).reshape(X.shape)
+    np.testing.assert_array_equal(rate > 0, rho > 1)
+    assert (rate > 0).any() and (rate < 0).any()  # both sides: 1.7 m_s is unstable at 5 ms only
+    np.testing.assert_allclose(rate, np.log(rho) / Y, rtol=1e-9)
