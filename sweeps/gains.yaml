@@ -11,4 +11,5 @@ plot:
   y: gains.kd
   reduce: max
   threshold: {metric: e_max_after_2s, value: 0.005}
+  stability: true   # the linearised loop's edge (AFC with M^ fixed at m_s: unstable in 176 of the 1 024 cells)
 # chunk_size: not set, so each machine picks its own (1 024 scenarios per CPU device, 32 768 per GPU)
