@@ -155,6 +155,7 @@ def stability_margin(ctrl, base: dict, x: str, y: str, xs, ys):
 
 
 LOG_SPAN = 30  # a magnitude whose map spans more than this factor gets a log colour scale
+MAX_PANELS_PER_ROW = 3  # a map of more controllers wraps onto rows of equal length
 DIVERGING = "RdBu_r"
 STATE_COLORS = ("#c44e52", "#4c9a5b")  # no, yes
 CAPACITY_COLOR, LIMIT_COLOR, STABILITY_COLOR = "#ff7f0e", "#e377c2", "#17becf"
@@ -264,8 +265,13 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
     if empty and len(empty) < len(labels):  # a metric the controller does not have (M^ under PID): no panel
         labels = [lab for lab in labels if lab not in empty]
     shared = colour_scale(np.concatenate([masked[lab].ravel() for lab in labels]), info, clip)
-    fig, axes = plt.subplots(1, len(labels), figsize=(4.6 * len(labels) + 1.2 + 0.8 * per_panel * len(labels), 4.4),
+    rows = -(-len(labels) // MAX_PANELS_PER_ROW)  # more panels than fit a row wrap onto even rows
+    cols = -(-len(labels) // rows)
+    fig, grid = plt.subplots(rows, cols, figsize=(4.6 * cols + 1.2 + 0.8 * per_panel * cols, 4.4 * rows),
                              squeeze=False, sharey=True, layout="constrained")
+    for ax in grid.ravel()[len(labels):]:
+        ax.remove()
+    axes = [list(grid.ravel()[:len(labels)])]  # the panels in reading order
     mesh, drawn = None, set()
     scale_note = ("own scale per panel" if per_panel else "one scale for all panels") + (
         f", clipped at the {clip:g}th percentile" if clip is not None else "")
@@ -278,6 +284,11 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
         if bad.any():
             ax.pcolor(xs, ys, np.ma.masked_where(~bad, np.ones_like(val)), hatch="xx", cmap=mcolors.ListedColormap(
                 [FAILED_COLOR]), edgecolor="0.45", lw=0, shading="nearest")
+        zero = (masked[lab] == 0) & ~bad
+        if info.kind == "fraction" and zero.any() and (masked[lab] > 0).any():  # none at all, not just little
+            X, Y = np.meshgrid(xs, ys)
+            ax.scatter(X[zero], Y[zero], s=6, color="white", marker="o", lw=0, zorder=3)
+            drawn.add("zero")
         if info.kind in ("signed", "ratio") and note.startswith("diverging"):
             if _contour(ax, xs, ys, masked[lab], info.centre, colors="k", linewidths=1.2):
                 drawn.add("centre")
@@ -315,10 +326,11 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
                 setter(ticks, [LABELS[a][int(i)] for i in ticks])
             elif a in uneven:  # one column per value, labelled with it
                 setter(ticks, [f"{uneven[a][int(i)]:g}" for i in ticks])
-    axes[0][0].set_ylabel(axis_label(y))
+    for row in grid:
+        row[0].set_ylabel(axis_label(y))
     note = shared[2]
     if not per_panel and note != "two states":
-        cb = _colorbar(fig, mesh, axes[0].tolist(), clip, info.bands)
+        cb = _colorbar(fig, mesh, axes[0], clip, info.bands)
         cb.set_label(label_of(note) + (f",\n{red} over the other axes" if _n_axes(spec) > 2 else ""))
     failed = sorted(set(df.status[df.status != "ok"])) if "status" in df else []
     handles = [Patch(facecolor=FAILED_COLOR, hatch="xx", edgecolor="0.45", label=f"failed ({', '.join(failed)})")
@@ -332,6 +344,9 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
     if "threshold" in drawn:
         m, v = spec.plot["threshold"]
         handles.append(Line2D([], [], color="white", ls="--", lw=1.6, label=f"{m} = {v:g}"))
+    if "zero" in drawn:
+        handles.append(Line2D([], [], color="white", marker="o", ls="", ms=4, markeredgecolor="0.3",
+                              label=f"exactly 0 ({metric})"))
     if "capacity" in drawn:
         handles.append(Line2D([], [], color=CAPACITY_COLOR, lw=1.8, label="actuator capacity F* = F_max"))
     if "stability" in drawn:
@@ -552,12 +567,14 @@ def learning_curves_figure(df, name):
     scenarios) or per controller the median with its 10-90% band (many), a failed run counting as
     the worst value from its failure on, with the share failed (dotted, right axis); failed trials
     end a line."""
-    fig, axes = plt.subplots(1, 3, figsize=(15.5, 3.8), layout="constrained")
+    mass = {"mhat_mean", "mhat_min", "mhat_max"} <= set(df)  # learning.parquet has them
+    fig, axes = plt.subplots(1, 2 + mass, figsize=(10.5 + 5 * mass, 3.8), layout="constrained")
     from .metrics import declared
 
     groups = list(df.groupby("controller", sort=False))
     lines = sum(g.scenario.nunique() for _, g in groups) <= MAX_LINES
-    _mass_over_trials(axes[2], groups, lines)
+    if mass:
+        _mass_over_trials(axes[2], groups, lines)
     axes = axes[:2]
     failed_axes = {}
     for ax, metric in zip(axes, ("e_rms", "e_max_after_2s")):

@@ -361,3 +361,21 @@ def test_stability_edge_is_where_the_one_period_map_leaves_the_unit_circle():
     np.testing.assert_array_equal(rate > 0, rho > 1)
     assert (rate > 0).any() and (rate < 0).any()  # both sides: 1.7 m_s is unstable at 5 ms only
     np.testing.assert_allclose(rate, np.log(rho) / Y, rtol=1e-9)
+
+
+def test_many_controllers_wrap_onto_even_rows_and_exact_zeros_of_a_fraction_are_marked():
+    """Five panels: two rows of three, one slot removed; a fraction's cells that are exactly 0 get
+    a white dot (a small lift-off share and none at all otherwise share one colour)."""
+    grid = ("disturbance.road.speed", np.linspace(10, 40, 4), "vehicle.payload", np.linspace(0, 300, 3))
+    ctrls = ("a", "b", "c", "d", "e")
+    df = table(*grid, {c: (lambda X, Y: np.where(X > 20, 1e-3 * X, 0.0)) for c in ctrls})
+    df = df.rename(columns={"m": "liftoff_share"})
+    fig = plots.heatmap_figure(spec_for("disturbance.road.speed", "vehicle.payload", ctrls), df, "liftoff_share")
+    maps = panels(fig, ctrls)
+    assert len(maps) == 5 and sorted({round(a.get_position().y0, 3) for a in maps}).__len__() == 2
+    for ax in maps:
+        (dots,) = [c for c in ax.collections if c.get_offsets().shape[0] and not isinstance(c, ContourSet)
+                   and c.get_offsets().shape[1] == 2 and len(c.get_offsets()) == 6]
+        np.testing.assert_array_equal(np.unique(dots.get_offsets()[:, 0]), [10, 20])
+    assert any("exactly 0" in t.get_text() for t in fig.legends[0].get_texts())
+    plots.plt.close(fig)
