@@ -289,6 +289,9 @@ def heatmap_figure(spec, df, metric, title=None, ratio_to=None):
             X, Y = np.meshgrid(xs, ys)
             ax.scatter(X[zero], Y[zero], s=6, color="white", marker="o", lw=0, zorder=3)
             drawn.add("zero")
+        elif info.kind == "fraction" and zero.any() and zero.sum() == (~bad).sum():
+            ax.text(0.5, 0.5, "0 in every cell", transform=ax.transAxes, ha="center", va="center", color="white",
+                    fontsize=10)
         if info.kind in ("signed", "ratio") and note.startswith("diverging"):
             if _contour(ax, xs, ys, masked[lab], info.centre, colors="k", linewidths=1.2):
                 drawn.add("centre")

@@ -379,3 +379,8 @@ def test_many_controllers_wrap_onto_even_rows_and_exact_zeros_of_a_fraction_are_
         np.testing.assert_array_equal(np.unique(dots.get_offsets()[:, 0]), [10, 20])
     assert any("exactly 0" in t.get_text() for t in fig.legends[0].get_texts())
     plots.plt.close(fig)
+    none = table(*grid, {"a": lambda X, Y: 0.0 * X, "b": lambda X, Y: 1e-3 * X}).rename(columns={"m": "liftoff_share"})
+    fig = plots.heatmap_figure(spec_for("disturbance.road.speed", "vehicle.payload", ("a", "b")), none, "liftoff_share")
+    a, b = panels(fig, ("a", "b"))
+    assert [t.get_text() for t in a.texts] == ["0 in every cell"] and not b.texts
+    plots.plt.close(fig)
