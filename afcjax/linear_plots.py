@@ -50,11 +50,12 @@ def disturbance_figure(frf: pd.DataFrame, vehicles=()):
     return fig
 
 
-def z_plane_table(ratios=Z_RATIOS, periods=Z_TS) -> pd.DataFrame:
-    """The sampled AFC loop's (mass fixed) one-period eigenvalues over M^_0/m_s x T_s."""
+def z_plane_table(ratios=Z_RATIOS, periods=Z_TS, base=None) -> pd.DataFrame:
+    """The sampled AFC loop's (mass fixed) one-period eigenvalues over M^_0/m_s x T_s; base: the
+    other parameters (a sweep file's base; default the paper's)."""
     R, T = np.meshgrid(ratios, periods)
     lin, m = linear.analyse("afc", loop="sampled", mass="fixed",
-                            overrides={"afc.mass0_ratio": R.ravel(), "afc.Ts": T.ravel()})
+                            overrides={**(base or {}), "afc.mass0_ratio": R.ravel(), "afc.Ts": T.ravel()})
     z = linear.modes(lin)["discrete"]
     rows = [{"mass0_ratio": r, "Ts": t, "re": v.real, "im": v.imag, "growth_rate": g}
             for r, t, zs, g in zip(R.ravel(), T.ravel(), z, m["growth_rate"]) for v in zs]
@@ -92,10 +93,11 @@ def z_plane_figure(table: pd.DataFrame):
     return fig
 
 
-def root_locus_table(ratios=RATIOS, taus=TAUS) -> pd.DataFrame:
-    """The filtered AFC loop's (mass fixed) continuous poles over M^/m_s x tau_f."""
+def root_locus_table(ratios=RATIOS, taus=TAUS, base=None) -> pd.DataFrame:
+    """The filtered AFC loop's (mass fixed) continuous poles over M^/m_s x tau_f; base as for z_plane_table."""
     R, T = np.meshgrid(ratios, taus)
-    lin, _ = linear.analyse("afc", mass="fixed", overrides={"afc.mass0_ratio": R.ravel(), "afc.tau_f": T.ravel()})
+    lin, _ = linear.analyse("afc", mass="fixed", overrides={**(base or {}), "afc.mass0_ratio": R.ravel(),
+                                                              "afc.tau_f": T.ravel()})
     s = linear.modes(lin)["eig"]
     return pd.DataFrame([{"mass0_ratio": r, "tau_f": t, "re": v.real, "im": v.imag}
                          for r, t, ss in zip(R.ravel(), T.ravel(), s) for v in ss])
@@ -130,13 +132,14 @@ PSD_LOOPS = {"passive": dict(controller="passive"), "pd": dict(controller="pd"),
 PSD_FREQS = np.logspace(np.log10(0.1), np.log10(80.0), 400)  # Hz: the band at 20 m/s is 0.22-57 Hz
 
 
-def aw_psd_table(road_class="C", speed=20.0, loops=PSD_LOOPS, freqs=PSD_FREQS) -> pd.DataFrame:
+def aw_psd_table(road_class="C", speed=20.0, loops=PSD_LOOPS, freqs=PSD_FREQS, base=None) -> pd.DataFrame:
     """Per loop and frequency: the a_w PSD on the ISO band of a class `road_class` road at `speed`
-    (spectral.band_psd), and the a_w RMS accumulated up to that frequency (trapezoid in f)."""
+    (spectral.band_psd), and the a_w RMS accumulated up to that frequency (trapezoid in f); base
+    as for z_plane_table."""
     from . import core, spectral
     from .params import LABELS, resolve_derived
 
-    over = resolve_derived({"disturbance.road.class": LABELS["disturbance.road.class"].index(road_class),
+    over = resolve_derived({**(base or {}), "disturbance.road.class": LABELS["disturbance.road.class"].index(road_class),
                             "disturbance.road.speed": speed})
     road = core.batch_params(over)[0].disturbance.road
     rows = []

@@ -240,8 +240,9 @@ def main(argv=None):
             } if continuous else {}
     figs["poles"] = pole_figure(models)
     print("the sampled loop's z-plane, the filtered loop's root loci and the a_w PSD on a class C road ...", flush=True)
-    for name, table in (("z_plane", linear_plots.z_plane_table()), ("root_locus", linear_plots.root_locus_table()),
-                        ("aw_psd", linear_plots.aw_psd_table())):
+    for name, table in (("z_plane", linear_plots.z_plane_table(base=overrides)),  # a FILE's base, else the paper's
+                        ("root_locus", linear_plots.root_locus_table(base=overrides)),
+                        ("aw_psd", linear_plots.aw_psd_table(base=overrides))):
         io.atomic_write(args.out / f"{name}.csv", lambda p: table.to_csv(p, index=False, float_format="%.8g"))
         figs[name] = getattr(linear_plots, f"{name}_figure")(table)
     print("wheel-hop damping over M^_0 / m_s and the filter time constant ...", flush=True)

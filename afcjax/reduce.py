@@ -57,25 +57,28 @@ def order_statistics(scan, wanted: dict) -> dict:
     todo = [_Target(key, r, n) for key, (n, ranks) in wanted.items() for r in sorted(set(ranks))]
     done = {}
     while todo:
-        gather = {id(t): [] for t in todo if t.count <= SMALL}
+        same = lambda t: (t.key, t.prefix, t.bits)  # noqa: E731  (the two ranks of one set gather its values once)
+        gather = {}
+        for t in todo:
+            if t.count <= SMALL:
+                gather.setdefault(same(t), (t, []))
         counts = {id(t): np.zeros(1 << DIGIT, np.int64) for t in todo if t.count > SMALL}
         for chunk in scan():
+            for lead, parts in gather.values():
+                v = chunk.get(lead.key)
+                if v is not None and len(v):
+                    parts.append(lead.members(v))
             for t in todo:
                 v = chunk.get(t.key)
-                if v is None or not len(v):
-                    continue
-                m = t.members(v)
-                if id(t) in gather:
-                    gather[id(t)].append(m)
-                else:
+                if id(t) in counts and v is not None and len(v):
                     shift = np.uint64(64 - t.bits - DIGIT)
-                    counts[id(t)] += np.bincount((sort_keys(m) >> shift) & np.uint64((1 << DIGIT) - 1),
+                    counts[id(t)] += np.bincount((sort_keys(t.members(v)) >> shift) & np.uint64((1 << DIGIT) - 1),
                                                  minlength=1 << DIGIT)
+        values = {k: (np.concatenate(parts) if parts else np.zeros(0)) for k, (_, parts) in gather.items()}
         left = []
         for t in todo:
-            if id(t) in gather:
-                vals = np.concatenate(gather[id(t)]) if gather[id(t)] else np.zeros(0)
-                done[t.key, t.want] = float(np.partition(vals, t.rank)[t.rank])
+            if t.count <= SMALL:
+                done[t.key, t.want] = float(np.partition(values[same(t)], t.rank)[t.rank])
                 continue
             cum = np.cumsum(counts[id(t)])
             b = int(np.searchsorted(cum, t.rank, side="right"))
