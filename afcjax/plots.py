@@ -442,7 +442,7 @@ def save_heatmap(spec, df, metric, out, title=None, positive=None):
     a magnitude that controller never has at 0 (the other controllers' cells divided by its own).
 
     df: the scenarios, or what reduce.sweep makes of them (one row per cell and status; a scatter's
-    sample, every `df.attrs["stride"]`-th scenario); positive: whether the ratio_to controller has
+    sample: every failed scenario and about 1 in `df.attrs["stride"]` ok ones); positive: whether the ratio_to controller has
     the metric > 0 in every ok scenario (None: read off df's rows)."""
     from .metrics import declared
 
