@@ -61,16 +61,10 @@ from importlib.metadata import PackageNotFoundError as _NF, version as _version 
 
 from .params import PATHS as PATHS, Params as Params, Static as Static  # noqa: E402
 from .core import Result as Result, simulate as simulate  # noqa: E402
+from . import linear as linear  # noqa: E402  (a package: `python -m afcjax.linear` runs its __main__)
 
 try:
     __version__ = _version("afcjax")
 except _NF:  # running from a source tree
     __version__ = "0.0.0"
 
-
-def __getattr__(name):  # afcjax.linear on first use (so that `python -m afcjax.linear` runs it once)
-    if name == "linear":
-        import importlib
-
-        return importlib.import_module(".linear", __name__)
-    raise AttributeError(f"module 'afcjax' has no attribute {name!r}")

@@ -7,29 +7,6 @@ import numpy as np
 import pandas as pd
 
 from . import core, metrics as M, params as P
-from .sweepfile import static_of
-
-
-def possible_values(spec, ctrl, path) -> np.ndarray:
-    """Every value `path` takes in the sweep (a drawn parameter: the ends of its range); a path set
-    by a derived axis (actuator.tau from actuator.bandwidth) takes the values that axis gives it."""
-    for d, (target, _, reads, _spec) in P.DERIVED.items():
-        swept = d in spec.axes or (spec.samples and d in spec.samples["ranges"])
-        if target == path and swept:
-            inputs = {r: possible_values(spec, ctrl, r).reshape(-1, 1) for r in reads}
-            values = P.resolve_derived({d: possible_values(spec, ctrl, d).reshape(1, -1), **inputs})[path]
-            return np.asarray(values, float).reshape(-1)
-    if path in spec.axes:
-        return np.asarray(spec.axes[path])
-    if spec.samples and path in spec.samples["ranges"]:
-        return np.asarray(spec.samples["ranges"][path])
-    return np.atleast_1d(ctrl.base.get(path, spec.base.get(path, P.get_path(P.Params(), path))))
-
-
-def static_for(spec, ctrl) -> P.Static:
-    """A controller's compiled configuration, with the automatic settings decided over all its scenarios."""
-    drawn = tuple(spec.samples["ranges"]) if spec.samples else ()
-    return core.resolve_auto(static_of(spec, ctrl), lambda path: possible_values(spec, ctrl, path), drawn)
 
 
 def chunk_params(spec, ctrl, cols, size):

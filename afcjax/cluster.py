@@ -12,7 +12,8 @@ import jax
 import numpy as np
 
 from . import core
-from .chunks import chunk_frame, chunk_params, linear_chunk, linear_only, static_for, with_linear
+from .chunks import chunk_frame, chunk_params, linear_chunk, linear_only, with_linear
+from .sweepfile import static_for
 
 _EXES: dict = {}  # per worker process: (static, lanes) -> compiled executable
 

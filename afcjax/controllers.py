@@ -5,11 +5,13 @@ anti-windup) and anything it computes once per lane before the loop. Everything 
 from this table: the controller names a file accepts, which gains each configuration reads
 (the "does not read" warnings), the gains a tuner may move. model.py asks the table for a law's
 states and force and never branches on its name. A law with gains of its own declares them
-(`declares`, with their unit and range) and is added by `register` (docs/CONTRIBUTING.md).
+(`declares`, with their unit and range) and is added by `registry.register` (docs/CONTRIBUTING.md).
 """
 from __future__ import annotations
 
 from typing import Callable, NamedTuple
+
+from .lqi import gain as lqi_gain
 
 
 class Measured(NamedTuple):
@@ -54,23 +56,17 @@ def hook(p, m: Measured):
     return g.ka * g.kp * m.e + g.c_sky * m.de + g.c_gnd * m.vu
 
 
-def _lqi_gain(p, dtype):
-    from . import lqi as _lqi  # lqi reads params, which reads this table
-
-    return _lqi.gain(p, dtype)
-
-
 LAWS = {
     "pd": Law(pd, ("kp", "kd", "ka"), scaled=("kp", "kd")),
     "pid": Law(pid, ("kp", "kd", "ka", "ki", "antiwindup"), ("integ",), lambda p: p.gains.ka * p.gains.ki,
                scaled=("kp", "kd", "ki")),
-    "lqi": Law(lqi, ("q1", "q2", "q3", "q4", "q5", "ru", "antiwindup"), ("integ",), lambda p: -p.law_k[4], _lqi_gain),
+    "lqi": Law(lqi, ("q1", "q2", "q3", "q4", "q5", "ru", "antiwindup"), ("integ",), lambda p: -p.law_k[4], lqi_gain),
     "hook": Law(hook, ("kp", "ka", "c_sky", "c_gnd"), scaled=("kp",)),
 }
 STATES = ("integ",)  # the extra states model.py integrates for a law (int e dt)
 
 
-def _check(name: str, law: Law, known_gains) -> None:
+def check_law(name: str, law: Law, known_gains) -> None:
     if not callable(law.force):
         raise ValueError(f"law {name!r}: force must be a function (Params, Measured) -> F")
     unknown = [g for g in law.gains if g not in known_gains and g not in law.declares]
@@ -82,40 +78,3 @@ def _check(name: str, law: Law, known_gains) -> None:
         raise ValueError(f"law {name!r}: unknown states {', '.join(bad)}; model.py integrates {', '.join(STATES)}")
     if "integ" in law.states and law.integral_gain is None:
         raise ValueError(f"law {name!r} has an integral state and needs integral_gain (for anti-windup)")
-
-
-def register(name: str, law: Law) -> None:
-    """Add an outer law: it becomes a controller of its own and an `outer` for AFC, and the
-    gains it declares become parameters (params.rebuild regenerates every table)."""
-    from . import params
-
-    if name in LAWS or name in ("passive", "afc"):
-        raise ValueError(f"a law named {name!r} exists already")
-    _check(name, law, {f.name for f in params.dataclasses.fields(params.Gains)})
-    LAWS[name] = law
-    try:
-        params.rebuild()
-    except BaseException:
-        del LAWS[name]
-        params.rebuild()
-        raise
-    _forget_programs()
-
-
-def unregister(name: str) -> None:
-    """Remove a law added by `register` (and the gains it declared)."""
-    from . import params
-
-    del LAWS[name]
-    params.rebuild()
-    _forget_programs()
-
-
-def _forget_programs() -> None:
-    """Compiled programs are cached per static configuration (the law's name): a law registered
-    again under that name must not reuse the old one's."""
-    from . import core, parallel, trials
-
-    for cache in (core.compiled, parallel.sharded, trials.compiled):
-        cache.cache_clear()
-    trials._EXECUTABLES.clear()

@@ -11,7 +11,8 @@ import time
 import numpy as np
 
 from . import params as P, parallel
-from .chunks import chunk_params, static_for
+from .chunks import chunk_params
+from .sweepfile import static_for
 
 
 def _fmt_s(s: float) -> str:

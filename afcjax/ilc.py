@@ -27,7 +27,8 @@ import numpy as np
 import pandas as pd
 
 from . import core, io, metrics as M, params as P, parallel, plots, stamp, sweepfile, trials as T
-from .chunks import chunk_params, possible_values, static_for
+from .chunks import chunk_params
+from .sweepfile import possible_values, static_for
 
 MAP_METRICS = ("e_rms", "e_max_after_2s", "converged")
 
@@ -128,16 +129,9 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None, overwrite=False) -> pd
     run_s = time.perf_counter() - t_run - sum(compile_s.values())
     df = pd.concat(frames, ignore_index=True)
     summary = summarise(df)
-    io.atomic_write(out / "learning.parquet", lambda p: df.to_parquet(p, index=False))
+    io.atomic_write(out / "learning.parquet", lambda p: df.to_parquet(p, index=False, compression="zstd"))
     io.atomic_write(out / "summary.csv", lambda p: summary.to_csv(p, index=False, float_format="%.6g"))
-    fig = plots.learning_curves_figure(df, spec.name)
-    stamp.save_png(fig, out / "learning_curves.png", plots.learning_curves_figure, plots.file_command(spec))
-    plots.plt.close(fig)
-    if spec.axes and spec.plot["y"] is not None:
-        final = summary.assign(converged=summary.converged.astype(float))
-        for metric in MAP_METRICS:
-            own = spec if metric != "converged" else dataclasses.replace(spec, plot={**spec.plot, "threshold": None})
-            plots.save_heatmap(own, final, metric, out, title=f"{metric} after {J} trials")
+    draw(spec, df, summary, out)
     meta = dict(name=spec.name, file=spec.file, hash=spec.hash, parsed=spec.parsed, trials=J, scenarios=n,
                 start_time=t_start.isoformat(), wall_time_s=time.perf_counter() - wall0, compile_s=compile_s,
                 trials_per_s=lanes_trials / run_s if run_s > 0 else None, chunk_sizes={c.label: s for c, _, s, _ in plan},
@@ -146,6 +140,28 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None, overwrite=False) -> pd
     if lanes_trials or not (out / "meta.json").exists():  # a run that computed nothing keeps the timing it found
         io.atomic_json(out / "meta.json", meta)
     return df
+
+
+def draw(spec, df: pd.DataFrame, summary: pd.DataFrame, out: Path) -> None:
+    """learning_curves.png from the trials, and on a 2-axis grid the heatmaps after the last trial."""
+    fig = plots.learning_curves_figure(df, spec.name)
+    stamp.save_png(fig, out / "learning_curves.png", plots.learning_curves_figure, plots.file_command(spec))
+    plots.plt.close(fig)
+    if spec.axes and spec.plot["y"] is not None:
+        final = summary.assign(converged=summary.converged.astype(float))
+        for metric in MAP_METRICS:
+            own = spec if metric != "converged" else dataclasses.replace(spec, plot={**spec.plot, "threshold": None})
+            plots.save_heatmap(own, final, metric, out, title=f"{metric} after {spec.trials} trials")
+
+
+def redraw(spec, out: Path) -> list[Path]:
+    """The figures again from the committed learning.parquet and summary.csv in `out`: no simulation."""
+    start = time.time()
+    missing = [str(out / f) for f in ("learning.parquet", "summary.csv") if not (out / f).exists()]
+    if missing:
+        raise io.MissingData(f"{', '.join(missing)} missing: run `{plots.file_command(spec)}` first")
+    draw(spec, pd.read_parquet(out / "learning.parquet"), pd.read_csv(out / "summary.csv"), out)
+    return sorted(p for p in out.glob("*.png") if p.stat().st_mtime >= start - 1)
 
 
 STATE = ".ilc-state.json"  # which file and chunking the folder's finished chunks belong to
@@ -200,6 +216,8 @@ def main(argv=None):
                     "file resumes from its finished chunks; another file's are refused without this)")
     ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default: the file's chunk_size, "
                     f"else what fits {T.MEMORY_BUDGET / 2**30:g} GiB)")
+    ap.add_argument("--redraw", action="store_true", help="draw the figures again from the committed learning.parquet "
+                    "and summary.csv in the output folder, without simulating")
     args = ap.parse_args(argv)
 
     def load():
@@ -214,6 +232,8 @@ def main(argv=None):
     if loaded is None:
         return code
     spec, out = loaded
+    if args.redraw:
+        return io.redraw_command(redraw, spec, out)
     from .sweep import Refused
 
     try:

@@ -3,7 +3,8 @@
 Each integral is a quadrature row of the state, integrated with the physics by the same
 Dormand-Prince steps and left out of the error norm. model.layout gives each its own row (in
 blocks of 8), model.vector_field_inputs evaluates the integrands, metrics.compute reads the
-rows by name. A new integral metric is one entry here plus its formula in metrics.compute.
+rows by name. These are the shared integrands; a metric that needs one of its own declares it
+with the metric (metrics.Metric.integrals), and metrics.rebuild adds it here after these.
 """
 from __future__ import annotations
 
@@ -32,7 +33,7 @@ class Integral(NamedTuple):
 
 
 # Over the whole run [0, t_end].
-RUN = (
+BUILT_IN_RUN = (
     Integral("e2", lambda s: s.e**2),
     Integral("t_abs_e", lambda s: s.t * jnp.abs(s.e)),  # ITAE
     Integral("accel2", lambda s: s.a_s**2),
@@ -43,7 +44,7 @@ RUN = (
 )
 
 # Over the ride window [t_w, t_end] (model.ride_start); only with the ride states.
-RIDE = (
+BUILT_IN_RIDE = (
     Integral("aw2", lambda s: s.aw2),
     Integral("aw4", lambda s: s.aw2 * s.aw2),  # VDV
     Integral("accel2", lambda s: s.a_s**2),
@@ -55,5 +56,20 @@ RIDE = (
     Integral("travel2", lambda s: s.travel**2),
 )
 
-RUN_ROW = {i.name: k for k, i in enumerate(RUN)}
-RIDE_ROW = {i.name: k for k, i in enumerate(RIDE)}
+
+
+def rebuild(own: dict) -> None:
+    """RUN and RIDE, the quadrature rows in order, and their row indices: the built-in integrands,
+    then `own` ({"run" | "ride": integrals declared by metrics}) after them."""
+    global RUN, RIDE, RUN_ROW, RIDE_ROW
+    for window, built_in in (("run", BUILT_IN_RUN), ("ride", BUILT_IN_RIDE)):
+        names = [i.name for i in built_in + tuple(own.get(window, ()))]
+        if len(set(names)) < len(names):
+            raise ValueError(f"two {window} integrals share a name: {sorted(n for n in set(names) if names.count(n) > 1)}")
+    RUN = BUILT_IN_RUN + tuple(own.get("run", ()))
+    RIDE = BUILT_IN_RIDE + tuple(own.get("ride", ()))
+    RUN_ROW = {i.name: k for k, i in enumerate(RUN)}
+    RIDE_ROW = {i.name: k for k, i in enumerate(RIDE)}
+
+
+rebuild({})

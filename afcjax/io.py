@@ -7,12 +7,29 @@ import math
 import os
 import re
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
 import yaml
 
 from . import params as P
+
+
+class MissingData(FileNotFoundError):
+    """A redraw (`--redraw`, python -m afcjax.figures) found no data to draw from: the message
+    names the file and the command that writes it."""
+
+
+def redraw_command(redraw, *args) -> int:
+    """A command's --redraw: run its redraw, print each figure written, or exit 2 naming the missing data."""
+    try:
+        for path in redraw(*args):
+            print(f"-> {path} (redrawn)")
+    except MissingData as e:
+        print(f"error: --redraw: {e}", file=sys.stderr)
+        return 2
+    return 0
 
 
 class FileError(ValueError):

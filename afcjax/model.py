@@ -415,8 +415,8 @@ def observe(static: Static):
 def extreme_names(static: Static) -> tuple:
     """The outputs whose running max over the save grid the metrics need. Only these are
     evaluated per grid point in a sweep (the rest of OBS only for trajectories): the grid
-    points are most of the recording cost (benchmarks/NOTES.md). At most 8, which XLA CPU
-    fuses into one kernel with their arithmetic."""
+    points are most of the recording cost (benchmarks/NOTES.md). Six to nine (AFC with ride
+    metrics), which XLA CPU fuses into one kernel with their arithmetic."""
     names = ("zs", "zs_neg", "accel_abs", "fa_abs", "e_abs_after_2s", "travel_abs")
     names += ("ride_travel_abs",) if ride_on(static) else ()
     return names + (("mhat", "mhat_neg") if static.controller == "afc" else ())

@@ -7,8 +7,6 @@ import jax.numpy as jnp
 from . import core, dopri, params as P
 
 AGGREGATES = ("mean", "smoothmax", "cvar")
-WEIGHTABLE = ("itae", "e_rms", "e_ss", "accel_rms", "fa_rms", "tyre_load_rms", "travel_max", "fa_peak",
-              "e_max_after_2s", "accel_peak")
 FAILED_COST = 1e3  # cost of a scenario that diverged or hit max_steps (constant: no gradient)
 
 

@@ -73,14 +73,12 @@ def metrics_markdown() -> str:
     """docs/METRICS.md: every result column's unit, meaning and how its values read, from metrics.DECLARED."""
     from . import metrics as M
 
-    groups = [("simulated, whole run", [k for k in M.METRICS if k not in M.RIDE_METRICS + M.LINEAR_METRICS]),
-              ("simulated, ride window (docs/MODEL.md 8.2)", list(M.RIDE_METRICS)),
-              ("linear analysis, no integration (8.5)", [k for k in M.LINEAR_METRICS if k not in M.SPECTRAL_METRICS
-                                                         + M.ENVELOPE_METRICS]),
-              ("spectral and envelope, no integration (9.1-9.2)", list(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS)),
-              ("a trade-off front's spectral limits (9.4; front.csv, not sweep columns)", list(M.FRONT_LIMITS)),
-              ("bookkeeping and learning", [k for k in M.DECLARED if k not in M.METRICS + M.LINEAR_METRICS
-                                            + M.FRONT_LIMITS])]
+    of = lambda *sources: [k for k, m in M.DECLARED.items() if m.source in sources]  # noqa: E731
+    groups = [("simulated, whole run", of("run")), ("simulated, ride window (docs/MODEL.md 8.2)", of("ride")),
+              ("linear analysis, no integration (8.5)", of("linear")),
+              ("spectral and envelope, no integration (9.1-9.2)", of("spectral", "envelope")),
+              ("a trade-off front's spectral limits (9.4; front.csv, not sweep columns)", of("limit")),
+              ("bookkeeping and learning", of("learning", "solver"))]
     assert sorted(k for _, g in groups for k in g) == sorted(M.DECLARED), "every declared column in one group"
     reads = {"magnitude": ">= 0", "signed": "either sign", "fraction": "0 to 1", "state": "a label or a flag"}
     head = ("# Metric reference\n\nGenerated from `metrics.DECLARED` in `afcjax/metrics.py` by "

@@ -20,12 +20,12 @@ import numpy as np
 from typing import NamedTuple
 
 from .controllers import LAWS
+from .roads import ROADS as PROFILES
 from .sensors import read_channels
 from .declare import FINITE, NONNEGATIVE, POSITIVE, SWITCH, UNIT_INTERVAL, Rule, Spec, above, group, integer, param
 
 LOOPS = ("filtered", "ideal", "sampled")
 MASS_LAWS = ("fixed", "ilc", "ilc-trial")  # ilc-trial: afcjax.ilc only (docs/MODEL.md 8.6)
-ROADS = ("bump_hole", "step", "half_cosine", "flat", "iso8608", "sine")
 SPECTRAL_ROADS = ("band", "rational")  # the road models of the spectral metrics (docs/MODEL.md 9.1)
 ROAD_CLASSES = "ABCDEFGH"  # ISO 8608 classes; G_d(n0) geometric means 16e-6 * 4**k m^3 (FIELD_NOTES.md)
 SEED_LIMIT = 2**24  # seeds are exact integers in float32 below this
@@ -40,7 +40,6 @@ _TRIAL = {"controller": ("afc",), "mass": ("ilc-trial",)}
 _LEARNING = {"controller": ("afc",), "mass": ("ilc", "ilc-trial")}  # the clamp
 _SAMPLED = {"controller": ("afc",), "loop": ("sampled",)}
 _CONTINUOUS = ({"driven": (True,), "controller_is_afc": (False,)}, {"controller": ("afc",), "loop": ("filtered",)})
-_ISO = {"road": ("iso8608",)}
 _RIDE = {"ride": (True,)}
 
 
@@ -77,32 +76,28 @@ class Harmonic:
     onset: float = param(0.0, "s", NONNEGATIVE, "when it starts")
 
 
-_BUMPS = {"road": ("bump_hole", "half_cosine")}
-
-
 @_pytree
 class Road:
-    height: float = param(0.08, "m", FINITE, "bump peak (bump_hole, half_cosine), step height, or sine amplitude",
-                          reads={"road": ("bump_hole", "half_cosine", "step", "sine")})
-    onset: float = param(5.0, "s", NONNEGATIVE, "when the road starts",
-                         reads=({"road": ("bump_hole", "half_cosine", "step", "iso8608", "sine")}, _RIDE))
-    duration: float = param(4.0, "s", POSITIVE, "one period of the bump", reads=_BUMPS)
+    """Which road reads which field is declared by the road (roads.ROADS); `reads` here adds
+    the other readers (the ride window starts at onset + fade)."""
+    height: float = param(0.08, "m", FINITE, "bump peak (bump_hole, half_cosine), step height, or sine amplitude")
+    onset: float = param(5.0, "s", NONNEGATIVE, "when the road starts", reads=_RIDE)
+    duration: float = param(4.0, "s", POSITIVE, "one period of the bump")
     # iso8608 (docs/MODEL.md section 8.1): G_d(n) = gd0 (n / 0.1)^-waviness, n in cycles/m
     gd0: float = param(256e-6, "m^3", NONNEGATIVE, "G_d(n0) of the ISO 8608 road; class C's geometric mean")
     waviness: float = param(2.0, "1", POSITIVE, "the PSD's slope w")
     speed: float = param(20.0, "m/s", POSITIVE, "driving speed")
     seed: float = param(0.0, "1", SEED, "one seed is one spatial road (exact in float32)")
     fade: float = param(1.0, "s", NONNEGATIVE, "raised-cosine fade-in after the onset; also starts the ride window",
-                        reads=(_ISO, _RIDE))
-    freq: float = param(1.0, "Hz", POSITIVE, "sine road: z_r = height sin(2 pi freq (t - onset)) from the onset",
-                        reads={"road": ("sine",)})
+                        reads=_RIDE)
+    freq: float = param(1.0, "Hz", POSITIVE, "sine road: z_r = height sin(2 pi freq (t - onset)) from the onset")
 
 
 @_pytree
 class Disturbance:
     constant: Constant = group(Constant)
     harmonic: Harmonic = group(Harmonic, linear=False)
-    road: Road = group(Road, reads=_ISO, linear=False)  # gd0, waviness, speed, seed (and class)
+    road: Road = group(Road, linear=False)  # who reads each field: the roads that declare it (roads.ROADS)
 
 
 @_pytree
@@ -443,11 +438,20 @@ def _noisy(static: Static) -> bool:
 
 def ride_on(static: Static) -> bool:
     """Are the ride metrics (Wk states, windowed quadratures) computed? Default: on the iso8608 road."""
-    return static.road == "iso8608" if static.ride is None else bool(static.ride)
+    return PROFILES[static.road].ride if static.ride is None else bool(static.ride)
 
 
 # The spectral and envelope metrics (docs/MODEL.md 9.1-9.2) also read the ISO road's parameters.
 SPECTRAL_READS = ("disturbance.road.gd0", "disturbance.road.waviness", "disturbance.road.speed", "disturbance.road.class")
+
+
+_ROAD_FIELDS = "disturbance.road."
+
+
+def _road_reads(name: str, also):
+    """A road field is read by the roads that declare it (roads.ROADS) and by `also` (its own reads)."""
+    by_road = {"road": tuple(r for r, profile in PROFILES.items() if name in profile.reads)}
+    return (by_road, *(also if isinstance(also, tuple) else (also,))) if also is not None else by_road
 
 
 def _law_reads(name: str):
@@ -566,7 +570,7 @@ _DECLARED_GAINS = Gains
 
 
 def _gains_class(extra: dict):
-    """Gains with the fields a registered law declares (controllers.register) after the built-in ones."""
+    """Gains with the fields a registered law declares (registry.register) after the built-in ones."""
     if not extra:
         return _DECLARED_GAINS
     fields_ = [(f.name, f.default, f.metadata) for f in dataclasses.fields(_DECLARED_GAINS)]
@@ -583,8 +587,8 @@ def tunable_gains() -> tuple:
 
 def rebuild() -> None:
     """Generate the tables (paths, units, rules, the use table, controller names) from the
-    declarations above and controllers.LAWS; run at import and by controllers.register."""
-    global Gains, PATHS, SPECS, UNITS, USES, LINEAR_UNREAD, CONTROLLERS, OUTERS
+    declarations above and controllers.LAWS; run at import and by registry.register."""
+    global Gains, PATHS, SPECS, UNITS, USES, LINEAR_UNREAD, CONTROLLERS, OUTERS, ROADS
     extra = {}
     for law in LAWS.values():
         for name, f in law.declares.items():
@@ -608,11 +612,14 @@ def rebuild() -> None:
             reads = _law_reads(path.partition(".")[2])
             if not reads["law"]:
                 raise ValueError(f"{path} has no `reads` and no law lists it among its gains: nothing would read it")
+        if path.startswith(_ROAD_FIELDS):
+            reads = _road_reads(path.removeprefix(_ROAD_FIELDS), reads)
         if reads is not None:
             USES[path] = reads
     LINEAR_UNREAD = tuple(p for p, s in decl.items() if not s.linear)
     OUTERS = tuple(LAWS)  # the laws AFC may wrap (Static.outer); each is also a controller of its own
     CONTROLLERS = ("passive", *LAWS, "afc")
+    ROADS = tuple(PROFILES)
 
 
 rebuild()

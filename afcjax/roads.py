@@ -1,17 +1,19 @@
 """Road height and external forces as deterministic functions of t (MODEL.md section 2).
 
-Each returns its breakpoints too: the integrator never steps across one.
+Each returns its breakpoints too: the integrator never steps across one. Every road is one
+Profile in ROADS. params imports this module (the road names and who reads each road field come
+from ROADS), so nothing here imports params: `road` is a lane's params.Road and `dist` its
+params.Disturbance, read by attribute.
 """
 from __future__ import annotations
 
 import functools
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .params import Disturbance, Road
 from .trig import cos2pi, line_sum, sin2pi
 
 # ISO 8608 realisation (docs/MODEL.md section 8.1). The band [N_MAX / 2**BANDS, N_MAX] cycles/m
@@ -167,6 +169,13 @@ def hermite(z, d, s):
                       -15 * dz + 8 * d0 + 7 * d1 + (3 * s0 - 2 * s1) / 2, 6 * dz - 3 * d0 - 3 * d1 - (s0 - s1) / 2], axis=-1)
 
 
+class _Lines(NamedTuple):
+    """The three fields of params.Road that iso_lines reads, for the tabulated roads."""
+    seed: object
+    gd0: object
+    waviness: object
+
+
 def iso_table(road, m: int, shape: tuple) -> RoadTable:
     """Tabulate the lanes' distinct (seed, waviness) roads: at most shape[0] of them (a static
     bound decided over the batch, core.resolve_auto) on shape[1] cells of table_spacing(). Built in
@@ -176,7 +185,7 @@ def iso_table(road, m: int, shape: tuple) -> RoadTable:
     w_keys, w_index = jnp.unique(jnp.atleast_1d(road.waviness), size=keys, return_inverse=True)
     combined = w_index.reshape(seed.shape) * _KEY_SEED + seed
     unique, key = jnp.unique(combined, size=keys, return_inverse=True)
-    tabulated = Road(seed=(unique % _KEY_SEED).astype(jnp.float64), gd0=jnp.ones(keys, jnp.float64),
+    tabulated = _Lines(seed=(unique % _KEY_SEED).astype(jnp.float64), gd0=jnp.ones(keys, jnp.float64),
                      waviness=w_keys[unique // _KEY_SEED].astype(jnp.float64))  # iso_lines reads these three
     n, a, phase = (v.reshape(m * BANDS, keys) for v in iso_lines(tabulated, m))
     h = table_spacing()
@@ -205,39 +214,84 @@ def table_error_bound(road, m: int):
     return table_spacing() ** 6 / 46080 * jnp.sum(a * (2 * np.pi * n) ** 6, axis=(0, 1))
 
 
-def road_height(kind: str, road, t, lines=None, m: int = 0):
-    """z_r(t), m. `lines`: for the iso8608 road, iso_table(...) or iso_coefficients(road, m)."""
-    if kind == "iso8608":
-        if isinstance(lines, RoadTable):
-            return table_height(road, lines, t)
-        return iso_height(road, lines, m, t)
+def _iso8608(road, t, lines, m):
+    if isinstance(lines, RoadTable):
+        return table_height(road, lines, t)
+    return iso_height(road, lines, m, t)
+
+
+def _bump_hole(road, t, lines, m):
     s = (t - road.onset) / road.duration
-    inside = (s >= 0) & (s <= 1)
-    if kind == "bump_hole":
-        return jnp.where(inside, road.height * sin2pi(s), 0.0)
-    if kind == "half_cosine":
-        return jnp.where(inside, 0.5 * road.height * (1 - cos2pi(s)), 0.0)
-    if kind == "step":
-        return jnp.where(t >= road.onset, road.height, 0.0)
-    if kind == "sine":  # for steady-state checks of the frequency responses (afcjax.linear)
-        return jnp.where(t >= road.onset, road.height * sin2pi(road.freq * (t - road.onset)), 0.0)
-    if kind == "flat":
-        return jnp.zeros_like(t)
-    raise ValueError(f"unknown road {kind!r}")
+    return jnp.where((s >= 0) & (s <= 1), road.height * sin2pi(s), 0.0)
 
 
-def road_breakpoints(kind: str, road):
+def _half_cosine(road, t, lines, m):
+    s = (t - road.onset) / road.duration
+    return jnp.where((s >= 0) & (s <= 1), 0.5 * road.height * (1 - cos2pi(s)), 0.0)
+
+
+def _step(road, t, lines, m):
+    return jnp.where(t >= road.onset, road.height, 0.0)
+
+
+def _sine(road, t, lines, m):  # for steady-state checks of the frequency responses (afcjax.linear)
+    return jnp.where(t >= road.onset, road.height * sin2pi(road.freq * (t - road.onset)), 0.0)
+
+
+def _flat(road, t, lines, m):
+    return jnp.zeros_like(t)
+
+
+def _over_the_bump(road):
+    return [road.onset, road.onset + road.duration]
+
+
+def _from_the_onset(road):
+    return [road.onset, jnp.full_like(road.onset, jnp.inf)]
+
+
+def _over_the_fade(road):
+    return [road.onset, road.onset + road.fade]
+
+
+def _never(road):
     inf = jnp.full_like(road.onset, jnp.inf)
-    if kind in ("bump_hole", "half_cosine"):
-        return [road.onset, road.onset + road.duration]
-    if kind in ("step", "sine"):
-        return [road.onset, inf]
-    if kind == "iso8608":
-        return [road.onset, road.onset + road.fade]
     return [inf, inf]
 
 
-def external_force(dist: Disturbance, t):
+class Profile(NamedTuple):
+    """A road, declared once: `model.road` accepts its name, params generates its fields' "does not
+    read" warnings from `reads`, and model.py calls `height` without branching on the name."""
+    height: Callable  # (road, t, lines, m) -> z_r, m; road: a lane's params.Road; lines, m: the ISO realisation
+    breakpoints: Callable  # (road) -> [t_a, t_b]: kinks the integrator never steps across (inf: none)
+    reads: tuple  # the disturbance.road.* fields it reads
+    ride: bool = False  # the ride metrics are on by default (model.ride: auto)
+    words: str = ""
+
+
+ROADS = {
+    "bump_hole": Profile(_bump_hole, _over_the_bump, ("height", "onset", "duration"), words="the paper's bump and hole"),
+    "step": Profile(_step, _from_the_onset, ("height", "onset"), words="a step of `height` at the onset"),
+    "half_cosine": Profile(_half_cosine, _over_the_bump, ("height", "onset", "duration"), words="one raised-cosine bump"),
+    "flat": Profile(_flat, _never, (), words="no road input"),
+    "iso8608": Profile(_iso8608, _over_the_fade, ("onset", "gd0", "waviness", "speed", "seed", "fade"), ride=True,
+                       words="an ISO 8608 random road (docs/MODEL.md 8.1)"),
+    "sine": Profile(_sine, _from_the_onset, ("height", "onset", "freq"), words="a sine from the onset"),
+}
+
+
+def road_height(kind: str, road, t, lines=None, m: int = 0):
+    """z_r(t), m. `lines`: for the iso8608 road, iso_table(...) or iso_coefficients(road, m)."""
+    if kind not in ROADS:
+        raise ValueError(f"unknown road {kind!r}; known: {', '.join(ROADS)}")
+    return ROADS[kind].height(road, t, lines, m)
+
+
+def road_breakpoints(kind: str, road):
+    return ROADS[kind].breakpoints(road)
+
+
+def external_force(dist, t):
     """F_d(t), N, positive downward on the body (payload weight excluded)."""
     c, h = dist.constant, dist.harmonic
     fc = c.on * c.force * (t >= c.onset)
@@ -245,7 +299,7 @@ def external_force(dist: Disturbance, t):
     return fc + fh
 
 
-def breakpoints(kind: str, dist: Disturbance, t_end: float, extra=()):
+def breakpoints(kind: str, dist, t_end: float, extra=()):
     """Per-lane breakpoints: force onsets, road kinks, the start of the e_ss window and `extra`
     (the ride window's start: a windowed integrand switches on there)."""
     bps = [dist.constant.onset, dist.harmonic.onset, *road_breakpoints(kind, dist.road), *extra]

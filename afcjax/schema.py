@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 from . import frontfile, metrics as M, params as P, sweepfile, tunefile
-from .objective import AGGREGATES, WEIGHTABLE
+from .objective import AGGREGATES
 from .tunefile import OPTIMIZERS
 
 NUMBER = {"type": "number"}
@@ -147,7 +147,7 @@ def tune_schema() -> dict:
     gain = _closed({"init": NUMBER, "bounds": {"type": "array", "items": NUMBER, "minItems": 2, "maxItems": 2},
                     "scale": _choice(frontfile.SCALES)})
     assert tuple(gain["properties"])[:2] == tunefile.GAIN_KEYS and tuple(gain["properties"]) == frontfile.KNOB_KEYS
-    objective = _closed({"weights": _closed({m: {"type": "number", "minimum": 0} for m in WEIGHTABLE}),
+    objective = _closed({"weights": _closed({m: {"type": "number", "minimum": 0} for m in M.WEIGHTABLE}),
                          "limits": _closed({m: {"type": "number", "exclusiveMinimum": 0} for m in tunefile.OBJECTIVE_LIMITS}),
                          "penalty": NUMBER, "aggregate": _choice(AGGREGATES),
                          "temperature": {"type": "number", "exclusiveMinimum": 0},

@@ -21,7 +21,8 @@ import numpy as np
 import pandas as pd
 
 from . import cluster, core, dryrun, io, metrics as M, params as P, parallel, plots, reduce, stamp, sweepfile
-from .chunks import chunk_frame, chunk_params, linear_chunk, linear_only, static_for, with_linear
+from .chunks import chunk_frame, chunk_params, linear_chunk, linear_only, with_linear
+from .sweepfile import static_for
 
 STATE = ".sweep-state.json"  # what the chunks in this folder were computed from
 
@@ -200,8 +201,10 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     if red.cells is not None:
         io.atomic_write(out / "cells.csv", lambda p: red.cells.to_csv(p, index=False, float_format="%.6g"))
     if spec.plot["x"] is not None:  # no axis (one scenario, or samples only): no map to draw
-        for metric in spec.metrics:
-            plots.save_heatmap(spec, red.plot_frame, metric, out, positive=red.positive[metric])
+        frame = red.plot_frame.copy()
+        frame.attrs = {**red.plot_frame.attrs, "positive": red.positive}  # kept in the Parquet file
+        io.atomic_write(out / MAPS, lambda p: frame.to_parquet(p, index=False, compression="zstd"))
+        draw_maps(spec, frame, out)
     if spec.trajectories["scenarios"] or spec.trajectories["worst"]:
         save_trajectories(spec, red.picks, out)
     if failed:
@@ -244,14 +247,45 @@ def save_trajectories(spec, picks, out):
     if not frames:
         return None
     tr = pd.concat(frames, ignore_index=True)
-    io.atomic_write(out / "trajectories.parquet", lambda p: tr.to_parquet(p, index=False))
+    io.atomic_write(out / "trajectories.parquet", lambda p: tr.to_parquet(p, index=False, compression="zstd"))
+    draw_trajectories(spec, tr, out)
+    return tr
+
+
+MAPS = "heatmap.parquet"  # what the maps draw (reduce.sweep's plot frame), committed so they redraw
+
+
+def draw_maps(spec, frame, out):
+    """One heatmap (or scatter) per metric of the file, from reduce.sweep's plot frame."""
+    for metric in spec.metrics:
+        plots.save_heatmap(spec, frame, metric, out, positive=frame.attrs["positive"][metric])
+
+
+def draw_trajectories(spec, tr, out):
     picked = sorted(set(tr.scenario))
     values = spec.space.at(picked)
     labels = {i: plots.scenario_label({k: v[j] for k, v in values.items()}) for j, i in enumerate(picked)}
     fig = plots.trajectories_figure(tr, labels)
     stamp.save_png(fig, out / "trajectories.png", plots.trajectories_figure, plots.file_command(spec))
     plots.plt.close(fig)
-    return tr
+
+
+def redraw(spec, out: Path) -> list[Path]:
+    """Draw the sweep's figures again from what it committed in `out` (heatmap.parquet,
+    trajectories.parquet): no simulation. Returns the PNGs written."""
+    import time
+
+    start = time.time()
+    maps, traj = out / MAPS, out / "trajectories.parquet"
+    wants = [(maps, spec.plot["x"] is not None), (traj, bool(spec.trajectories["scenarios"] or spec.trajectories["worst"]))]
+    missing = [str(f) for f, wanted in wants if wanted and not f.exists()]
+    if missing:
+        raise io.MissingData(f"{', '.join(missing)} missing: run `{plots.file_command(spec)}` first")
+    if wants[0][1]:
+        draw_maps(spec, pd.read_parquet(maps), out)
+    if wants[1][1]:
+        draw_trajectories(spec, pd.read_parquet(traj), out)
+    return sorted(p for p in out.glob("*.png") if p.stat().st_mtime >= start - 1)
 
 
 def assemble(out, paths):
@@ -322,6 +356,8 @@ def main(argv=None, hooks=None):
                     "short calibration; write nothing")
     ap.add_argument("--force", action="store_true",
                     help=f"run a sweep of more than {sweepfile.MAX_ROWS:,} rows (scenarios x controllers)")
+    ap.add_argument("--redraw", action="store_true", help="draw the figures again from the committed heatmap.parquet "
+                    "and trajectories.parquet in the output folder, without simulating (python -m afcjax.figures: all)")
     args = ap.parse_args(argv)
     if args.list_params:
         from . import paramdoc
@@ -346,6 +382,8 @@ def main(argv=None, hooks=None):
         spec = sweepfile.load(args.file, force=args.force)
         out = args.out or Path("results") / spec.name
         io.check_out(out)
+        if args.redraw:
+            return io.redraw_command(redraw, spec, out)
         if args.dry_run:
             size = chunk_size_for(spec, args.chunk_size)
             print("\n".join(dryrun.describe(spec, size)), flush=True)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import checks, metrics as M, params as P
+from . import checks, core, metrics as M, params as P
 from .io import Doc, check_keys, flatten, label_index, number, refuse_two_ways, type_name
 from .scenarios import Space
 
@@ -458,8 +458,6 @@ def load(path, *, force=False, kind="sweep") -> SweepSpec:
         if broken:
             raise doc.error(broken.key, broken.message)
     spectral = set(mets) & set(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS)
-    from .chunks import possible_values, static_for  # the automatic flags decided, as the run will
-
     if spec.plot["capacity"] and any(not np.all(np.isfinite(possible_values(spec, c, "actuator.f_max")))
                                      for c in controllers if c.controller != "passive"):
         raise doc.error("plot.capacity", "draws F* = F_max, but actuator.f_max is not set (inf: no saturation) for "
@@ -513,3 +511,25 @@ def _check_size(doc, space, n_ctrl, force):
                         f"{{n: ..., ranges: ...}} to draw fewer scenarios, or a coarser grid, or pass --force")
     if rows >= 2**62:
         raise doc.error("axes", f"{space.n:.3g} scenarios cannot be numbered; use a coarser grid")
+
+
+def possible_values(spec, ctrl, path) -> np.ndarray:
+    """Every value `path` takes in the sweep (a drawn parameter: the ends of its range); a path set
+    by a derived axis (actuator.tau from actuator.bandwidth) takes the values that axis gives it."""
+    for d, (target, _, reads, _spec) in P.DERIVED.items():
+        swept = d in spec.axes or (spec.samples and d in spec.samples["ranges"])
+        if target == path and swept:
+            inputs = {r: possible_values(spec, ctrl, r).reshape(-1, 1) for r in reads}
+            values = P.resolve_derived({d: possible_values(spec, ctrl, d).reshape(1, -1), **inputs})[path]
+            return np.asarray(values, float).reshape(-1)
+    if path in spec.axes:
+        return np.asarray(spec.axes[path])
+    if spec.samples and path in spec.samples["ranges"]:
+        return np.asarray(spec.samples["ranges"][path])
+    return np.atleast_1d(ctrl.base.get(path, spec.base.get(path, P.get_path(P.Params(), path))))
+
+
+def static_for(spec, ctrl) -> P.Static:
+    """A controller's compiled configuration, with the automatic settings decided over all its scenarios."""
+    drawn = tuple(spec.samples["ranges"]) if spec.samples else ()
+    return core.resolve_auto(static_of(spec, ctrl), lambda path: possible_values(spec, ctrl, path), drawn)

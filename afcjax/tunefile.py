@@ -3,10 +3,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import checks, frontfile, params as P
+from . import checks, frontfile, metrics as M, params as P
 from .controllers import LAWS
 from .io import check_keys, number
-from .objective import AGGREGATES, WEIGHTABLE
+from .objective import AGGREGATES
 from .scenarios import Space
 from .sweepfile import _axis, _choice, _model, _samples, afc_only, header
 
@@ -84,10 +84,10 @@ def _objective(doc, o):
     check_keys(doc, o, OBJECTIVE_KEYS, "objective")
     w = o.get("weights", {"itae": 1.0})
     if not isinstance(w, dict) or not w:
-        raise doc.error("objective.weights", f"must map metrics ({', '.join(WEIGHTABLE)}) to weights")
+        raise doc.error("objective.weights", f"must map metrics ({', '.join(M.WEIGHTABLE)}) to weights")
     weights = {}
     for m, v in w.items():
-        _choice(doc, f"objective.weights.{m}", m, WEIGHTABLE)
+        _choice(doc, f"objective.weights.{m}", m, M.WEIGHTABLE)
         weights[m] = float(number(doc, f"objective.weights.{m}", v))
         if weights[m] < 0:
             raise doc.error(f"objective.weights.{m}", "must be >= 0")

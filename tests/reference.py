@@ -53,6 +53,8 @@ def outer_force(p, law, x):
 
 
 def road(p, t):
+    if callable(p["road"]):  # a road written out by a test (z_r(t); pieces end at tb and tb + Tb)
+        return float(p["road"](t))
     if p["road"] == "iso":  # the sum of sines written out, with the raised-cosine fade-in
         if t < p["tb"]:
             return 0.0

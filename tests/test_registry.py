@@ -8,7 +8,7 @@ import jax
 import numpy as np
 import pytest
 
-from afcjax import controllers, core, declare, params as P, plots, sweepfile, tunefile
+from afcjax import controllers, core, declare, params as P, plots, registry, sweepfile, tunefile
 from afcjax.objective import make_objective, value_and_grad
 
 
@@ -27,9 +27,9 @@ SHORT = {"disturbance.road.onset": 0.5, "disturbance.road.duration": 1.0, "solve
 
 @pytest.fixture
 def law():  # per test: the other tests of this module see the built-in laws only
-    controllers.register("pd_body", LAW)
+    registry.register("pd_body", LAW)
     yield "pd_body"
-    controllers.unregister("pd_body")
+    registry.unregister("pd_body")
     assert "gains.c_body" not in P.PATHS and "pd_body" not in P.CONTROLLERS
 
 
@@ -120,29 +120,29 @@ def test_tables_are_generated_from_the_declarations():
 
 def test_register_refuses_a_name_or_gain_that_exists():
     with pytest.raises(ValueError, match="exists already"):
-        controllers.register("pd", LAW)
+        registry.register("pd", LAW)
     clash = LAW._replace(gains=("kp", "kd", "ka"), declares={"kp": declare.param(1.0, "1")})
     with pytest.raises(ValueError, match="exist already: kp"):
-        controllers.register("other", clash)
+        registry.register("other", clash)
     assert "other" not in P.CONTROLLERS and "other" not in controllers.LAWS
     for bad, match in ((LAW._replace(gains=("kp", "typo")), "no one declares: typo"),
                        (LAW._replace(states=("xstate",)), "unknown states xstate"),
                        (LAW._replace(states=("integ",)), "needs integral_gain"),
                        (LAW._replace(declares={"c_body": dataclasses.field(default=1.0)}), "declare.param")):
         with pytest.raises(ValueError, match=match):
-            controllers.register("other", bad)
+            registry.register("other", bad)
         assert "other" not in controllers.LAWS and "gains.c_body" not in P.PATHS  # rolled back
 
 
 def test_two_laws_may_not_declare_one_gain_differently():
-    controllers.register("first", LAW)
+    registry.register("first", LAW)
     try:
         other = LAW._replace(declares={"c_body": declare.param(1.0, "N s/m", declare.FINITE)})
         with pytest.raises(ValueError, match="declare it once"):
-            controllers.register("second", other)
+            registry.register("second", other)
         assert P.UNITS["gains.c_body"] == "N s/m" and P.Gains.c_body == 400.0 and "second" not in controllers.LAWS
     finally:
-        controllers.unregister("first")
+        registry.unregister("first")
 
 
 def test_parameter_reference_is_current():

@@ -473,9 +473,9 @@ def test_a_derived_axis_turns_on_what_its_target_needs(tmp_path):
     f = tmp_path / "bw.yaml"
     f.write_text("name: bw\ncontrollers: [pid]\naxes:\n  actuator.bandwidth: {values: [5, 50]}\n")
     spec = sweepfile.load(f)
-    static = chunks.static_for(spec, spec.controllers[0])
+    static = sweepfile.static_for(spec, spec.controllers[0])
     assert static.lag is True
-    np.testing.assert_allclose(chunks.possible_values(spec, spec.controllers[0], "actuator.tau"),
+    np.testing.assert_allclose(sweepfile.possible_values(spec, spec.controllers[0], "actuator.tau"),
                                1 / (2 * np.pi * np.array([5.0, 50.0])))
 
 

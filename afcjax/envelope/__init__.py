@@ -27,7 +27,7 @@ import jax.numpy as jnp
 import numpy as np
 import pandas as pd
 
-from . import core, lqi, lyapunov, params as P, spectral
+from .. import core, lqi, lyapunov, params as P, spectral
 
 EPS = 1e-3  # weight of E[z_s''^2] in the a_w problem: a_w* within about 0.5% of its eps -> 0 limit
 STATES = ("travel", "zs_dot", "tyre_deflection", "zu_dot", "road_1", "road_2")
@@ -240,11 +240,3 @@ def _slice_compiled(iterations: int, aw: bool):
             return s + jnp.clip(jnp.where(jnp.isfinite(dx), dx, 0.0), -MAX_LOG_STEP, MAX_LOG_STEP)
         return jnp.exp(jax.lax.fori_loop(0, iterations, step, jnp.log(1e3)))
     return core.jit(jax.vmap(one))
-
-
-if __name__ == "__main__":  # python -m afcjax.envelope: the figure and its CSV
-    import sys
-
-    from . import envelope_report
-
-    sys.exit(envelope_report.main())

@@ -21,11 +21,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import core, model, params as P
+from .. import core, model, params as P
 
 INPUTS = ("zr", "fd")  # road height (m), external force on the body (N, downward)
 OUTPUTS = ("zs", "accel", "travel", "tyre_force", "fa")  # m, m/s^2, m (z_s - z_u), N (k_t (z_u - z_r)), N
-from .metrics import LINEAR_METRICS  # noqa: E402  (max_real_pole, min_damping, wheel_hop_damping, spectral_radius, growth_rate)
+from ..metrics import LINEAR_METRICS  # noqa: E402  (max_real_pole, min_damping, wheel_hop_damping, spectral_radius, growth_rate)
 HELD = ("hold", "pending")  # rows that change only at sample instants
 GROUPS = {"zs": "body", "vs": "body", "zu": "wheel hop", "vu": "wheel hop", "q": "filter", "fa": "actuator lag",
           "integ": "integrator", "hold": "held force", "pending": "held force"}
@@ -231,11 +231,3 @@ def analyse(controller: str = "afc", *, loop: str = "filtered", mass: str = "ilc
     static, p, _ = core.configure(P.Static(controller, loop, mass, outer=outer), overrides)
     lin = linearise(static, p)
     return lin, metrics(lin)
-
-
-if __name__ == "__main__":  # python -m afcjax.linear [FILE | --controller ...]: the report
-    import sys
-
-    from . import linear_report
-
-    sys.exit(linear_report.main())
