@@ -1,4 +1,4 @@
-"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare | linear | ilc FILE | envelope | fronts."""
+"""The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare | linear | ilc FILE | envelope | fronts | figures."""
 from __future__ import annotations
 
 import sys
@@ -13,6 +13,7 @@ COMMANDS = {
     "ilc": ("afcjax.ilc", "learning over trials (mass ilc-trial): learning curves, convergence maps"),
     "envelope": ("afcjax.envelope_report", "the LQ envelope against every controller (comfort vs road holding)"),
     "fronts": ("afcjax.front_study", "every shipped trade-off front (tune sweeps/front_*.yaml) against the envelope"),
+    "figures": ("afcjax.figures", "every committed figure drawn again from its committed data (no simulation)"),
 }
 
 

@@ -60,6 +60,12 @@ DEFAULT = ["sweeps/tune_pd_common.yaml", "sweeps/tune_pid.yaml", "sweeps/tune_lq
            "sweeps/tune_afc_pid.yaml"]
 
 
+def redraw(out: Path) -> list[Path]:
+    """tuned_vs_tuned.png again from the tuned_vs_tuned.csv in `out`: nothing is run."""
+    draw(pd.read_csv(io.need(out / "tuned_vs_tuned.csv", "python -m afcjax.compare")), out)
+    return [out / "tuned_vs_tuned.png"]
+
+
 def label(spec) -> str:
     if spec.controller != "afc":
         return spec.controller
@@ -133,13 +139,7 @@ def main(argv=None):
                     "already in the output folder, without running anything")
     args = ap.parse_args(argv)
     if args.redraw:
-        csv = args.out / "tuned_vs_tuned.csv"
-        if not csv.is_file():
-            print(f"error: --redraw reads {csv}, which is missing: run `python -m afcjax.compare` first", file=sys.stderr)
-            return 2
-        draw(pd.read_csv(csv), args.out)
-        print(f"-> {args.out}/tuned_vs_tuned.png (redrawn from tuned_vs_tuned.csv)")
-        return 0
+        return io.redraw_command(redraw, args.out)
     try:
         specs = [tunefile.load(f) for f in args.files]
         _same_task(specs)

@@ -36,7 +36,7 @@ A = [
 ]
 B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0])
 E = np.array([-71 / 57600, 0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
-P = np.array([
+DENSE = np.array([
     [1, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
     [0, 0, 0, 0],
     [0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
@@ -68,7 +68,7 @@ class Solution(NamedTuple):
 
 
 # Python floats, not numpy scalars: they take the state's dtype, so float32 stays float32.
-C, B, E, PL = C.tolist(), B.tolist(), E.tolist(), P.tolist()
+C, B, E, DENSE_LIST = C.tolist(), B.tolist(), E.tolist(), DENSE.tolist()
 
 
 def rk_step(f, t, y, f0, h, args, t_left, f_rows=None, err_rows=None):
@@ -92,13 +92,13 @@ def rk_step(f, t, y, f0, h, args, t_left, f_rows=None, err_rows=None):
 
 
 def dense_coeffs(ks, rows=None):
-    """Per-step coefficients Q_j = sum_s P[s, j] k_s (j = 0..3) of the quartic interpolant.
+    """Per-step coefficients Q_j = sum_s DENSE[s, j] k_s (j = 0..3) of the quartic interpolant.
 
     Computed once per step, so each grid point costs a Horner evaluation, not a sum over
     the 7 stages (written elementwise: an einsum lowered to one tiny matmul per lane).
     """
     rows = slice(rows)
-    return [sum(PL[s][j] * ks[s][rows] for s in range(7) if PL[s][j] != 0) for j in range(4)]
+    return [sum(DENSE_LIST[s][j] * ks[s][rows] for s in range(7) if DENSE_LIST[s][j] != 0) for j in range(4)]
 
 
 def materialise(arrays):

@@ -32,6 +32,7 @@ CONTROLLERS = {  # label -> (spectral.analyse keywords, tuned-gains file or None
     "afc+pid": (dict(controller="afc", mass="fixed", outer="pid"), "results/tune-afc_pid/tuned.yaml"),
     "afc+hook": (dict(controller="afc", mass="fixed", outer="hook"), None),
 }
+COMMAND = "python -m afcjax.envelope"
 BUDGETS = (0.006, 0.008, 0.012, 0.02)  # travel RMS budgets of the slices, m
 RHO_TYRE = np.concatenate([[0.0], np.logspace(-1, 3.5, 46)])
 # ISO 2631-1 Annex C (docs/MODEL.md 9.4): overlapping bands, m/s^2
@@ -124,6 +125,27 @@ def figure(env: pd.DataFrame, pts: pd.DataFrame, path: Path, title: str):
     plt.close(fig)
 
 
+def title(road_class: str = "C", speed: float = 20.0) -> str:
+    """envelope.png's title (the defaults: the committed figure's class C road at 20 m/s)."""
+    return (f"LQ envelope and controllers, class {road_class} road at {speed:g} m/s (rational road; "
+            f"o default gains, s tuned; eta_aw: comfort efficiency at the point's own tyre load and travel)")
+
+
+def _draw(out: Path, heading: str) -> list[Path]:
+    """envelope.png from envelope.csv and points.csv in `out`."""
+    tables = []
+    for name in ("envelope.csv", "points.csv"):
+        tables.append(pd.read_csv(io.need(out / name, COMMAND)))
+    figure(*tables, out / "envelope.png", heading)
+    return [out / "envelope.png"]
+
+
+def redraw(out: Path) -> list[Path]:
+    """Draw this command's figures again from the files committed in `out` (no simulation), with
+    the default title (class C at 20 m/s: the CSVs do not say which road a run used)."""
+    return _draw(Path(out), title())
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="afcjax envelope", description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -134,8 +156,12 @@ def main(argv=None) -> int:
     ap.add_argument("--speed", type=float, default=20.0, help="m/s (default 20)")
     ap.add_argument("--payloads", type=float, nargs="+", default=[0.0, 300.0], help="kg (default 0 300)")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    ap.add_argument("--redraw", action="store_true", help="draw envelope.png again from envelope.csv and points.csv "
+                    "in --out (default title), computing nothing")
     a = ap.parse_args(argv)
     say = (lambda *_: None) if a.quiet else (lambda s: print(s, flush=True))
+    if a.redraw:
+        return io.redraw_command(redraw, Path(a.out))
     if not a.speed > 0 or any(m < 0 for m in a.payloads):
         ap.error("--speed must be > 0 and --payloads >= 0")
     out = Path(a.out)
@@ -155,9 +181,7 @@ def main(argv=None) -> int:
     pts = points(base, a.payloads, say)
     io.atomic_write(out / "envelope.csv", lambda p: env.to_csv(p, index=False, float_format="%.6g"))
     io.atomic_write(out / "points.csv", lambda p: pts.to_csv(p, index=False, float_format="%.6g"))
-    figure(env, pts, out / "envelope.png",
-           f"LQ envelope and controllers, class {a.road_class} road at {a.speed:g} m/s (rational road; "
-           f"o default gains, s tuned; eta_aw: comfort efficiency at the point's own tyre load and travel)")
+    _draw(out, title(a.road_class, a.speed))  # from the CSVs just written, as --redraw draws it
     say(f"wrote {out}/envelope.png, envelope.csv, points.csv in {time.time() - t0:.1f} s")
     return 0
 

@@ -15,6 +15,7 @@ import yaml
 
 from . import envelope, io, spectral, stamp
 
+COMMAND = "python -m afcjax.front_study"
 STUDY = ("front_passive", "front_pd", "front_pid", "front_lqi", "front_hook", "front_afc", "front_afc_hook")
 GAIN_COLUMNS = ("c", "ka_kp", "ka_kd", "ka_ki", "kp", "q1", "q2", "q3", "q4", "q5", "c_sky", "c_gnd", "tau_f")
 
@@ -102,24 +103,50 @@ def figure(fronts: dict, env: pd.DataFrame, ref: dict, travel: float, path: Path
     plt.close(fig)
 
 
+def read_fronts(results: Path, sweeps: Path = Path("sweeps")) -> dict:
+    """{name: front.csv} of every front file of the study, from results/tune-<name>/."""
+    return {name: pd.read_csv(io.need(results / f"tune-{name}" / "front.csv", f"python -m afcjax.tune {sweeps / name}.yaml"))
+            for name in STUDY}
+
+
+def _draw(out: Path, results: Path) -> list[Path]:
+    """fronts.png from the fronts under `results` and envelope_curve.csv and reference.yaml in `out`."""
+    fronts = read_fronts(results)
+    env = pd.read_csv(io.need(out / "envelope_curve.csv", COMMAND))
+    doc = yaml.safe_load(io.need(out / "reference.yaml", COMMAND).read_text())
+    figure(fronts, env, doc["passive"], doc["travel_limit"], out / "fronts.png")
+    return [out / "fronts.png"]
+
+
+def redraw(out: Path) -> list[Path]:
+    """Draw this command's figures again from the files committed in `out` (no simulation):
+    envelope_curve.csv and reference.yaml there, and the fronts' front.csv beside it
+    (out/../tune-front_*/front.csv, as --out results/fronts and --results results have them)."""
+    out = Path(out)
+    return _draw(out, out.parent)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="afcjax fronts", description=__doc__.split("\n\n")[0],
-                                 epilog="Writes fronts.png, fronts.csv and reference.yaml under --out.")
+                                 epilog="Writes fronts.png, fronts.csv, reference.yaml and envelope_curve.csv "
+                                        "(the LQ envelope drawn) under --out.")
     ap.add_argument("--results", type=Path, default=Path("results"), help="where the tune-front_* folders are (results)")
     ap.add_argument("--sweeps", type=Path, default=Path("sweeps"), help="where the front_*.yaml files are (sweeps)")
     ap.add_argument("--out", type=Path, default=Path("results/fronts"), help="output folder (results/fronts)")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    ap.add_argument("--redraw", action="store_true", help="draw fronts.png again from envelope_curve.csv and "
+                    "reference.yaml in --out and the fronts beside it (--out's parent), computing nothing")
     a = ap.parse_args(argv)
+    if a.redraw:
+        return io.redraw_command(redraw, a.out)
     if io.refuse_out(a.out):
         return 2
     say = (lambda *_: None) if a.quiet else (lambda m: print(m, flush=True))
-    fronts = {}
-    for name in STUDY:
-        path = a.results / f"tune-{name}" / "front.csv"
-        if not path.exists():
-            print(f"error: {path} is missing; run python -m afcjax.tune {a.sweeps / name}.yaml first", file=sys.stderr)
-            return 2
-        fronts[name] = pd.read_csv(path)
+    try:
+        fronts = read_fronts(a.results, a.sweeps)
+    except io.MissingData as e:
+        print(f"error: {e} first", file=sys.stderr)
+        return 2
     base, payloads, travel = study_base(a.sweeps, STUDY[0])
     ref = passive_reference(base, payloads)
     env = envelope_curve(base, payloads, travel)
@@ -132,11 +159,12 @@ def main(argv=None) -> int:
     table["envelope_efficiency_aw"] = table.pop("envelope_efficiency_aw")
     a.out.mkdir(parents=True, exist_ok=True)
     io.atomic_write(a.out / "fronts.csv", lambda p: table.to_csv(p, index=False, float_format="%.5g"))
-    figure(fronts, env, ref, travel, a.out / "fronts.png")
+    io.atomic_write(a.out / "envelope_curve.csv", lambda p: env.to_csv(p, float_format="%.6g"))
     io.atomic_text(a.out / "reference.yaml", yaml.safe_dump({"passive": ref, "travel_limit": travel}, sort_keys=False))
+    _draw(a.out, a.results)  # from the files just written, as --redraw draws it
     print(f"passive: a_w {ref['aw']:.4f} m/s^2, tyre load {ref['tyre']:.4f} (mean over payloads {payloads})")
     print(io.terminal_table(table, "controller"))
-    print(f"-> {a.out}/fronts.png, fronts.csv")
+    print(f"-> {a.out}/fronts.png, fronts.csv, envelope_curve.csv, reference.yaml")
     return 0
 
 

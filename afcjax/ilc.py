@@ -26,7 +26,7 @@ import jax
 import numpy as np
 import pandas as pd
 
-from . import core, io, metrics as M, params as P, parallel, plots, stamp, sweepfile, trials as T
+from . import core, io, metrics as M, params as P, parallel, plots, stamp, sweepfile, trials as trial_loop
 from .chunks import chunk_params
 from .sweepfile import possible_values, static_for
 
@@ -41,7 +41,7 @@ def _frame(hist, lo, n, label, cols=None):
         v = np.asarray(v)[:n]
         df[k] = np.repeat(np.asarray(P.LABELS[k], object)[v.astype(int)] if k in P.LABELS else v, J)
     df["controller"] = label
-    for k in T.TRIAL_METRICS:
+    for k in trial_loop.TRIAL_METRICS:
         df[k] = hist[k][:, :n].T.reshape(-1)
     df["status"] = M.status_names(hist["status"][:, :n].T.reshape(-1))
     df["steps"] = hist["steps"][:, :n].T.reshape(-1)
@@ -55,11 +55,11 @@ def summarise(df: pd.DataFrame) -> pd.DataFrame:
     for (label, s), g in df.groupby(keys, sort=False):
         g = g.sort_values("trial")
         e = g.e_rms.to_numpy()
-        conv = bool(T.converged(e[:, None], np.where(g.status.to_numpy() == "ok", 0, 1)[:, None],
+        conv = bool(trial_loop.converged(e[:, None], np.where(g.status.to_numpy() == "ok", 0, 1)[:, None],
                                 [g[k].to_numpy()[:, None] for k in ("mhat_min", "mhat_mean", "mhat_max")])[0])
         best = int(np.nanargmin(np.where(np.isfinite(e), e, np.inf)))
         first, last = g.iloc[0], g.iloc[-1]
-        extra = {c: first[c] for c in g.columns if c not in keys + ["trial", "status", "steps", *T.TRIAL_METRICS]}
+        extra = {c: first[c] for c in g.columns if c not in keys + ["trial", "status", "steps", *trial_loop.TRIAL_METRICS]}
         rows.append({"controller": label, "scenario": s, **extra, "trials": len(g),
                      "e_rms_first": first.e_rms, "e_rms_best": e[best], "best_trial": best, "e_rms": last.e_rms,
                      "e_max_after_2s_first": first.e_max_after_2s, "e_max_after_2s": last.e_max_after_2s,
@@ -80,12 +80,12 @@ def learn(trials: int = 10, *, loop: str = "filtered", outer: str = "pd", road: 
     static = P.Static("afc", loop, "ilc-trial", road, float(t_end), float(dt_save), dtype=dtype, outer=outer)
     static, p, n = core.configure(static, overrides, dtype)
     f_q_max = float(np.max(np.asarray(p.trial.f_Q)))
-    size = T.chunk_size(static, n, chunk_size)
+    size = trial_loop.chunk_size(static, n, chunk_size)
     frames = []
     for lo in range(0, n, size):
         idx = np.minimum(np.arange(lo, lo + size), n - 1)
         chunk = jax.tree.map(lambda a: np.asarray(a)[idx], p)
-        frames.append(_frame(T.run(static, chunk, trials, f_q_max), lo, min(size, n - lo), "afc"))
+        frames.append(_frame(trial_loop.run(static, chunk, trials, f_q_max), lo, min(size, n - lo), "afc"))
     return pd.concat(frames, ignore_index=True)
 
 
@@ -101,7 +101,7 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None, overwrite=False) -> pd
     plan = []
     for ctrl in spec.controllers:
         static = static_for(spec, ctrl)
-        size = T.chunk_size(static, n, chunk_size or spec.chunk_size)
+        size = trial_loop.chunk_size(static, n, chunk_size or spec.chunk_size)
         plan.append((ctrl, static, size, float(np.max(possible_values(spec, ctrl, "trial.f_Q")))))
     total = sum(-(-n // size) * J for _, _, size, _ in plan)
     chunks = _chunk_folder(spec, out, plan, quiet, overwrite)
@@ -118,10 +118,10 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None, overwrite=False) -> pd
                 continue
             if ctrl.label not in compile_s:
                 t0 = time.perf_counter()
-                T.warm(static, chunk_params(spec, ctrl, spec.columns(0, min(size, n)), size), f_q_max)
+                trial_loop.warm(static, chunk_params(spec, ctrl, spec.columns(0, min(size, n)), size), f_q_max)
                 compile_s[ctrl.label] = time.perf_counter() - t0
             cols = spec.columns(lo, hi)
-            hist = T.run(static, chunk_params(spec, ctrl, cols, size), J, f_q_max, on_trial=lambda j: bar.update(1))
+            hist = trial_loop.run(static, chunk_params(spec, ctrl, cols, size), J, f_q_max, on_trial=lambda j: bar.update(1))
             frames.append(_frame(hist, lo, hi - lo, ctrl.label, cols))
             io.atomic_write(done, lambda p, f=frames[-1]: f.to_parquet(p, index=False))
             lanes_trials += (hi - lo) * J
@@ -131,14 +131,15 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None, overwrite=False) -> pd
     summary = summarise(df)
     io.atomic_write(out / "learning.parquet", lambda p: df.to_parquet(p, index=False, compression="zstd"))
     io.atomic_write(out / "summary.csv", lambda p: summary.to_csv(p, index=False, float_format="%.6g"))
-    draw(spec, df, summary, out)
-    meta = dict(name=spec.name, file=spec.file, hash=spec.hash, parsed=spec.parsed, trials=J, scenarios=n,
-                start_time=t_start.isoformat(), wall_time_s=time.perf_counter() - wall0, compile_s=compile_s,
-                trials_per_s=lanes_trials / run_s if run_s > 0 else None, chunk_sizes={c.label: s for c, _, s, _ in plan},
-                device_count=ndev, peak_rss_mb=peak_rss_mb(), versions=_versions(),
-                converged_share=float(summary.converged.mean()))
-    if lanes_trials or not (out / "meta.json").exists():  # a run that computed nothing keeps the timing it found
-        io.atomic_json(out / "meta.json", meta)
+    draw(spec, df, pd.read_csv(out / "summary.csv"), out)  # from the committed table, as a redraw does
+    # as a sweep's: meta.json what the results are (committed), run.json how this machine made them
+    io.atomic_json(out / "meta.json", dict(name=spec.name, file=spec.file, hash=spec.hash, parsed=spec.parsed, trials=J,
+                                           scenarios=n, converged_share=float(summary.converged.mean())))
+    if lanes_trials or not (out / "run.json").exists():  # a run that computed nothing keeps the timing it found
+        io.atomic_json(out / "run.json", dict(
+            start_time=t_start.isoformat(), wall_time_s=time.perf_counter() - wall0, compile_s=compile_s,
+            trials_per_s=lanes_trials / run_s if run_s > 0 else None, chunk_sizes={c.label: s for c, _, s, _ in plan},
+            device_count=ndev, peak_rss_mb=peak_rss_mb(), versions=_versions()))
     return df
 
 
@@ -157,11 +158,10 @@ def draw(spec, df: pd.DataFrame, summary: pd.DataFrame, out: Path) -> None:
 def redraw(spec, out: Path) -> list[Path]:
     """The figures again from the committed learning.parquet and summary.csv in `out`: no simulation."""
     start = time.time()
-    missing = [str(out / f) for f in ("learning.parquet", "summary.csv") if not (out / f).exists()]
-    if missing:
-        raise io.MissingData(f"{', '.join(missing)} missing: run `{plots.file_command(spec)}` first")
-    draw(spec, pd.read_parquet(out / "learning.parquet"), pd.read_csv(out / "summary.csv"), out)
-    return sorted(p for p in out.glob("*.png") if p.stat().st_mtime >= start - 1)
+    command = plots.file_command(spec)
+    draw(spec, pd.read_parquet(io.need(out / "learning.parquet", command)), pd.read_csv(io.need(out / "summary.csv", command)),
+         out)
+    return io.written_since(start, out, ["learning_curves.png", *[f"heatmap_{m}.png" for m in MAP_METRICS]])
 
 
 STATE = ".ilc-state.json"  # which file and chunking the folder's finished chunks belong to
@@ -215,7 +215,7 @@ def main(argv=None):
     ap.add_argument("--overwrite", action="store_true", help="recompute every chunk (an interrupted run of the same "
                     "file resumes from its finished chunks; another file's are refused without this)")
     ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default: the file's chunk_size, "
-                    f"else what fits {T.MEMORY_BUDGET / 2**30:g} GiB)")
+                    f"else what fits {trial_loop.MEMORY_BUDGET / 2**30:g} GiB)")
     ap.add_argument("--redraw", action="store_true", help="draw the figures again from the committed learning.parquet "
                     "and summary.csv in the output folder, without simulating")
     args = ap.parse_args(argv)
@@ -248,7 +248,7 @@ def main(argv=None):
         return 130
     if not args.quiet:
         print(io.terminal_table(pd.read_csv(out / "summary.csv").head(20)))
-        meta = json.loads((out / "meta.json").read_text())
+        meta = json.loads((out / "run.json").read_text())
         print(f"{len(df)} rows ({spec.n_scenarios()} scenarios x {spec.trials} trials) -> {out}/"
               + (f"; {meta['trials_per_s']:.0f} trials/s" if meta.get("trials_per_s") else ""))
     return 0

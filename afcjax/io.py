@@ -21,6 +21,18 @@ class MissingData(FileNotFoundError):
     names the file and the command that writes it."""
 
 
+def need(path: Path, command: str) -> Path:
+    """path, or MissingData naming it and the command that writes it (a redraw's input)."""
+    if not Path(path).is_file():
+        raise MissingData(f"{path} is missing: run `{command}`")
+    return Path(path)
+
+
+def written_since(start: float, folder: Path, names) -> list[Path]:
+    """Those of `names` in `folder` written at or after `start` (time.time()): what a redraw drew."""
+    return sorted(p for p in (Path(folder) / n for n in names) if p.exists() and p.stat().st_mtime >= start)
+
+
 def redraw_command(redraw, *args) -> int:
     """A command's --redraw: run its redraw, print each figure written, or exit 2 naming the missing data."""
     try:

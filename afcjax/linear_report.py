@@ -2,16 +2,18 @@
 figures of the linear analysis (docs/MODEL.md 8.5), for the shipped controllers at the paper's
 nominal point, and the sampled loop's stability band over the simulated `afc_mass` map.
 
-Writes to results/linear/: modes.csv, frf.csv, bode.png, poles.png, wheel_hop_damping.png and,
-when results/afc_mass_linear/cells.csv and results/afc_mass/cells.csv exist, band.png.
+Writes to results/linear/: modes.csv, frf.csv, vehicles.csv, z_plane.csv, root_locus.csv, aw_psd.csv,
+wheel_hop_damping.csv and, when results/afc_mass_linear/cells.csv and results/afc_mass/cells.csv exist,
+band.csv and band_failed.csv; then draws every figure from those files (`--redraw` draws them again
+without analysing anything).
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
-import jax
 import numpy as np
 import pandas as pd
 
@@ -28,6 +30,9 @@ CONTROLLERS = {  # label -> analyse() keywords
 }
 FREQS = np.logspace(-1, np.log10(50.0), 400)  # Hz
 SIGMA_RUN = np.log(100.0) / 20.0  # 1/s: a deviation grows 100x within a 20 s run
+MASS_ESTIMATE = "mass estimate (ilc: neutral at equilibrium, analysed fixed)"  # modes.csv's row beyond the eigenvalues
+COMMAND = "python -m afcjax.linear"
+BAND_CELLS = (Path("results/afc_mass_linear/cells.csv"), Path("results/afc_mass/cells.csv"))
 
 
 def tables(controllers=CONTROLLERS, overrides=None):
@@ -44,7 +49,7 @@ def tables(controllers=CONTROLLERS, overrides=None):
                          "damping": m["damping"][0, i], "label": m["label"][0, i], "status": lin.status[0]})
         if kw.get("controller") == "afc" and kw.get("mass", "ilc") == "ilc":
             rows.append({"controller": label, "mode": len(m["eig"][0]), "real": 0.0, "imag": 0.0, "freq_hz": 0.0,
-                         "damping": np.nan, "label": "mass estimate (ilc: neutral at equilibrium, analysed fixed)",
+                         "damping": np.nan, "label": MASS_ESTIMATE,
                          "status": lin.status[0]})
         H = linear.frequency_response(lin, FREQS)[0]
         for o, name in enumerate(linear.OUTPUTS):
@@ -143,22 +148,29 @@ def pole_figure(models: dict):
     return fig
 
 
-def wheel_hop_figure(ratios=np.linspace(0.3, 2.5, 89), taus=(0.002, 0.005, 0.01, 0.02)):
+def wheel_hop_table(ratios=np.linspace(0.3, 2.5, 89), taus=(0.002, 0.005, 0.01, 0.02)) -> pd.DataFrame:
+    """Wheel-hop damping of the filtered AFC loop (M^ fixed) over M^/m_s x tau_f, and the passive
+    car's (the same in every row)."""
+    R, T = np.meshgrid(ratios, taus)
+    _, m = linear.analyse("afc", mass="fixed", overrides={"afc.mass0_ratio": R.ravel(), "afc.tau_f": T.ravel()})
+    _, mp = linear.analyse("passive")
+    return pd.DataFrame({"mass0_ratio": R.ravel(), "tau_f": T.ravel(), "wheel_hop_damping": m["wheel_hop_damping"],
+                         "passive_wheel_hop_damping": mp["wheel_hop_damping"][0]})
+
+
+def wheel_hop_figure(table: pd.DataFrame):
     """Wheel-hop damping of the filtered AFC loop against M^/m_s for several filter time constants
-    (from 0.3 m_s: below about 0.25 m_s the wheel and filter modes mix and the label is ambiguous)."""
+    (from 0.3 m_s: below about 0.25 m_s the wheel and filter modes mix and the label is ambiguous);
+    table: wheel_hop_table."""
     from .plots import plt
 
     fig, ax = plt.subplots(figsize=(7.5, 4.8), layout="constrained")
-    R, T = np.meshgrid(ratios, taus)
-    _, m = linear.analyse("afc", mass="fixed", overrides={"afc.mass0_ratio": R.ravel(), "afc.tau_f": T.ravel()})
-    z = m["wheel_hop_damping"].reshape(R.shape)
-    _, mp = linear.analyse("passive")
-    for tau, row in zip(taus, z):
-        ax.plot(ratios, row, label=f"tau_f = {tau * 1e3:g} ms")
-    ax.axhline(mp["wheel_hop_damping"][0], color="0.4", ls=":", label="passive")
+    for tau, g in table.groupby("tau_f", sort=False):
+        ax.plot(g.mass0_ratio, g.wheel_hop_damping, label=f"tau_f = {tau * 1e3:g} ms")
+    ax.axhline(table.passive_wheel_hop_damping.iloc[0], color="0.4", ls=":", label="passive")
     ax.axhline(0, color="0.3", lw=0.8)
     finish_axes(ax, "M^ / m_s", "wheel-hop damping ratio", "What AFC (filtered loop, M^ fixed) leaves of the wheel-hop damping")
-    return fig, pd.DataFrame({"mass0_ratio": R.ravel(), "tau_f": T.ravel(), "wheel_hop_damping": z.ravel()})
+    return fig
 
 
 def band_figure(lin_cells: pd.DataFrame, sim_cells: pd.DataFrame):
@@ -221,46 +233,107 @@ def main(argv=None):
     ap.add_argument("--mass", default="ilc", choices=P.MASS_LAWS)
     ap.add_argument("--outer", default="pd", choices=P.OUTERS)
     ap.add_argument("--out", type=Path, default=Path("results/linear"), help="output folder (default results/linear)")
+    ap.add_argument("--redraw", action="store_true", help="draw the figures again from the CSVs in the output folder, "
+                    "without analysing anything")
     args = ap.parse_args(argv)
+    if args.redraw:
+        return io.redraw_command(redraw, args.out)
     chosen, code = io.run_or_refuse(args.file, lambda: (io.check_out(args.out), _selection(args))[1])
     if code:
         return code
     controllers, overrides = chosen
-    from .plots import plt
-
     args.out.mkdir(parents=True, exist_ok=True)
     print(f"linearising {len(controllers)} configuration(s): modes and frequency responses ...", flush=True)
-    modes, frf, models = tables(controllers, overrides)
-    io.atomic_write(args.out / "modes.csv", lambda p: modes.to_csv(p, index=False, float_format="%.8g"))
-    io.atomic_write(args.out / "frf.csv", lambda p: frf.to_csv(p, index=False, float_format="%.6g"))
-    continuous = frf.magnitude.notna().any()  # the sampled loop has no frequency response
+    modes, frf, _ = tables(controllers, overrides)
     vehicles = [core.batch_params({**overrides, **kw.get("base", {})})[0].vehicle for kw in controllers.values()]
-    vehicles = [jax.tree_util.tree_map(lambda v: v[0], v) for v in vehicles]
-    figs = {"bode": bode_figure(frf, vehicles), "disturbance": linear_plots.disturbance_figure(frf, vehicles)
-            } if continuous else {}
-    figs["poles"] = pole_figure(models)
+    vehicles = pd.DataFrame([{"controller": label, **{f.name: float(np.ravel(getattr(veh, f.name))[0])
+                                                      for f in dataclasses.fields(P.Vehicle)}}
+                             for label, veh in zip(controllers, vehicles)])  # bode's and disturbance's invariant points
+    data = {"modes": (modes, "%.8g"), "frf": (frf, "%.6g"), "vehicles": (vehicles, "%.10g")}
     print("the sampled loop's z-plane, the filtered loop's root loci and the a_w PSD on a class C road ...", flush=True)
-    for name, table in (("z_plane", linear_plots.z_plane_table(base=overrides)),  # a FILE's base, else the paper's
-                        ("root_locus", linear_plots.root_locus_table(base=overrides)),
-                        ("aw_psd", linear_plots.aw_psd_table(base=overrides))):
-        io.atomic_write(args.out / f"{name}.csv", lambda p: table.to_csv(p, index=False, float_format="%.8g"))
-        figs[name] = getattr(linear_plots, f"{name}_figure")(table)
+    data["z_plane"] = (linear_plots.z_plane_table(base=overrides), "%.8g")  # a FILE's base, else the paper's
+    data["root_locus"] = (linear_plots.root_locus_table(base=overrides), "%.8g")
+    data["aw_psd"] = (linear_plots.aw_psd_table(base=overrides), "%.8g")
     print("wheel-hop damping over M^_0 / m_s and the filter time constant ...", flush=True)
-    figs["wheel_hop_damping"], wh = wheel_hop_figure()
-    io.atomic_write(args.out / "wheel_hop_damping.csv", lambda p: wh.to_csv(p, index=False, float_format="%.6g"))
-    lin_cells, sim_cells = Path("results/afc_mass_linear/cells.csv"), Path("results/afc_mass/cells.csv")
-    if lin_cells.is_file() and sim_cells.is_file():
-        figs["band"] = band_figure(pd.read_csv(lin_cells), pd.read_csv(sim_cells))
-    drawers = {"bode": bode_figure, "poles": pole_figure, "wheel_hop_damping": wheel_hop_figure, "band": band_figure,
-               "disturbance": linear_plots.disturbance_figure, "z_plane": linear_plots.z_plane_figure,
-               "root_locus": linear_plots.root_locus_figure, "aw_psd": linear_plots.aw_psd_figure}
-    for name, fig in figs.items():
-        stamp.save_png(fig, args.out / f"{name}.png", drawers[name], "python -m afcjax.linear")
-        plt.close(fig)
+    data["wheel_hop_damping"] = (wheel_hop_table(), "%.6g")
+    if all(p.is_file() for p in BAND_CELLS):
+        grid, failed = band_tables(*(pd.read_csv(p) for p in BAND_CELLS))
+        io.atomic_write(args.out / "band.csv", lambda p: grid.to_csv(p, float_format="%.6g"))
+        data["band_failed"] = (failed, "%.6g")
+    else:
+        print(f"no {' or '.join(map(str, BAND_CELLS))}: band.png " + ("drawn from the band.csv already there"
+              if (args.out / "band.csv").is_file() else "not drawn") + " (python -m afcjax.sweep "
+              "sweeps/afc_mass_linear.yaml writes the cells)")
+    for name, (table, fmt) in data.items():
+        io.atomic_write(args.out / f"{name}.csv", lambda p: table.to_csv(p, index=False, float_format=fmt))
+    written = _draw(args.out, strict=False)
     print(io.terminal_table(modes))
-    print(f"-> {args.out}/ ({', '.join(f'{n}.png' for n in figs)}, modes.csv, frf.csv, wheel_hop_damping.csv, "
-          "z_plane.csv, root_locus.csv, aw_psd.csv)")
+    print(f"-> {args.out}/ ({', '.join(p.name for p in written)}; {', '.join(f'{n}.csv' for n in data)}"
+          + (", band.csv" if (args.out / "band.csv").is_file() else "") + ")")
     return 0
+
+
+def band_tables(lin_cells: pd.DataFrame, sim_cells: pd.DataFrame) -> tuple:
+    """What band_figure draws: the growth rate on the M^_0/m_s x T_s grid (T_s down, M^_0/m_s
+    across: 200 x 200 numbers, not 40 000 rows) and the simulated map's failed cells."""
+    x, y = "afc.mass0_ratio", "afc.Ts"
+    grid = lin_cells.pivot(index=y, columns=x, values="growth_rate")
+    return grid, sim_cells.loc[sim_cells.failed.astype(bool), [x, y, "failed"]]
+
+
+def read_band(out: Path) -> tuple:
+    """band_figure's (lin_cells, sim_cells) from band.csv and band_failed.csv."""
+    grid = pd.read_csv(out / "band.csv", index_col=0)
+    grid.columns = grid.columns.astype(float)
+    lin = grid.rename_axis(columns="afc.mass0_ratio").melt(ignore_index=False, value_name="growth_rate").reset_index()
+    return lin, pd.read_csv(out / "band_failed.csv")
+
+
+def _need(out: Path, names, command=COMMAND) -> None:
+    for name in names:
+        io.need(out / name, command)
+
+
+def _draw(out: Path, strict: bool) -> list[Path]:
+    """Every figure from the CSVs in `out`. band.png needs band.csv and band_failed.csv: without
+    them it is skipped, or (strict, a committed band.png without its data) refused."""
+    from .plots import plt
+
+    _need(out, ["modes.csv", "frf.csv", "vehicles.csv", "z_plane.csv", "root_locus.csv", "aw_psd.csv",
+                "wheel_hop_damping.csv"])
+    band = all((out / n).is_file() for n in ("band.csv", "band_failed.csv"))
+    if strict and not band and (out / "band.png").is_file():
+        _need(out, ["band.csv", "band_failed.csv"],
+              "python -m afcjax.sweep sweeps/afc_mass_linear.yaml` and `python -m afcjax.linear")
+    read = lambda name: pd.read_csv(out / f"{name}.csv")
+    modes, frf = read("modes"), read("frf")
+    vehicles = [P.Vehicle(**{f.name: float(row[f.name]) for f in dataclasses.fields(P.Vehicle)})
+                for _, row in read("vehicles").iterrows()]
+    eig = modes[modes.label != MASS_ESTIMATE]
+    models = {label: (None, {"eig": (g.real.to_numpy() + 1j * g.imag.to_numpy())[None]})
+              for label, g in eig.groupby("controller", sort=False)}
+    drawers = {"bode": bode_figure, "disturbance": linear_plots.disturbance_figure, "poles": pole_figure,
+               "z_plane": linear_plots.z_plane_figure, "root_locus": linear_plots.root_locus_figure,
+               "aw_psd": linear_plots.aw_psd_figure, "wheel_hop_damping": wheel_hop_figure, "band": band_figure}
+    figs = {}
+    if frf.magnitude.notna().any():  # the sampled loop has no frequency response
+        figs["bode"], figs["disturbance"] = bode_figure(frf, vehicles), linear_plots.disturbance_figure(frf, vehicles)
+    figs["poles"] = pole_figure(models)
+    for name in ("z_plane", "root_locus", "aw_psd", "wheel_hop_damping"):
+        figs[name] = drawers[name](read(name))
+    if band:
+        figs["band"] = band_figure(*read_band(out))
+    written = []
+    for name, fig in figs.items():
+        stamp.save_png(fig, out / f"{name}.png", drawers[name], COMMAND)
+        plt.close(fig)
+        written.append(out / f"{name}.png")
+    return written
+
+
+def redraw(out: Path) -> list[Path]:
+    """Draw this command's figures again from the files committed in `out` (no simulation)."""
+    return _draw(Path(out), strict=True)
 
 
 if __name__ == "__main__":

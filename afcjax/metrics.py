@@ -9,7 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import dopri, integrals
-from . import model as Mo
+from . import model
 from .model import ZS, extreme_names
 
 class Window(NamedTuple):
@@ -194,17 +194,17 @@ def compute(sol: dopri.Solution, params, static) -> dict:
     T = static.t_end
     y = sol.y
     hi = {name: sol.obs_max[..., i] for i, name in enumerate(extreme_names(static))}
-    lay = Mo.layout(static)
+    lay = model.layout(static)
     no_mhat = not lay.has("mhat")
     if no_mhat:  # not recorded; NaN below
         hi["mhat"] = hi["mhat_neg"] = jnp.zeros_like(y[..., ZS])
     final = lambda name: y[..., lay.row(name)] if lay.has(name) else jnp.zeros_like(y[..., ZS])
-    wheel_load = Mo.wheel_load(params)  # F_st
+    wheel_load = model.wheel_load(params)  # F_st
     windows = {"run": Window(lambda name: y[..., lay.quad + integrals.RUN_ROW[name]], hi.__getitem__, final, T,
                              wheel_load)}
     if lay.ride is not None:
         windows["ride"] = Window(lambda name: y[..., lay.ride + integrals.RIDE_ROW[name]], hi.__getitem__, final,
-                                 T - Mo.ride_start(params), wheel_load)
+                                 T - model.ride_start(params), wheel_load)
     ok = sol.status == dopri.OK
     out = {}
     for k in METRICS:

@@ -26,12 +26,20 @@ def run(trajectory_dt=0.001):
     return out
 
 
-def write(results: dict, out: Path) -> pd.DataFrame:
-    from . import plots
+COMMAND = "python -m afcjax.paper"
+FIGURE_DATA = "trajectories_1ms.parquet"  # what figures 10-14 draw (trajectories.parquet is git-ignored everywhere)
+FIGURE_CONTROLLERS = ("pd", "afc")  # plots.paper_figure draws these two (and PD's road on fig. 10)
+FIGURE_KEYS = ("zs", "zr", "e", "accel", "fa")  # PAPER_FIGURES' quantities and the road
+FLOATS = ("t",) + FIGURE_KEYS
 
+
+def write(results: dict, out: Path) -> pd.DataFrame:
+    """summary.csv, trajectories.csv (10 ms, every controller: the wheel figure) and
+    trajectories_1ms.parquet (1 ms, float64: figures 10-14, whose AFC oscillations near 9 Hz a
+    10 ms grid cuts into polygons); then the figures, drawn from those files (redraw)."""
     out.mkdir(parents=True, exist_ok=True)
     summary = pd.concat([r.metrics for r in results.values()], ignore_index=True)[SUMMARY_COLUMNS]
-    summary.to_csv(out / "summary.csv", index=False, float_format="%.6g")
+    io.atomic_write(out / "summary.csv", lambda p: summary.to_csv(p, index=False, float_format="%.6g"))
     t = results["afc"].t
     every = int(round(0.01 / (t[1] - t[0])))
     rows = []
@@ -40,14 +48,34 @@ def write(results: dict, out: Path) -> pd.DataFrame:
         rows.append(pd.DataFrame({"t": t[::every], "controller": ctrl, **{k: tr[k] for k in
                                   ("zs", "zu", "zr", "e", "accel", "fa", "mhat")}}))
     table = pd.concat(rows)
-    table.to_csv(out / "trajectories.csv", index=False, float_format="%.8g")
-    draw_wheel(table, out)
-    trajs = {c: {k: v[0] for k, v in r.traj.items()} for c, r in results.items()}
+    io.atomic_write(out / "trajectories.csv", lambda p: table.to_csv(p, index=False, float_format="%.8g"))
+    fine = pd.concat([pd.DataFrame({"t": t, "controller": c, **{k: np.asarray(results[c].traj[k][0], dtype=np.float64)
+                                                               for k in FIGURE_KEYS}})
+                      for c in FIGURE_CONTROLLERS if c in results], ignore_index=True)
+    io.atomic_write(out / FIGURE_DATA, lambda p: fine.to_parquet(  # byte_stream_split: float64 at 60% of plain zstd
+        p, index=False, compression="zstd", compression_level=19, use_dictionary=["controller"],
+        use_byte_stream_split=list(FLOATS)))
+    redraw(out)
+    return summary
+
+
+def redraw(out: Path) -> list[Path]:
+    """Draw this command's figures again from the files committed in `out` (no simulation):
+    wheel_tyre_travel.png from trajectories.csv, figures 10-14 from trajectories_1ms.parquet."""
+    from . import plots
+
+    out = Path(out)
+    table_path, fine_path = io.need(out / "trajectories.csv", COMMAND), io.need(out / FIGURE_DATA, COMMAND)
+    written = [draw_wheel(pd.read_csv(table_path), out)]
+    fine = pd.read_parquet(fine_path)
+    trajs = {c: {k: g[k].to_numpy() for k in FIGURE_KEYS} for c, g in fine.groupby("controller", sort=False)}
+    t = fine.t[fine.controller == fine.controller.iloc[0]].to_numpy()  # one time grid for every controller
     for name, key, ylabel, window in plots.PAPER_FIGURES:
         fig = plots.paper_figure(name, key, ylabel, window, t, trajs, reference=0.04, road=trajs["pd"]["zr"])
-        stamp.save_png(fig, out / f"{name}.png", plots.paper_figure, "python -m afcjax.paper")
+        stamp.save_png(fig, out / f"{name}.png", plots.paper_figure, COMMAND)
         plots.plt.close(fig)
-    return summary
+        written.append(out / f"{name}.png")
+    return written
 
 
 def draw_wheel(table: pd.DataFrame, out: Path):
@@ -57,14 +85,19 @@ def draw_wheel(table: pd.DataFrame, out: Path):
 
     p = Params()
     fig = plots.wheel_figure(table, p.vehicle.kt, float(model.static_wheel_load(p)), float(model.wheel_load(p)))
-    stamp.save_png(fig, out / "wheel_tyre_travel.png", plots.wheel_figure, "python -m afcjax.paper")
+    stamp.save_png(fig, out / "wheel_tyre_travel.png", plots.wheel_figure, COMMAND)
     plots.plt.close(fig)
+    return out / "wheel_tyre_travel.png"
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="afcjax paper", description=__doc__.split(":", 1)[1].strip())
     ap.add_argument("--out", type=Path, default=Path("results/paper"), help="output folder (default results/paper)")
+    ap.add_argument("--redraw", action="store_true", help="draw the figures again from trajectories.csv and "
+                    f"{FIGURE_DATA} in the output folder, without simulating")
     args = ap.parse_args(argv)
+    if args.redraw:
+        return io.redraw_command(redraw, args.out)
     if io.refuse_out(args.out):
         return 2
     t0 = time.perf_counter()

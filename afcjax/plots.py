@@ -462,6 +462,12 @@ def save_heatmap(spec, df, metric, out, title=None, positive=None):
     return fig
 
 
+def heatmap_names(spec) -> list[str]:
+    """The PNGs save_heatmap may write for a sweep file's metrics (with plot.ratio_to, the ratio maps)."""
+    ref = spec.plot.get("ratio_to")
+    return [name for m in spec.metrics for name in (f"heatmap_{m}.png", *([f"heatmap_{m}_vs_{ref}.png"] if ref else []))]
+
+
 def file_command(spec) -> str:
     """The command that writes a sweep or ILC file's figures."""
     return f"python -m afcjax.{'ilc' if getattr(spec, 'trials', 0) else 'sweep'} {spec.file}"

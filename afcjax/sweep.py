@@ -186,17 +186,18 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         raise ChunksFailed(failed)
     assemble(out, paths)
     red = reduce.sweep(spec, paths)
-    meta = dict(
-        name=spec.name, sweep_file=spec.file, sweep_hash=spec.hash, sweep=spec.parsed,
-        versions=versions(), start_time=t_start.isoformat(), wall_time_s=wall,
-        scenarios_per_s=(count["scenarios"] / run_s) if count["scenarios"] else None,
-        scenarios=n, rows=red.rows, chunk_size=size, device_count=ndev, compile_s=compile_s,
-        backend=("dask " + (scheduler or f"LocalCluster({dask_workers})")) if (dask_workers or scheduler) else "local",
-        resumed_chunks=resumed, computed_chunks=count["chunks"], failed_chunks=failed, units=units(spec),
-        warnings=spec.warnings, status_counts=red.status_counts,
-    )
-    if count["chunks"] or not (out / "meta.json").exists():  # a run that computed nothing keeps the timing it found
-        io.atomic_json(out / "meta.json", meta)
+    # meta.json says what the results are (committed: the same bytes from every run of the file);
+    # run.json how this machine made them (git-ignored; a run that computed nothing keeps the one it found)
+    io.atomic_json(out / "meta.json", dict(
+        name=spec.name, sweep_file=spec.file, sweep_hash=spec.hash, sweep=spec.parsed, scenarios=n, rows=red.rows,
+        failed_chunks=failed, units=units(spec), warnings=spec.warnings, status_counts=red.status_counts))
+    if count["chunks"] or not (out / RUN).exists():
+        io.atomic_json(out / RUN, dict(
+            versions=versions(), start_time=t_start.isoformat(), wall_time_s=wall,
+            scenarios_per_s=(count["scenarios"] / run_s) if count["scenarios"] else None,
+            chunk_size=size, device_count=ndev, compile_s=compile_s,
+            backend=("dask " + (scheduler or f"LocalCluster({dask_workers})")) if (dask_workers or scheduler) else "local",
+            resumed_chunks=resumed, computed_chunks=count["chunks"]))
     io.atomic_write(out / "summary.csv", lambda p: red.summary.to_csv(p, index=False, float_format="%.6g"))
     if red.cells is not None:
         io.atomic_write(out / "cells.csv", lambda p: red.cells.to_csv(p, index=False, float_format="%.6g"))
@@ -248,11 +249,16 @@ def save_trajectories(spec, picks, out):
         return None
     tr = pd.concat(frames, ignore_index=True)
     io.atomic_write(out / "trajectories.parquet", lambda p: tr.to_parquet(p, index=False, compression="zstd"))
-    draw_trajectories(spec, tr, out)
+    drawn = tr[[c for c in DRAWN if c in tr]]
+    io.atomic_write(out / TRAJECTORY_FIGURE, lambda p: drawn.to_parquet(p, index=False, compression="zstd"))
+    draw_trajectories(spec, drawn, out)
     return tr
 
 
+RUN = "run.json"  # the timing, devices and versions of the run that computed the chunks (git-ignored)
 MAPS = "heatmap.parquet"  # what the maps draw (reduce.sweep's plot frame), committed so they redraw
+TRAJECTORY_FIGURE = "trajectories_figure.parquet"  # the columns trajectories.png draws (committed; the rest is not)
+DRAWN = ("scenario", "controller", "t", "zs", "e", "mhat")
 
 
 def draw_maps(spec, frame, out):
@@ -272,20 +278,20 @@ def draw_trajectories(spec, tr, out):
 
 def redraw(spec, out: Path) -> list[Path]:
     """Draw the sweep's figures again from what it committed in `out` (heatmap.parquet,
-    trajectories.parquet): no simulation. Returns the PNGs written."""
+    trajectories_figure.parquet): no simulation. Returns the PNGs written."""
     import time
 
     start = time.time()
-    maps, traj = out / MAPS, out / "trajectories.parquet"
+    maps, traj = out / MAPS, out / TRAJECTORY_FIGURE
     wants = [(maps, spec.plot["x"] is not None), (traj, bool(spec.trajectories["scenarios"] or spec.trajectories["worst"]))]
-    missing = [str(f) for f, wanted in wants if wanted and not f.exists()]
-    if missing:
-        raise io.MissingData(f"{', '.join(missing)} missing: run `{plots.file_command(spec)}` first")
+    for f, wanted in wants:
+        if wanted:
+            io.need(f, plots.file_command(spec))
     if wants[0][1]:
         draw_maps(spec, pd.read_parquet(maps), out)
     if wants[1][1]:
         draw_trajectories(spec, pd.read_parquet(traj), out)
-    return sorted(p for p in out.glob("*.png") if p.stat().st_mtime >= start - 1)
+    return io.written_since(start, out, [*plots.heatmap_names(spec), "trajectories.png"])
 
 
 def assemble(out, paths):
@@ -324,9 +330,10 @@ def versions():
 
 
 def load_results(folder) -> tuple[pd.DataFrame, dict]:
-    """A finished sweep folder -> (results DataFrame, meta dict)."""
+    """A finished sweep folder -> (results DataFrame, meta.json's fields with run.json's)."""
     folder = Path(folder)
-    return pd.read_parquet(folder / "results.parquet"), json.loads((folder / "meta.json").read_text())
+    run = json.loads((folder / RUN).read_text()) if (folder / RUN).exists() else {}
+    return pd.read_parquet(folder / "results.parquet"), {**json.loads((folder / "meta.json").read_text()), **run}
 
 
 def main(argv=None, hooks=None):
@@ -357,7 +364,8 @@ def main(argv=None, hooks=None):
     ap.add_argument("--force", action="store_true",
                     help=f"run a sweep of more than {sweepfile.MAX_ROWS:,} rows (scenarios x controllers)")
     ap.add_argument("--redraw", action="store_true", help="draw the figures again from the committed heatmap.parquet "
-                    "and trajectories.parquet in the output folder, without simulating (python -m afcjax.figures: all)")
+                    "and trajectories_figure.parquet in the output folder, without simulating (python -m afcjax.figures: "
+                    "all)")
     args = ap.parse_args(argv)
     if args.list_params:
         from . import paramdoc
@@ -409,7 +417,7 @@ def main(argv=None, hooks=None):
     except KeyboardInterrupt as e:
         print(f"\ninterrupted{': ' + str(e) if str(e) else ''}; rerun the same command to resume", file=sys.stderr)
         return 130
-    meta = json.loads((out / "meta.json").read_text())
+    meta = json.loads((out / RUN).read_text())
     if not args.quiet:
         print(io.terminal_table(pd.read_csv(out / "summary.csv"), "controller"))
         if ran.computed_chunks:

@@ -85,8 +85,6 @@ def optimise(spec, quiet=False):
 def write_outputs(spec, hist, gains, info, out: Path):
     import yaml
 
-    from . import plots
-
     out.mkdir(parents=True, exist_ok=True)
     f, names = info["f"], info["names"]
     x_paper = np.log([spec.tune[g][0] for g in names])
@@ -114,40 +112,63 @@ def write_outputs(spec, hist, gains, info, out: Path):
                      **{f"nominal_{k}": m[k] for k in ("e_rms", "e_max_after_2s", "itae", "accel_rms", "fa_peak")}})
     table = pd.DataFrame(rows)
     io.atomic_write(out / "comparison.csv", lambda p: table.to_csv(p, index=False, float_format="%.6g"))
-    command = f"python -m afcjax.tune {spec.file}"
-    bounds = {g: tuple(spec.tune[g][:3]) for g in names}
-    for name, drawer, fig in (("convergence", plots.convergence_figure, plots.convergence_figure(hist, names, bounds)),
-                              ("comparison", plots.tune_comparison_figure,
-                               plots.tune_comparison_figure(runs, c_paper, c_tuned, spec.aggregate))):
-        stamp.save_png(fig, out / f"{name}.png", drawer, command)
-        plots.plt.close(fig)
+    traces = pd.concat([pd.DataFrame({"gains": label, "t": r.t, **{k: r.traj[k][0] for k in TRACED}})
+                        for label, r in runs.items()], ignore_index=True)
+    costs = pd.DataFrame({"paper": c_paper, "tuned": c_tuned})
+    io.atomic_write(out / TRACES, lambda p: traces.to_parquet(p, index=False, compression="zstd"))
+    io.atomic_write(out / COSTS, lambda p: costs.to_csv(p, index=False))  # every digit: the figure redraws exactly
+    draw_outputs(spec, hist, traces, costs, out)
     return table
 
 
-def redraw(spec, out: Path) -> int:
-    """The figures (and the tables written with them) from the results already in `out`: front.csv
-    for a front; history.csv and tuned.yaml otherwise (the comparison reruns its two simulations).
-    Nothing is tuned."""
+TRACED = ("zs", "fa", "e")  # the nominal scenario's signals the comparison figure draws
+TRACES, COSTS = "comparison_traces.parquet", "batch_costs.csv"  # committed, so the figures redraw
+
+
+def draw_outputs(spec, hist, traces: pd.DataFrame, costs: pd.DataFrame, out: Path):
+    """convergence.png and comparison.png from the history, the nominal traces and the batch's costs."""
+    from types import SimpleNamespace
+
+    from . import plots
+
+    names = list(spec.tune)  # as build() orders them
+    bounds = {g: tuple(spec.tune[g][:3]) for g in names}
+    runs = {label: SimpleNamespace(t=g.t.to_numpy(), traj={k: g[k].to_numpy()[None] for k in TRACED})
+            for label, g in traces.groupby("gains", sort=False)}
+    command = f"python -m afcjax.tune {spec.file}"
+    for name, drawer, fig in (("convergence", plots.convergence_figure, plots.convergence_figure(hist, names, bounds)),
+                              ("comparison", plots.tune_comparison_figure,
+                               plots.tune_comparison_figure(runs, costs.paper.to_numpy(), costs.tuned.to_numpy(),
+                                                            spec.aggregate))):
+        stamp.save_png(fig, out / f"{name}.png", drawer, command)
+        plots.plt.close(fig)
+
+
+def redraw(spec, out: Path, simulate_missing: bool = True) -> list[Path]:
+    """The figures again from the results already in `out`: front.csv for a front; history.csv,
+    tuned.yaml and the comparison's traces and costs otherwise. Nothing is tuned; with
+    simulate_missing, traces and costs an older run did not write are computed (two simulations
+    and the batch objective at both gains) and written. Returns the PNGs written."""
     import yaml
 
     need = ["front.csv"] if spec.front is not None else ["history.csv", "tuned.yaml"]
-    missing = [n for n in need if not (out / n).is_file()]
-    if missing:
-        print(f"error: --redraw reads {', '.join(need)} in {out}, and {', '.join(missing)} is missing: run "
-              f"`python -m afcjax.tune {spec.file}` first", file=sys.stderr)
-        return 2
+    if spec.front is None and not simulate_missing:
+        need += [TRACES, COSTS]
+    for name in need:
+        io.need(out / name, f"python -m afcjax.tune {spec.file}")
     if spec.front is not None:
         from . import front_report
 
         front_report.draw(spec, pd.read_csv(out / "front.csv"), out)
-        print(f"-> {out}/front.png (redrawn from front.csv)")
-        return 0
+        return [out / "front.png"]
     hist = pd.read_csv(out / "history.csv")
-    gains = yaml.safe_load((out / "tuned.yaml").read_text())["base"]["gains"]
-    _, _, _, names, _, f = build(spec)
-    write_outputs(spec, hist, gains, {"f": f, "names": names}, out)
-    print(f"-> {out}/convergence.png, comparison.png (redrawn from history.csv and tuned.yaml)")
-    return 0
+    if (out / TRACES).is_file() and (out / COSTS).is_file():
+        draw_outputs(spec, hist, pd.read_parquet(out / TRACES), pd.read_csv(out / COSTS), out)
+    else:
+        gains = yaml.safe_load((out / "tuned.yaml").read_text())["base"]["gains"]
+        _, _, _, names, _, f = build(spec)
+        write_outputs(spec, hist, gains, {"f": f, "names": names}, out)
+    return [out / "convergence.png", out / "comparison.png"]
 
 
 def main(argv=None):
@@ -191,7 +212,7 @@ def main(argv=None):
             return code
         spec, out, result = done
         if isinstance(result, str):  # --redraw
-            return redraw(spec, out)
+            return io.redraw_command(redraw, spec, out)
         if spec.front is not None:
             points = work_front(spec, out)
             cols = ["point", "kind", *[short for short in points.columns if short.startswith("ka_")],

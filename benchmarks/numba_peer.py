@@ -20,7 +20,7 @@ from afcjax import dopri
 
 # Dormand-Prince 5(4) and Shampine's dense output: afcjax's own coefficients, as numpy arrays
 # (numba freezes global arrays into the compiled code).
-C, B, E, P = (np.array(x) for x in (dopri.C, dopri.B, dopri.E, dopri.PL))
+C, B, E, P = (np.array(x) for x in (dopri.C, dopri.B, dopri.E, dopri.DENSE_LIST))
 A = np.zeros((7, 6))
 for _i, _row in enumerate(dopri.A):
     A[_i, :len(_row)] = _row

@@ -78,7 +78,7 @@ def test_dask_matches_local(tmp_path, local):
     spec = sweepfile.load(write(tmp_path, SMALL))
     df = sweep.run(spec, tmp_path / "out", quiet=True, dask_workers=2)
     same(df, local)
-    assert pd.read_json(tmp_path / "out" / "meta.json", typ="series")["backend"].startswith("dask")
+    assert pd.read_json(tmp_path / "out" / "run.json", typ="series")["backend"].startswith("dask")
 
 
 def test_worker_killed_while_holding_a_chunk_is_recovered(tmp_path, local, hook):

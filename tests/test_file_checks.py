@@ -139,12 +139,13 @@ def test_a_rerun_computes_nothing_says_so_and_keeps_meta(tmp_path, capsys):
     f.write_text("name: two\nmodel: {t_end: 0.5}\ncontrollers: [pd]\naxes:\n  vehicle.payload: {values: [0, 100]}\n")
     out = tmp_path / "out"
     assert sweep.main([str(f), "--out", str(out), "-q"]) == 0
-    meta = (out / "meta.json").read_bytes()
+    meta, run = (out / "meta.json").read_bytes(), (out / "run.json").read_bytes()
     capsys.readouterr()
     assert sweep.main([str(f), "--out", str(out)]) == 0
     said = capsys.readouterr().out
     assert "1 of 1 chunk(s) were computed by an earlier run" in said and "nothing to compute" in said
     assert "all computed by an earlier run" in said and (out / "meta.json").read_bytes() == meta
+    assert (out / "run.json").read_bytes() == run  # the timing of the run that computed the chunk
     ran = sweep.run(sweep.sweepfile.load(f), out, quiet=True, load=False)  # the CLI's path: the table is not read back
     assert (ran.rows, ran.computed_chunks) == (2, 0)
     assert ran.summary.scenarios.tolist() == [2] and ran.summary.share_ok.tolist() == [1.0]
@@ -156,7 +157,7 @@ def test_compare_redraw_draws_from_the_csv_alone(tmp_path, capsys):
     from afcjax import compare
 
     assert compare.main(["--redraw", "--out", str(tmp_path)]) == 2
-    assert "tuned_vs_tuned.csv, which is missing" in capsys.readouterr().err
+    assert "tuned_vs_tuned.csv is missing: run `python -m afcjax.compare`" in capsys.readouterr().err
     t = pd.read_csv(Path(__file__).parent.parent / "results/compare/tuned_vs_tuned.csv")
     t.to_csv(tmp_path / "tuned_vs_tuned.csv", index=False)
     assert compare.main(["--redraw", "--out", str(tmp_path)]) == 0

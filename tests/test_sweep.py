@@ -1,4 +1,5 @@
 """Sweep files: grid expansion, validation, execution, resume, outputs."""
+import json
 import os
 import shutil
 import signal
@@ -468,8 +469,6 @@ def test_heatmap_scale_options_and_capacity_line(tiny_run):
 
 def test_a_derived_axis_turns_on_what_its_target_needs(tmp_path):
     """actuator.bandwidth sets actuator.tau: the lag must be compiled in (it was silently left out)."""
-    from afcjax import chunks
-
     f = tmp_path / "bw.yaml"
     f.write_text("name: bw\ncontrollers: [pid]\naxes:\n  actuator.bandwidth: {values: [5, 50]}\n")
     spec = sweepfile.load(f)
@@ -491,3 +490,16 @@ def test_the_bar_says_when_it_is_compiling(tmp_path, capsys):
     sweep.run(spec, tmp_path / "o")
     err = capsys.readouterr().err
     assert "compiling pd ..." in err and "afc compiled in" in err
+
+
+def test_what_git_tracks_is_the_same_bits_from_a_second_fresh_run(tiny_run, tmp_path):
+    """The checkout stays clean: a fresh run of the same file writes byte-identical committed
+    outputs (tables, figures, the maps' data, meta.json); the timing goes to the ignored run.json."""
+    spec, _, out = tiny_run
+    sweep.run(spec, tmp_path / "again", quiet=True, load=False)
+    tracked = ["summary.csv", "cells.csv", "meta.json", "heatmap.parquet", "heatmap_e_max_after_2s.png",
+               "heatmap_e_rms.png"]
+    for name in tracked:
+        assert (tmp_path / "again" / name).read_bytes() == (out / name).read_bytes(), name
+    assert "wall_time_s" not in json.loads((out / "meta.json").read_text())
+    assert json.loads((out / "run.json").read_text())["computed_chunks"] == 6
