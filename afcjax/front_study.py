@@ -82,7 +82,8 @@ def figure(fronts: dict, env: pd.DataFrame, ref: dict, travel: float, path: Path
                                        ("val_ride_tyre_load_rms", "val_aw", "validation (simulated, held-out set)"))):
         if x == "spectral_tyre_load_rms":
             ax.plot(env.tyre_load_rms, env.aw, color="k", lw=2, label=f"LQ envelope, travel RMS {1e3 * travel:g} mm")
-            ax.scatter([ref["tyre"]], [ref["aw"]], marker="P", s=120, color="k", zorder=5, label="passive, c = 3000 N s/m")
+            ax.scatter([ref["tyre"]], [ref["aw"]], marker="P", s=160, facecolors="none", edgecolors="k", linewidths=1.2,
+                       zorder=1, label="passive, c = 3000 N s/m")  # hollow and below: the fronts near it stay visible
         for name, f in fronts.items():
             nd = f[f.nondominated & f[x].notna()].sort_values("spectral_tyre_load_rms")  # the tuning's order
             ax.plot(nd[x], nd[y], "o-", ms=3.5, lw=1.2, color=colours[name], label=name.removeprefix("front_"))
@@ -90,8 +91,9 @@ def figure(fronts: dict, env: pd.DataFrame, ref: dict, travel: float, path: Path
         ax.set_ylabel("comfort: a_w RMS (m/s²)" + (" (simulated)" if y.startswith("val") else ""))
         if x == "spectral_tyre_load_rms":  # the fronts' span, with the envelope under it
             span = pd.concat([f.loc[f.nondominated, x] for f in fronts.values()])
+            top = max(pd.concat([f.loc[f.nondominated, y] for f in fronts.values()]).max(), ref["aw"])
             ax.set_xlim(0.9 * span.min(), 1.1 * span.max())
-            ax.set_ylim(0.9 * float(np.interp(1.1 * span.max(), env.tyre_load_rms, env.aw)), None)
+            ax.set_ylim(0.9 * float(np.interp(1.1 * span.max(), env.tyre_load_rms, env.aw)), 1.05 * top)
         ax.set_title(what, fontsize=9)
         ax.ticklabel_format(useOffset=False)
         ax.grid(alpha=0.3)

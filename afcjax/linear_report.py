@@ -187,6 +187,8 @@ def band_figure(lin_cells: pd.DataFrame, sim_cells: pd.DataFrame):
     norm = mcolors.SymLogNorm(linthresh=0.05, vmin=-np.nanmax(np.abs(S)), vmax=np.nanmax(np.abs(S)))
     mesh = ax.pcolormesh(X, Y, S, cmap="RdBu_r", norm=norm, shading="nearest")
     cb = fig.colorbar(mesh, ax=ax)
+    decades = 10.0 ** np.arange(-1, np.floor(np.log10(norm.vmax)) + 1)  # none inside the linear band: they overlap
+    cb.set_ticks(np.concatenate([-decades[::-1], [0.0], decades]))
     cb.set_label("growth rate sigma = ln(rho) / T_s (1/s), symmetric log scale")
     ax.contour(X, Y, S, levels=[0.0], colors="k", linewidths=1.4)
     ax.contour(X, Y, S, levels=[SIGMA_RUN], colors="k", linewidths=1.4, linestyles="--")
