@@ -1,6 +1,7 @@
 """A committed figure says how it was made: each PNG carries, in its metadata, the command that
-writes it and a hash of the code that draws it, so a figure drawn by older code is found by a test
-(tests/test_stamps.py) instead of going stale silently.
+writes it, a hash of the code that draws it and a hash of the data it draws, so a figure drawn by
+older code, or from other data than what is committed beside it, is found by a test
+(tests/test_stamps.py, tests/test_redraw*.py) instead of going stale silently.
 
 The drawing hash covers the drawing function's source, the sources of the afcjax functions it calls
 (transitively) and the module-level constants they read (styles, scales, metric declarations), plus
@@ -18,7 +19,7 @@ import types
 from pathlib import Path
 
 STYLE_VERSION = 1  # bump for a drawing change the hash cannot see (matplotlib's own defaults)
-KEYS = ("afcjax-command", "afcjax-drawing", "afcjax-drawer")
+KEYS = ("afcjax-command", "afcjax-drawing", "afcjax-drawer", "afcjax-data")
 
 
 def _names(code: types.CodeType):
@@ -78,17 +79,46 @@ def _importable(fn):
     return getattr(importlib.import_module(spec.name), fn.__qualname__) if spec is not None else fn
 
 
-def metadata(drawer, command: str) -> dict:
+def data_hash(fig) -> str:
+    """sha256 over the numbers and words a figure draws: every line's points, every collection's
+    offsets, values and path vertices (meshes, scatters, contours, fills), every image and every
+    text. Two figures drawn from the same data by the same code hash alike."""
+    import numpy as np
+
+    h = hashlib.sha256()
+    add = lambda a: h.update(np.ascontiguousarray(np.ma.filled(np.ma.asarray(a, float), np.nan)).tobytes())  # noqa: E731
+    for ax in fig.axes:
+        for line in ax.lines:
+            add(line.get_xydata())
+        for coll in ax.collections:
+            add(coll.get_offsets())
+            if coll.get_array() is not None:
+                add(coll.get_array())
+            for path in coll.get_paths():
+                add(path.vertices)
+        for image in ax.images:
+            add(image.get_array())
+    from matplotlib.text import Text
+
+    for text in fig.findobj(Text):
+        h.update(text.get_text().encode())
+    return h.hexdigest()[:16]
+
+
+def metadata(drawer, command: str, fig=None) -> dict:
     drawer = _importable(drawer)
-    return {"afcjax-command": command, "afcjax-drawing": drawing_hash(drawer),
-            "afcjax-drawer": f"{drawer.__module__}.{drawer.__qualname__}"}
+    out = {"afcjax-command": command, "afcjax-drawing": drawing_hash(drawer),
+           "afcjax-drawer": f"{drawer.__module__}.{drawer.__qualname__}"}
+    return out if fig is None else {**out, "afcjax-data": data_hash(fig)}
 
 
 def save_png(fig, path: Path, drawer, command: str, dpi: int = 110):
-    """fig -> path (written atomically), stamped with `command` and the drawing hash of `drawer`."""
+    """fig -> path (written atomically), stamped with `command`, the drawing hash of `drawer` and
+    the hash of the data it draws."""
     from .io import atomic_write
 
-    atomic_write(Path(path), lambda p: fig.savefig(p, dpi=dpi, format="png", metadata=metadata(drawer, command)))
+    stamp = metadata(drawer, command, fig)
+    atomic_write(Path(path), lambda p: fig.savefig(p, dpi=dpi, format="png", metadata=stamp))
 
 
 def read(path: Path) -> dict:

@@ -32,7 +32,8 @@ def test_a_sweep_redraws_its_committed_pixels(name, tmp_path):
     assert {p.name for p in written} == {p.name for p in src.glob("*.png")}
     for png in written:
         assert same_pixels(png, src / png.name), png.name
-        assert stamp.read(png)["afcjax-drawing"] == stamp.read(src / png.name)["afcjax-drawing"]
+        for key in ("afcjax-drawing", "afcjax-data"):  # the same code, drawing the committed data
+            assert stamp.read(png)[key] == stamp.read(src / png.name)[key], (png.name, key)
 
 
 def test_ilc_learning_curves_redraw_from_the_committed_trials(tmp_path):
@@ -50,6 +51,7 @@ def test_a_tune_file_redraws_without_simulating(tmp_path):
     written = tune.redraw(spec, copied(src, tmp_path, names), simulate_missing=False)
     for png in written:
         assert same_pixels(png, src / png.name), png.name
+        assert stamp.read(png)["afcjax-data"] == stamp.read(src / png.name)["afcjax-data"], png.name
 
 
 def test_missing_data_names_the_file_and_its_command(tmp_path, capsys):

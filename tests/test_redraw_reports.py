@@ -52,7 +52,7 @@ def test_a_report_redraws_its_committed_figures_from_its_committed_data(family, 
     for png in written:
         assert png.parent == out and png.stat().st_size > 10_000, png
         new, old = stamp.read(png), stamp.read(RESULTS / folder / png.name)
-        for key in ("afcjax-drawer", "afcjax-drawing", "afcjax-command"):
+        for key in ("afcjax-drawer", "afcjax-drawing", "afcjax-command", "afcjax-data"):
             assert new[key] == old[key], (png.name, key)
 
 

@@ -5,6 +5,7 @@ import subprocess
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 
 from afcjax import plots, stamp
@@ -49,7 +50,7 @@ def test_committed_figures_are_drawn_by_the_current_code():
     for png in pngs:
         meta = stamp.read(png)
         rel = png.relative_to(ROOT).as_posix()
-        if "afcjax-drawing" not in meta:  # every command's figures are stamped
+        if "afcjax-drawing" not in meta or "afcjax-data" not in meta:  # every command's figures are stamped
             unstamped.append(rel)
             continue
         if meta["afcjax-drawing"] != stamp.drawing_hash(drawer(meta["afcjax-drawer"])):
@@ -95,3 +96,17 @@ def test_a_front_figure_redraws_from_its_csv(tmp_path):
     assert tune.main([str(ROOT / "sweeps/front_pd.yaml"), "--out", str(tmp_path), "--redraw"]) == 0
     assert np.array_equal(mpimg.imread(tmp_path / "front.png"), mpimg.imread(src / "front.png"))
     assert stamp.read(tmp_path / "front.png")["afcjax-command"].endswith("sweeps/front_pd.yaml")
+
+
+def test_the_data_hash_sees_the_numbers_and_words_drawn():
+    def fig_of(y, title="t"):
+        fig, ax = plt.subplots()
+        ax.plot([0, 1, 2], y)
+        ax.pcolormesh(np.arange(3), np.arange(2), np.array([[0.0, 1, 2], [3, 4, np.nan]]), shading="nearest")
+        ax.set_title(title)
+        h = stamp.data_hash(fig)
+        plt.close(fig)
+        return h
+
+    assert fig_of([1.0, 2, 3]) == fig_of([1.0, 2, 3])
+    assert fig_of([1.0, 2, 3]) != fig_of([1.0, 2, 3.000001]) and fig_of([1.0, 2, 3]) != fig_of([1.0, 2, 3], "u")
