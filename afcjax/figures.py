@@ -116,6 +116,7 @@ def main(argv=None) -> int:
             + (f"; not redrawn: {', '.join(left)}" if left else ""))
         if left:
             failed.append(command)
+    unstamped = [] if a.only else unstamped  # --only: the commands asked for, and nothing else
     for png in unstamped:
         print(f"error: {png} has no stamp: rerun the command that writes it", file=sys.stderr)
     print(f"{drawn} figure(s) from {len(todo)} command(s) in {time.perf_counter() - t0:.0f} s"

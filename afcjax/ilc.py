@@ -8,7 +8,8 @@ results/<name>/:
   summary.csv         per scenario: first, best and last trial, `converged`
   learning_curves.png error against trial (log scale): a line per scenario, or a band over the batch
   heatmap_*.png       on a 2-axis grid: e_rms and e_max_after_2s after J trials, and `converged`
-  meta.json           versions, wall and compile time, trials/s, chunk size, peak RSS
+  meta.json           the file, its hash, trials, scenarios, the converged share
+  run.json            versions, wall and compile time, trials/s, chunk size, peak RSS (git-ignored)
 """
 from __future__ import annotations
 
@@ -143,25 +144,27 @@ def run(spec, out: Path, *, quiet=False, chunk_size=None, overwrite=False) -> pd
     return df
 
 
-def draw(spec, df: pd.DataFrame, summary: pd.DataFrame, out: Path) -> None:
-    """learning_curves.png from the trials, and on a 2-axis grid the heatmaps after the last trial."""
+def draw(spec, df: pd.DataFrame, summary: pd.DataFrame, out: Path) -> list[Path]:
+    """learning_curves.png from the trials, and on a 2-axis grid the heatmaps after the last trial;
+    the PNGs written."""
     fig = plots.learning_curves_figure(df, spec.name)
-    stamp.save_png(fig, out / "learning_curves.png", plots.learning_curves_figure, plots.file_command(spec))
+    written = [out / "learning_curves.png"]
+    stamp.save_png(fig, written[0], plots.learning_curves_figure, plots.file_command(spec))
     plots.plt.close(fig)
     if spec.axes and spec.plot["y"] is not None:
         final = summary.assign(converged=summary.converged.astype(float))
         for metric in MAP_METRICS:
             own = spec if metric != "converged" else dataclasses.replace(spec, plot={**spec.plot, "threshold": None})
-            plots.save_heatmap(own, final, metric, out, title=f"{metric} after {spec.trials} trials")
+            plots.save_heatmap(own, final, metric, out, title=f"{metric} after {spec.trials} trials", written=written)
+    return written
 
 
 def redraw(spec, out: Path) -> list[Path]:
     """The figures again from the committed learning.parquet and summary.csv in `out`: no simulation."""
-    start = time.time()
     command = plots.file_command(spec)
-    draw(spec, pd.read_parquet(io.need(out / "learning.parquet", command)), pd.read_csv(io.need(out / "summary.csv", command)),
-         out)
-    return io.written_since(start, out, ["learning_curves.png", *[f"heatmap_{m}.png" for m in MAP_METRICS]])
+    io.fresh(out / "meta.json", spec.hash, command)
+    return draw(spec, pd.read_parquet(io.need(out / "learning.parquet", command)),
+                pd.read_csv(io.need(out / "summary.csv", command)), out)
 
 
 STATE = ".ilc-state.json"  # which file and chunking the folder's finished chunks belong to

@@ -28,9 +28,12 @@ def need(path: Path, command: str) -> Path:
     return Path(path)
 
 
-def written_since(start: float, folder: Path, names) -> list[Path]:
-    """Those of `names` in `folder` written at or after `start` (time.time()): what a redraw drew."""
-    return sorted(p for p in (Path(folder) / n for n in names) if p.exists() and p.stat().st_mtime >= start)
+def fresh(meta: Path, spec_hash: str, command: str) -> None:
+    """MissingData unless the results beside `meta` (a sweep's or ILC file's meta.json) were made by
+    the file whose hash is spec_hash: a redraw never draws an older file's data under a newer file's axes."""
+    doc = json.loads(need(meta, command).read_text())
+    if doc.get("sweep_hash", doc.get("hash")) != spec_hash:
+        raise MissingData(f"{meta.parent} holds the results of another version of the file: run `{command}`")
 
 
 def redraw_command(redraw, *args) -> int:

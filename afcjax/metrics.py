@@ -198,7 +198,7 @@ def compute(sol: dopri.Solution, params, static) -> dict:
     no_mhat = not lay.has("mhat")
     if no_mhat:  # not recorded; NaN below
         hi["mhat"] = hi["mhat_neg"] = jnp.zeros_like(y[..., ZS])
-    final = lambda name: y[..., lay.row(name)] if lay.has(name) else jnp.zeros_like(y[..., ZS])
+    final = lambda name: y[..., lay.row(name)] if lay.has(name) else jnp.full_like(y[..., ZS], jnp.nan)  # no such state
     wheel_load = model.wheel_load(params)  # F_st
     windows = {"run": Window(lambda name: y[..., lay.quad + integrals.RUN_ROW[name]], hi.__getitem__, final, T,
                              wheel_load)}

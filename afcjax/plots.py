@@ -437,13 +437,13 @@ def trajectories_figure(tr, labels=None):
     return fig
 
 
-def save_heatmap(spec, df, metric, out, title=None, positive=None):
+def save_heatmap(spec, df, metric, out, title=None, positive=None, written=None):
     """heatmap_<metric>.png/svg; with plot.ratio_to, also heatmap_<metric>_vs_<label>.png/svg for
     a magnitude that controller never has at 0 (the other controllers' cells divided by its own).
 
     df: the scenarios, or what reduce.sweep makes of them (one row per cell and status; a scatter's
     sample: every failed scenario and about 1 in `df.attrs["stride"]` ok ones); positive: whether the ratio_to controller has
-    the metric > 0 in every ok scenario (None: read off df's rows)."""
+    the metric > 0 in every ok scenario (None: read off df's rows); written: a list the PNGs' paths are appended to."""
     from .metrics import declared
 
     grid = not spec.samples and spec.plot["y"] is not None
@@ -453,19 +453,15 @@ def save_heatmap(spec, df, metric, out, title=None, positive=None):
         fig.text(0.01, 0.01, f"about 1 in {df.attrs['stride']} ok scenarios drawn, every failed one", fontsize=7,
                  color="0.35")
     command = file_command(spec)
-    _save(fig, out / f"heatmap_{metric}", drawer, command)
+    written = [] if written is None else written
+    written.append(_save(fig, out / f"heatmap_{metric}", drawer, command))
     ref = spec.plot.get("ratio_to")
     if positive is None and ref is not None:
         positive = bool((df[(df.controller == ref) & (df.status == "ok")][metric] > 0).all())
     if grid and ref is not None and declared(metric).kind == "magnitude" and positive:
-        _save(heatmap_figure(spec, df, metric, title, ratio_to=ref), out / f"heatmap_{metric}_vs_{ref}", drawer, command)
+        written.append(_save(heatmap_figure(spec, df, metric, title, ratio_to=ref), out / f"heatmap_{metric}_vs_{ref}",
+                             drawer, command))
     return fig
-
-
-def heatmap_names(spec) -> list[str]:
-    """The PNGs save_heatmap may write for a sweep file's metrics (with plot.ratio_to, the ratio maps)."""
-    ref = spec.plot.get("ratio_to")
-    return [name for m in spec.metrics for name in (f"heatmap_{m}.png", *([f"heatmap_{m}_vs_{ref}.png"] if ref else []))]
 
 
 def file_command(spec) -> str:
@@ -479,6 +475,7 @@ def _save(fig, stem, drawer, command):
     save_png(fig, stem.with_suffix(".png"), drawer, command)
     fig.savefig(stem.with_suffix(".svg"), dpi=110)
     plt.close(fig)
+    return stem.with_suffix(".png")
 
 
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from . import controllers, core, metrics, parallel, params, roads, trials
+from . import controllers, core, linear, metrics, parallel, params, roads, trials
 from .controllers import Law
 from .metrics import Metric
 from .roads import Profile
@@ -83,6 +83,6 @@ def _remove(table: dict, name: str, rebuild) -> None:
 def _forget_programs() -> None:
     """Compiled programs are cached per static configuration (the law's name): a law registered
     again under that name must not reuse the old one's."""
-    for cache in (core.compiled, parallel.sharded, trials.compiled):
+    for cache in (core.compiled, parallel.sharded, trials.compiled, linear._compiled):
         cache.cache_clear()
     trials._EXECUTABLES.clear()

@@ -80,14 +80,20 @@ def _importable(fn):
 
 
 def data_hash(fig) -> str:
-    """sha256 over the numbers and words a figure draws: every line's points, every collection's
-    offsets, values and path vertices (meshes, scatters, contours, fills), every image and every
-    text. Two figures drawn from the same data by the same code hash alike."""
+    """sha256 over the numbers and words a figure draws: every axes' limits, scales and tick
+    positions, every line's points, every collection's offsets, values and path vertices (meshes,
+    scatters, contours, fills), every image and every text the drawing sets (titles, labels,
+    legends; automatic tick labels are only made when the figure renders, and follow from the
+    tick positions). Two figures drawn from the same data by the same code hash alike."""
     import numpy as np
 
     h = hashlib.sha256()
     add = lambda a: h.update(np.ascontiguousarray(np.ma.filled(np.ma.asarray(a, float), np.nan)).tobytes())  # noqa: E731
     for ax in fig.axes:
+        add([*ax.get_xlim(), *ax.get_ylim()])
+        add(ax.get_xticks())
+        add(ax.get_yticks())
+        h.update(f"{ax.get_xscale()} {ax.get_yscale()}".encode())
         for line in ax.lines:
             add(line.get_xydata())
         for coll in ax.collections:

@@ -261,37 +261,35 @@ TRAJECTORY_FIGURE = "trajectories_figure.parquet"  # the columns trajectories.pn
 DRAWN = ("scenario", "controller", "t", "zs", "e", "mhat")
 
 
-def draw_maps(spec, frame, out):
-    """One heatmap (or scatter) per metric of the file, from reduce.sweep's plot frame."""
+def draw_maps(spec, frame, out) -> list[Path]:
+    """One heatmap (or scatter) per metric of the file, from reduce.sweep's plot frame; the PNGs written."""
+    written = []
     for metric in spec.metrics:
-        plots.save_heatmap(spec, frame, metric, out, positive=frame.attrs["positive"][metric])
+        plots.save_heatmap(spec, frame, metric, out, positive=frame.attrs["positive"][metric], written=written)
+    return written
 
 
-def draw_trajectories(spec, tr, out):
+def draw_trajectories(spec, tr, out) -> Path:
     picked = sorted(set(tr.scenario))
     values = spec.space.at(picked)
     labels = {i: plots.scenario_label({k: v[j] for k, v in values.items()}) for j, i in enumerate(picked)}
     fig = plots.trajectories_figure(tr, labels)
     stamp.save_png(fig, out / "trajectories.png", plots.trajectories_figure, plots.file_command(spec))
     plots.plt.close(fig)
+    return out / "trajectories.png"
 
 
 def redraw(spec, out: Path) -> list[Path]:
     """Draw the sweep's figures again from what it committed in `out` (heatmap.parquet,
     trajectories_figure.parquet): no simulation. Returns the PNGs written."""
-    import time
-
-    start = time.time()
     maps, traj = out / MAPS, out / TRAJECTORY_FIGURE
+    io.fresh(out / "meta.json", spec.hash, plots.file_command(spec))
     wants = [(maps, spec.plot["x"] is not None), (traj, bool(spec.trajectories["scenarios"] or spec.trajectories["worst"]))]
     for f, wanted in wants:
         if wanted:
             io.need(f, plots.file_command(spec))
-    if wants[0][1]:
-        draw_maps(spec, pd.read_parquet(maps), out)
-    if wants[1][1]:
-        draw_trajectories(spec, pd.read_parquet(traj), out)
-    return io.written_since(start, out, [*plots.heatmap_names(spec), "trajectories.png"])
+    written = draw_maps(spec, pd.read_parquet(maps), out) if wants[0][1] else []
+    return written + ([draw_trajectories(spec, pd.read_parquet(traj), out)] if wants[1][1] else [])
 
 
 def assemble(out, paths):

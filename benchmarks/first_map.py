@@ -54,7 +54,7 @@ def main(argv=None):
         subprocess.run([sys.executable, "-m", "afcjax.sweep", args.sweep, "--out", str(out), "--quiet"], cwd=ROOT,
                        env=env, check=True, capture_output=True)
         wall = time.perf_counter() - t0
-        meta = json.loads((out / "meta.json").read_text())
+        meta = json.loads((out / "run.json").read_text())  # the timing of the run that computed the chunks
         rows.append((label, wall, meta.get("compile_s"), meta.get("wall_time_s")))
     splits = {}
     split_env = dict(env, AFCJAX_CACHE_DIR=str(tmp / "cache_split"))

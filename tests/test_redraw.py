@@ -27,7 +27,7 @@ def copied(src: Path, dst: Path, names) -> Path:
 def test_a_sweep_redraws_its_committed_pixels(name, tmp_path):
     src = ROOT / "results" / name
     spec = sweepfile.load(ROOT / "sweeps" / f"{name}.yaml")
-    names = ["heatmap.parquet"] + ([sweep.TRAJECTORY_FIGURE] if (src / "trajectories.png").exists() else [])
+    names = ["meta.json", "heatmap.parquet"] + ([sweep.TRAJECTORY_FIGURE] if (src / "trajectories.png").exists() else [])
     written = sweep.redraw(spec, copied(src, tmp_path, names))
     assert {p.name for p in written} == {p.name for p in src.glob("*.png")}
     for png in written:
@@ -39,7 +39,7 @@ def test_a_sweep_redraws_its_committed_pixels(name, tmp_path):
 def test_ilc_learning_curves_redraw_from_the_committed_trials(tmp_path):
     src = ROOT / "results/ilc_paper"
     spec = sweepfile.load(ROOT / "sweeps/ilc_paper.yaml", kind="ilc")
-    written = ilc.redraw(spec, copied(src, tmp_path, ["learning.parquet", "summary.csv"]))
+    written = ilc.redraw(spec, copied(src, tmp_path, ["meta.json", "learning.parquet", "summary.csv"]))
     assert [p.name for p in written] == ["learning_curves.png"]
     assert same_pixels(written[0], src / "learning_curves.png")
 
@@ -56,13 +56,16 @@ def test_a_tune_file_redraws_without_simulating(tmp_path):
 
 def test_missing_data_names_the_file_and_its_command(tmp_path, capsys):
     spec = sweepfile.load(ROOT / "sweeps/payload.yaml")
+    with pytest.raises(io.MissingData, match=r"meta.json is missing: run `python -m afcjax.sweep \S*sweeps/payload.yaml`"):
+        sweep.redraw(spec, tmp_path)
+    copied(ROOT / "results/payload", tmp_path, ["meta.json"])
     with pytest.raises(io.MissingData, match=r"heatmap.parquet is missing: run `python -m afcjax.sweep \S*sweeps/payload.yaml`"):
         sweep.redraw(spec, tmp_path)
     with pytest.raises(io.MissingData, match=r"comparison_traces.parquet is missing: run `python -m afcjax.tune \S*sweeps/tune_pd.yaml`"):
         tune.redraw(tunefile.load(ROOT / "sweeps/tune_pd.yaml"),
                     copied(ROOT / "results/tune-pd", tmp_path, ["history.csv", "tuned.yaml"]), simulate_missing=False)
     assert sweep.main([str(ROOT / "sweeps/payload.yaml"), "--out", str(tmp_path / "empty"), "--redraw"]) == 2
-    assert "heatmap.parquet is missing" in capsys.readouterr().err
+    assert "meta.json is missing" in capsys.readouterr().err
     assert not list(tmp_path.glob("*.png"))
     with pytest.raises(io.MissingData, match="tuned_vs_tuned.csv"):
         compare.redraw(tmp_path)
@@ -78,3 +81,16 @@ def test_every_committed_figure_has_a_redraw():
     aliases = {"afcjax.envelope": "afcjax.envelope_report", "afcjax.linear": "afcjax.linear_report"}
     for m in modules:
         assert callable(getattr(importlib.import_module(aliases.get(m, m)), "redraw", None)), m
+
+
+def test_a_redraw_refuses_data_of_another_version_of_the_file(tmp_path):
+    """Committed data made by an older version of the file is not drawn under the new file's axes."""
+    import json
+
+    src = ROOT / "results/payload"
+    copied(src, tmp_path, ["heatmap.parquet"])
+    meta = json.loads((src / "meta.json").read_text())
+    (tmp_path / "meta.json").write_text(json.dumps({**meta, "sweep_hash": "0" * 64}))
+    with pytest.raises(io.MissingData, match="another version of the file"):
+        sweep.redraw(sweepfile.load(ROOT / "sweeps/payload.yaml"), tmp_path)
+    assert not list(tmp_path.glob("*.png"))
