@@ -13,13 +13,21 @@ concatenate, copy, dynamic-slice, tuple plumbing, constants, iota) is not counte
 reduces and custom calls (listed apart). The earlier count in NOTES.md took each fused op at its own
 shape, which overstates the ops behind slices and understates those behind broadcasts.
 
-    python benchmarks/hlo_ops.py [--lanes 1024] [--controller afc] [--road bump_hole] [--top 12]
+    python benchmarks/hlo_ops.py [--lanes 1024] [--controller afc] [--road bump_hole] [--top 12] [--profile]
+
+--profile also runs the solve once under jax.profiler and prints the time of each fusion per
+iteration (XLA CPU's thunk executor records one trace event per kernel), so that a change to the
+count can be set against the time it actually takes: fewer operations need not mean a faster step.
 """
 from __future__ import annotations
 
 import argparse
 import collections
+import glob
+import gzip
+import json
 import re
+import tempfile
 
 import numpy as np
 
@@ -151,16 +159,40 @@ def count(text: str, lanes: int):
     return (body, len(comps[body]), *count_computation(comps, body, lanes))
 
 
+def profile(compiled, p, lanes: int, top: int):
+    """Run once under the profiler; print ns per lane and iteration in all and for each kernel."""
+    import jax
+    jax.block_until_ready(compiled(p))  # warm
+    with tempfile.TemporaryDirectory() as d:
+        with jax.profiler.trace(d):
+            sol = jax.block_until_ready(compiled(p))
+        events = json.load(gzip.open(glob.glob(f"{d}/**/*.trace.json.gz", recursive=True)[0]))["traceEvents"]
+    took, calls = collections.Counter(), collections.Counter()
+    for e in events:
+        if e.get("ph") == "X" and not e["name"].startswith(("ThunkExecutor", "$")):
+            took[e["name"]] += e["dur"]
+            calls[e["name"]] += 1
+    tries = np.asarray(sol.steps) + np.asarray(sol.rejected)
+    iterations = int(tries.max())  # the loop runs until its slowest lane is done
+    per = lambda us: us * 1e3 / iterations / lanes
+    print(f"\nprofile: {iterations} iterations, {tries.mean():.0f} steps per lane on average; "
+          f"kernels {per(sum(took.values())):.0f} ns per lane and iteration")
+    for name, us in took.most_common(top):
+        print(f"  {name}: {per(us):.1f} ns  (x{calls[name]})")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--lanes", type=int, default=1024)
     ap.add_argument("--controller", default="afc")
     ap.add_argument("--road", default="bump_hole")
     ap.add_argument("--top", type=int, default=12, help="list the costliest fusions")
+    ap.add_argument("--profile", action="store_true", help="also time each kernel of one run")
     a = ap.parse_args(argv)
     over = {"vehicle.payload": np.linspace(0, 300, a.lanes), "solver.rtol": 1e-6, "solver.atol": 1e-9}
     static, p, _ = core.configure(P.Static(a.controller, road=a.road), over)
-    text = core.compiled(static).lower(p).compile().as_text()
+    compiled = core.compiled(static).lower(p).compile()
+    text = compiled.as_text()
     body, n_instr, total, by_op, fusions, other, branches = count(text, a.lanes)
     print(f"# {a.controller}, road {a.road}, {a.lanes} lanes, one device, {__import__('time').strftime('%Y-%m-%d')}: "
           f"loop body {body} ({n_instr} instructions, {len(fusions)} fusions)")
@@ -173,6 +205,8 @@ def main(argv=None):
     print("\ncostliest fusions (ops per lane; fused elementwise instructions, output elements):")
     for work, name, ops, n in fusions[:a.top]:
         print(f"  {name}: {work:,.0f}  ({ops} instructions, {n} elements)")
+    if a.profile:
+        profile(compiled, p, a.lanes, a.top)
 
 
 if __name__ == "__main__":
