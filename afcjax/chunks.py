@@ -1,12 +1,15 @@
 """One chunk of a sweep: its parameters in, its rows out. Used by the local runner and by Dask workers."""
 from __future__ import annotations
 
+import itertools
+import time
 from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
-from . import core, metrics as M, params as P
+from . import core, metrics as M, params as P, parallel
+from .sweepfile import static_for
 
 
 def chunk_params(spec, ctrl, cols, size):
@@ -98,3 +101,33 @@ def chunk_frame(out, ctrl, cols, lo, hi):
     df["rejected"] = np.asarray(out.rejected)[:n]
     df["rhs_evals"] = np.asarray(out.n_rhs)[:n]
     return df
+
+
+def run_local(spec, size, todo, done, compiling=lambda label, seconds=None: None):
+    """All local devices; chunk k+1 is dispatched before chunk k is written. Returns compile times.
+    compiling(label) is called as a controller's program starts compiling, and (label, seconds)
+    when it is done."""
+    pending, exes, compile_s = None, {}, {}
+    for job in itertools.chain(todo, [None]):
+        launched = None
+        if job is not None:
+            ci, lo, hi = job
+            ctrl = spec.controllers[ci]
+            cols = spec.columns(lo, hi)
+            p = chunk_params(spec, ctrl, cols, size)
+            static = static_for(spec, ctrl)
+            if linear_only(spec):  # no time integration
+                launched = (job, cols, linear_chunk(static, p, spec.metrics))
+            else:
+                if ctrl.label not in exes:  # compile once per controller, timed apart from running
+                    compiling(ctrl.label)
+                    t0 = time.perf_counter()
+                    exes[ctrl.label] = parallel.sharded(static).lower(p).compile()
+                    compile_s[ctrl.label] = time.perf_counter() - t0
+                    compiling(ctrl.label, compile_s[ctrl.label])
+                launched = (job, cols, with_linear(spec, static, p, exes[ctrl.label](p)))  # async dispatch
+        if pending is not None:
+            (pci, plo, phi), pcols, pres = pending
+            done(pending[0], chunk_frame(pres, spec.controllers[pci], pcols, plo, phi))
+        pending = launched
+    return compile_s, []

@@ -173,8 +173,8 @@ STATE = ".ilc-state.json"  # which file and chunking the folder's finished chunk
 def _chunk_folder(spec, out: Path, plan, quiet, overwrite=False) -> Path:
     """out/chunks/, holding each finished chunk (all its trials) of this file and chunking: an
     interrupted run resumes from them. Chunks of another version of the file, or of another
-    chunking, are refused (sweep.Refused) unless `overwrite`, which starts afresh."""
-    from .sweep import Refused
+    chunking, are refused (resume.Refused) unless `overwrite`, which starts afresh."""
+    from .resume import Refused
 
     chunks = out / "chunks"
     state = {"hash": spec.hash, "file": spec.file, "trials": spec.trials,
@@ -202,7 +202,7 @@ def peak_rss_mb() -> float:
 
 
 def _versions():
-    from .sweep import versions
+    from .outputs import versions
 
     return versions()
 
@@ -237,7 +237,7 @@ def main(argv=None):
     spec, out = loaded
     if args.redraw:
         return io.redraw_command(redraw, spec, out)
-    from .sweep import Refused
+    from .resume import Refused
 
     try:
         df = run(spec, out, quiet=args.quiet, chunk_size=args.chunk_size, overwrite=args.overwrite)

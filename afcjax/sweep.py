@@ -1,115 +1,32 @@
 """`python -m afcjax.sweep FILE`: thousands of scenarios in parallel, robustness maps.
 
-Flow: sweep file -> validated spec -> scenario table -> fixed-size chunks (last one
-padded) -> one batched call per chunk on all local devices -> chunk Parquet files
-(atomic, so an interrupted sweep resumes) -> results.parquet/csv, summary, heatmaps.
+Flow: sweep file -> validated spec (sweepfile) -> chunks of scenarios, evenly sized and named in
+the out dir (resume) -> one batched call per chunk on all local devices (chunks.run_local) or on a
+Dask cluster (cluster) -> chunk Parquet files (atomic, so an interrupted sweep resumes) -> streamed
+reductions (reduce) -> results.parquet/csv, summary, maps and trajectories (outputs).
 """
 from __future__ import annotations
 
 import argparse
-import itertools
 import json
-import re
-import shutil
 import sys
 import time
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import NamedTuple
 
-import numpy as np
 import pandas as pd
 
-from . import cluster, core, dryrun, io, metrics as M, params as P, parallel, plots, reduce, stamp, sweepfile
-from .chunks import chunk_frame, chunk_params, linear_chunk, linear_only, with_linear
+from . import cluster, dryrun, io, parallel, reduce, sweepfile
+from .chunks import run_local
+from .outputs import (MAPS, RUN, TRAJECTORY_FIGURE, assemble, draw_maps, load_results, redraw, save_trajectories,
+                      units, versions)
+from .resume import Refused, all_jobs, chunk_path, chunk_size_for, is_job, n_jobs, prepare_out
 from .sweepfile import static_for
 
-STATE = ".sweep-state.json"  # what the chunks in this folder were computed from
-
-
-class Refused(Exception):
-    """The out dir holds another sweep's results."""
-
-
-def prepare_out(spec, out: Path, overwrite: bool, size: int):
-    """Check the out dir against what its chunks were computed from (file hash, chunk size), then
-    record this run's. Chunk files are named by their first scenario, so a resume with another
-    chunk size would take a finished chunk for a different one: that is refused."""
-    state = {"hash": spec.hash, "file": spec.file, "chunk_size": size}
-    f = out / STATE
-    if overwrite:  # start afresh, whatever is there
-        shutil.rmtree(out / "chunks", ignore_errors=True)
-    elif f.exists():
-        old = json.loads(f.read_text())
-        if old.get("hash") != spec.hash:
-            raise Refused(f"{out} holds results of another version of the sweep file ({old.get('file')}); "
-                          f"pass --overwrite to replace them, or --out to write elsewhere")
-        if old.get("chunk_size", size) != size:
-            raise Refused(f"{out} holds chunks of {old['chunk_size']} scenarios, this run makes chunks of {size}; "
-                          f"pass --chunk-size {old['chunk_size']} to resume, or --overwrite to start afresh")
-    (out / "chunks").mkdir(parents=True, exist_ok=True)
-    io.atomic_json(f, state)
-
-
-def chunk_path(out, ci, lo):
-    return out / "chunks" / f"c{ci:02d}_{lo:09d}.parquet"
-
-
-def _is_job(name, spec, size):
-    """Is `name` the file of one of this sweep's chunks?"""
-    m = re.fullmatch(r"c(\d+)_(\d+)\.parquet", name)
-    if not m:
-        return False
-    ci, lo = int(m.group(1)), int(m.group(2))
-    return ci < len(spec.controllers) and lo % size == 0 and lo < spec.n_scenarios()
-
-
-def run_local(spec, size, todo, done, compiling=lambda label, seconds=None: None):
-    """All local devices; chunk k+1 is dispatched before chunk k is written. Returns compile times.
-    compiling(label) is called as a controller's program starts compiling, and (label, seconds)
-    when it is done."""
-    pending, exes, compile_s = None, {}, {}
-    for job in itertools.chain(todo, [None]):
-        launched = None
-        if job is not None:
-            ci, lo, hi = job
-            ctrl = spec.controllers[ci]
-            cols = spec.columns(lo, hi)
-            p = chunk_params(spec, ctrl, cols, size)
-            static = static_for(spec, ctrl)
-            if linear_only(spec):  # no time integration
-                launched = (job, cols, linear_chunk(static, p, spec.metrics))
-            else:
-                if ctrl.label not in exes:  # compile once per controller, timed apart from running
-                    compiling(ctrl.label)
-                    t0 = time.perf_counter()
-                    exes[ctrl.label] = parallel.sharded(static).lower(p).compile()
-                    compile_s[ctrl.label] = time.perf_counter() - t0
-                    compiling(ctrl.label, compile_s[ctrl.label])
-                launched = (job, cols, with_linear(spec, static, p, exes[ctrl.label](p)))  # async dispatch
-        if pending is not None:
-            (pci, plo, phi), pcols, pres = pending
-            done(pending[0], chunk_frame(pres, spec.controllers[pci], pcols, plo, phi))
-        pending = launched
-    return compile_s, []
-
-
-def chunk_size_for(spec, chunk_size=None):
-    ndev = parallel.n_devices()
-    size = chunk_size or spec.chunk_size or parallel.default_chunk()
-    return parallel.round_up(min(size, parallel.round_up(spec.n_scenarios(), ndev)), ndev)
-
-
-def all_jobs(spec, size):
-    """(controller index, first, end) of every chunk, lazily: a huge sweep never lists them all."""
-    n = spec.n_scenarios()
-    for ci in range(len(spec.controllers)):
-        for lo in range(0, n, size):
-            yield ci, lo, min(lo + size, n)
-
-
-def n_jobs(spec, size):
-    return len(spec.controllers) * -(-spec.n_scenarios() // size)
+# What the tests, benchmarks and notebooks reach through `sweep`, wherever it is defined.
+__all__ = ["run", "main", "Ran", "ChunksFailed", "Refused", "load_results", "redraw", "chunk_size_for",
+           "all_jobs", "run_local", "static_for", "TRAJECTORY_FIGURE", "MAPS", "RUN"]
 
 
 def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_workers=None, scheduler=None,
@@ -137,7 +54,7 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     total = n_jobs(spec, size)
     have = {p.name for p in (out / "chunks").iterdir()}
     todo = (j for j in all_jobs(spec, size) if chunk_path(out, j[0], j[1]).name not in have)
-    resumed = sum(1 for name in have if _is_job(name, spec, size))  # without listing every job
+    resumed = sum(1 for name in have if is_job(name, spec, size))  # without listing every job
     if resumed and not quiet:
         print(f"{out}: {resumed} of {total} chunk(s) were computed by an earlier run of this file; "
               + ("nothing to compute" if resumed == total else f"computing the other {total - resumed}")
@@ -227,113 +144,6 @@ class ChunksFailed(Exception):
     """Some chunks raised on every retry; they are listed in meta.json and missing from the results."""
 
 
-def save_trajectories(spec, picks, out):
-    """Rerun the picked scenarios ({controller: indices}: listed plus the worst N, reduce.sweep)
-    with trajectories kept (10 ms grid) -> trajectories.parquet + .png."""
-    frames = []
-    for ctrl in spec.controllers:
-        idx = picks[ctrl.label]
-        if not idx:
-            continue
-        over = P.resolve_derived({**spec.base, **ctrl.base, **spec.space.at(idx)})
-        r = core.simulate(ctrl.controller, loop=ctrl.loop, mass=ctrl.mass, outer=ctrl.outer, road=spec.model["road"],
-                          t_end=spec.model["t_end"], dt_save=spec.model["dt_save"], overrides=over,
-                          trajectory_dt=round(0.01 / spec.model["dt_save"]) * spec.model["dt_save"],
-                          dtype=spec.model["dtype"], ride=spec.model["ride"], road_lines=spec.model["road_lines"])
-        for row, i in enumerate(idx):
-            traj = {k: v[row] for k, v in r.traj.items()}
-            if ctrl.controller != "afc" and "mhat" in traj:  # no estimate outside AFC: not its unused parameter
-                traj["mhat"] = np.full_like(traj["mhat"], np.nan)
-            frames.append(pd.DataFrame({"scenario": i, "controller": ctrl.label, "t": r.t, **traj}))
-    if not frames:
-        return None
-    tr = pd.concat(frames, ignore_index=True)
-    io.atomic_write(out / "trajectories.parquet", lambda p: tr.to_parquet(p, index=False, compression="zstd"))
-    drawn = tr[[c for c in DRAWN if c in tr]]
-    io.atomic_write(out / TRAJECTORY_FIGURE, lambda p: drawn.to_parquet(p, index=False, compression="zstd"))
-    draw_trajectories(spec, drawn, out)
-    return tr
-
-
-RUN = "run.json"  # the timing, devices and versions of the run that computed the chunks (git-ignored)
-MAPS = "heatmap.parquet"  # what the maps draw (reduce.sweep's plot frame), committed so they redraw
-TRAJECTORY_FIGURE = "trajectories_figure.parquet"  # the columns trajectories.png draws (committed; the rest is not)
-DRAWN = ("scenario", "controller", "t", "zs", "e", "mhat")
-
-
-def draw_maps(spec, frame, out) -> list[Path]:
-    """One heatmap (or scatter) per metric of the file, from reduce.sweep's plot frame; the PNGs written."""
-    written = []
-    for metric in spec.metrics:
-        plots.save_heatmap(spec, frame, metric, out, positive=frame.attrs["positive"][metric], written=written)
-    return written
-
-
-def draw_trajectories(spec, tr, out) -> Path:
-    picked = sorted(set(tr.scenario))
-    values = spec.space.at(picked)
-    labels = {i: plots.scenario_label({k: v[j] for k, v in values.items()}) for j, i in enumerate(picked)}
-    fig = plots.trajectories_figure(tr, labels)
-    stamp.save_png(fig, out / "trajectories.png", plots.trajectories_figure, plots.file_command(spec))
-    plots.plt.close(fig)
-    return out / "trajectories.png"
-
-
-def redraw(spec, out: Path) -> list[Path]:
-    """Draw the sweep's figures again from what it committed in `out` (heatmap.parquet,
-    trajectories_figure.parquet): no simulation. Returns the PNGs written."""
-    maps, traj = out / MAPS, out / TRAJECTORY_FIGURE
-    io.fresh(out / "meta.json", spec.hash, plots.file_command(spec))
-    wants = [(maps, spec.plot["x"] is not None), (traj, bool(spec.trajectories["scenarios"] or spec.trajectories["worst"]))]
-    for f, wanted in wants:
-        if wanted:
-            io.need(f, plots.file_command(spec))
-    written = draw_maps(spec, pd.read_parquet(maps), out) if wants[0][1] else []
-    return written + ([draw_trajectories(spec, pd.read_parquet(traj), out)] if wants[1][1] else [])
-
-
-def assemble(out, paths):
-    """Chunks -> results.parquet and results.csv, streamed chunk by chunk, each written atomically.
-    paths() yields the finished chunks' files in job order (failed chunks are reported, not invented)."""
-    import pyarrow.csv as pc
-    import pyarrow.parquet as pq
-
-    def stream(open_writer):
-        def write(p):
-            writer = None
-            for f in paths():
-                t = pq.read_table(f)
-                writer = writer or open_writer(p, t.schema)
-                writer.write_table(t)
-            writer.close()
-        return write
-
-    io.atomic_write(out / "results.parquet", stream(pq.ParquetWriter))
-    # pyarrow's CSV writer: ~8x faster than pandas' (1.8 s per 100 000 rows), full precision
-    csv_options = pc.WriteOptions(quoting_style="needed")
-    io.atomic_write(out / "results.csv", stream(lambda p, schema: pc.CSVWriter(p, schema, write_options=csv_options)))
-
-
-def units(spec):
-    cols = list(spec.samples["ranges"]) if spec.samples else list(spec.axes)
-    return {**{c: P.UNITS.get(c, "") for c in cols}, **M.UNITS, "scenario": "", "controller": ""}
-
-
-def versions():
-    import jax
-
-    import afcjax
-
-    return {"afcjax": afcjax.__version__, "jax": jax.__version__, "numpy": np.__version__}
-
-
-def load_results(folder) -> tuple[pd.DataFrame, dict]:
-    """A finished sweep folder -> (results DataFrame, meta.json's fields with run.json's)."""
-    folder = Path(folder)
-    run = json.loads((folder / RUN).read_text()) if (folder / RUN).exists() else {}
-    return pd.read_parquet(folder / "results.parquet"), {**json.loads((folder / "meta.json").read_text()), **run}
-
-
 def main(argv=None, hooks=None):
     """hooks: sweep.run's after_chunk / before_chunk, for the tests."""
     ap = argparse.ArgumentParser(
@@ -350,8 +160,8 @@ def main(argv=None, hooks=None):
     ap.add_argument("--out", type=Path, help="output folder (default results/<name>)")
     ap.add_argument("--overwrite", action="store_true", help="replace results of a changed sweep file")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-    ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default from the file, else 1 024 "
-                    "per CPU device, 32 768 per GPU)")
+    ap.add_argument("--chunk-size", type=int, help="at most this many scenarios per batched call, shared evenly "
+                    "over the fewest such chunks (default from the file, else 1 024 per CPU device, 32 768 per GPU)")
     ap.add_argument("--dask", type=int, metavar="N", help="run chunks on a local Dask cluster of N worker processes")
     ap.add_argument("--scheduler", metavar="ADDR", help="run chunks on an existing Dask cluster, e.g. tcp://host:8786")
     ap.add_argument("--cache-dir", help="persistent JAX compilation cache for this process and the workers")

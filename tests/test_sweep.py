@@ -503,3 +503,25 @@ def test_what_git_tracks_is_the_same_bits_from_a_second_fresh_run(tiny_run, tmp_
         assert (tmp_path / "again" / name).read_bytes() == (out / name).read_bytes(), name
     assert "wall_time_s" not in json.loads((out / "meta.json").read_text())
     assert json.loads((out / "run.json").read_text())["computed_chunks"] == 6
+
+
+def test_chunks_share_the_scenarios_evenly(monkeypatch):
+    """A chunk is padded to its size and every lane costs alike, so the sweep takes the fewest
+    chunks of at most the asked size and shares the scenarios evenly over them: no chunk larger
+    than asked (rounded to the devices), no more chunks than ceil(n / asked), and less than one
+    lane per device of padding in each."""
+    from types import SimpleNamespace
+    for ndev in (1, 2, 3):
+        monkeypatch.setattr(sweep.parallel, "n_devices", lambda ndev=ndev: ndev)
+        for n in (1, 2, 9, 63, 1024, 2047, 2048, 2049, 2500, 40000):
+            for asked in (1, 4, 1000, 2048, 8000):
+                spec = SimpleNamespace(n_scenarios=lambda n=n: n, chunk_size=0)
+                size = sweep.chunk_size_for(spec, asked)
+                asked_dev = -(-asked // ndev) * ndev
+                chunks = -(-n // size)
+                assert size % ndev == 0 and size <= asked_dev, (ndev, n, asked, size)
+                assert chunks == -(-n // asked_dev), (ndev, n, asked, size)
+                assert chunks * size - n < chunks * ndev, (ndev, n, asked, size)
+                assert sweep.chunk_size_for(spec, size) == size  # a resume with the recorded size
+    monkeypatch.setattr(sweep.parallel, "n_devices", lambda: 2)
+    assert sweep.chunk_size_for(SimpleNamespace(n_scenarios=lambda: 2500, chunk_size=0), 2048) == 1250
