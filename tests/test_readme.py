@@ -153,3 +153,13 @@ def test_actuator_paragraph_matches_the_committed_cells():
     c = _cells("afc_actuator")
     low = c[c["actuator.f_max"] < 4500].e_max_after_2s
     assert f"Below 4.5 kN no controller holds ({low.min() * 100:.1f}–{low.max() * 100:.1f} cm)" in FLAT
+
+
+def test_front_convergence_counts_match_the_committed_fronts():
+    """The convergence counts of "Trade-off fronts" against results/tune-front_*/front.csv."""
+    parts = []
+    for c in ("passive", "pd", "pid", "lqi", "hook", "afc", "afc_hook"):
+        f = pd.read_csv(ROOT / f"results/tune-front_{c}/front.csv")
+        fr = f[f.kind == "front"]
+        parts.append(f"{c} {int(fr.converged.sum())} of {len(fr)} (median {fr.steps.median():g} steps)")
+    assert "; ".join(parts) in FLAT, "; ".join(parts)
