@@ -42,13 +42,18 @@ def chunk_path(out, ci, lo):
     return out / "chunks" / f"c{ci:02d}_{lo:09d}.parquet"
 
 
-def is_job(name, spec, size):
-    """Is `name` the file of one of this sweep's chunks?"""
+def job_scenarios(name, spec, size) -> int:
+    """How many scenarios the chunk file `name` holds; 0 if it is not one of this sweep's chunks."""
     m = re.fullmatch(r"c(\d+)_(\d+)\.parquet", name)
     if not m:
-        return False
-    ci, lo = int(m.group(1)), int(m.group(2))
-    return ci < len(spec.controllers) and lo % size == 0 and lo < spec.n_scenarios()
+        return 0
+    ci, lo, n = int(m.group(1)), int(m.group(2)), spec.n_scenarios()
+    return min(size, n - lo) if ci < len(spec.controllers) and lo % size == 0 and lo < n else 0
+
+
+def is_job(name, spec, size) -> bool:
+    """Is `name` the file of one of this sweep's chunks?"""
+    return job_scenarios(name, spec, size) > 0
 
 
 def chunk_size_for(spec, chunk_size=None):

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import threading
 import time
 from datetime import datetime, timezone
 from pathlib import Path
@@ -21,7 +22,7 @@ from . import cluster, dryrun, io, parallel, reduce, sweepfile
 from .chunks import run_local
 from .outputs import (MAPS, RUN, TRAJECTORY_FIGURE, assemble, draw_maps, load_results, redraw, save_trajectories,
                       units, versions)
-from .resume import Refused, all_jobs, chunk_path, chunk_size_for, is_job, n_jobs, prepare_out
+from .resume import Refused, all_jobs, chunk_path, chunk_size_for, is_job, job_scenarios, n_jobs, prepare_out
 from .sweepfile import static_for
 
 # What the tests, benchmarks and notebooks reach through `sweep`, wherever it is defined.
@@ -59,7 +60,12 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         print(f"{out}: {resumed} of {total} chunk(s) were computed by an earlier run of this file; "
               + ("nothing to compute" if resumed == total else f"computing the other {total - resumed}")
               + " (--overwrite recomputes them all)", flush=True)
-    bar = tqdm(total=total, initial=resumed, unit="chunk", disable=quiet, desc=spec.name, dynamic_ncols=True)
+    # The bar counts scenarios (a sweep of few chunks still says how far it is), and a ticker
+    # redraws it every second so that its clock runs while a chunk computes.
+    done_before = sum(job_scenarios(name, spec, size) for name in have)
+    bar = tqdm(total=n * len(spec.controllers), initial=done_before, unit="scenario", disable=quiet,
+               desc=spec.name, dynamic_ncols=True)
+    ticking = _tick(bar)
     count = {"chunks": 0, "scenarios": 0}
     t_run = time.perf_counter()
     clock = {"rate_from": t_run}  # the bar's rate and ETA leave compile time out
@@ -69,12 +75,13 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         io.atomic_write(chunk_path(out, ci, lo), lambda p: df.to_parquet(p, index=False))
         count["chunks"] += 1
         count["scenarios"] += hi - lo
-        bar.update(1)
-        bar.set_postfix(scen_per_s=f"{count['scenarios'] / (time.perf_counter() - clock['rate_from']):.0f}")
+        bar.update(hi - lo)
+        bar.set_postfix_str(f"{resumed + count['chunks']} of {total} chunks")
         if after_chunk is not None:
             try:
                 after_chunk(count["chunks"])
             except BaseException:
+                ticking.set()
                 bar.close()
                 raise
 
@@ -95,6 +102,7 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
                                                address=scheduler, cache_dir=cache_dir, before_chunk=before_chunk)
     else:
         compile_s, failed = run_local(spec, size, todo, done, compiling)
+    ticking.set()
     bar.close()
     run_s = time.perf_counter() - t_run
     wall = time.perf_counter() - wall0
@@ -132,6 +140,17 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     df = pd.read_parquet(out / "results.parquet")
     df.attrs["computed_chunks"] = count["chunks"]
     return df
+
+
+def _tick(bar, every=1.0) -> threading.Event:
+    """Redraw `bar` every `every` seconds (elapsed time, ETA) until the returned event is set."""
+    stop = threading.Event()
+    if not bar.disable:
+        def run():
+            while not stop.wait(every):
+                bar.refresh()
+        threading.Thread(target=run, daemon=True, name="afcjax-progress").start()
+    return stop
 
 
 class Ran(NamedTuple):

@@ -490,6 +490,40 @@ def test_the_bar_says_when_it_is_compiling(tmp_path, capsys):
     sweep.run(spec, tmp_path / "o")
     err = capsys.readouterr().err
     assert "compiling pd ..." in err and "afc compiled in" in err
+    assert "18/18" in err and "6 of 6 chunks" in err  # the bar counts scenarios: 9 x 2 controllers
+
+
+def test_a_resumed_bar_starts_at_the_scenarios_already_computed(tmp_path, capsys):
+    spec = sweepfile.load(write(tmp_path, SMALL))
+    with pytest.raises(KeyboardInterrupt):
+        sweep.run(spec, tmp_path / "out", after_chunk=stop_after(2))
+    capsys.readouterr()
+    sweep.run(spec, tmp_path / "out")
+    err = capsys.readouterr().err
+    assert " 8/18 [" in err and "18/18" in err  # chunks 0-3 and 4-7 of pd were on disk
+
+
+def test_the_ticker_redraws_the_bar_until_stopped():
+    """While a chunk computes nothing updates the bar; the ticker redraws it (its clock and ETA)."""
+    class Bar:
+        disable, redraws = False, 0
+
+        def refresh(self):
+            Bar.redraws += 1
+
+    stop = sweep._tick(Bar(), every=0.02)
+    time.sleep(0.3)
+    stop.set()
+    time.sleep(0.05)
+    seen = Bar.redraws
+    time.sleep(0.1)
+    assert 5 <= seen == Bar.redraws  # it ran, and it stopped
+    quiet = Bar()
+    quiet.disable = True
+    Bar.redraws = 0
+    sweep._tick(quiet, every=0.01)
+    time.sleep(0.05)
+    assert Bar.redraws == 0  # --quiet: no thread
 
 
 def test_what_git_tracks_is_the_same_bits_from_a_second_fresh_run(tiny_run, tmp_path):
