@@ -172,7 +172,9 @@ class Front:
         self.knobs, self.settings, self.bucket = knobs, s, bucket
         self.static_config, self.batch = static, batch
         self.simulated = simulated(s.objectives)
-        self.values = (simulated_evaluator if self.simulated else evaluator)(static, batch, knobs)
+        # jitted, so that its Python is traced once: the objective, its gradient and the line search
+        # each call it, and every call was traced afresh (4 traces of ~8 s for a spectral front)
+        self.values = jax.jit((simulated_evaluator if self.simulated else evaluator)(static, batch, knobs))
         J = objective(self.values, s)
 
         def run(u0, w, ideal, nadir, anchor, cap):

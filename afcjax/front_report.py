@@ -169,8 +169,6 @@ def validate(spec, points: pd.DataFrame, say=print) -> pd.DataFrame:
 
 
 def write(spec, points: pd.DataFrame, info: dict, out: Path):
-    from . import plots
-
     out.mkdir(parents=True, exist_ok=True)
     io.atomic_write(out / "front.csv", lambda p: points.to_csv(p, index=False, float_format="%.8g"))
     nd = points[points.nondominated].sort_values(spec.front["settings"].objectives[-1])

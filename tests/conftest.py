@@ -13,6 +13,20 @@ def pytest_xdist_auto_num_workers(config):
     return max(1, afcjax._cpu_count())
 
 
+# Files whose tests share something costly to build (a module fixture, an lru_cache of solves, a
+# Dask cluster, the session's paper runs): under `--dist loadgroup` each runs on one worker, so it is
+# built once and not once per worker; every other test is shared out one by one to fill the gaps.
+SHARED_STATE = ("test_cluster", "test_envelope", "test_front", "test_front_simulated", "test_ilc", "test_paper",
+                "test_reference", "test_ride", "test_spectral", "test_sweep")
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        name = item.module.__name__.rpartition(".")[2]
+        if name in SHARED_STATE:
+            item.add_marker(pytest.mark.xdist_group(name))
+
+
 @pytest.fixture(scope="session")
 def paper_runs():
     """Passive, PD and AFC on the paper's scenario (tight tolerance, 1 ms trajectory), shared."""

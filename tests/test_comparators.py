@@ -5,7 +5,6 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 import reference
-from scipy.linalg import solve_continuous_are
 
 import afcjax
 from afcjax import core, lqi, metrics, model, params as P

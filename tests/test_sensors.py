@@ -2,9 +2,6 @@
 a bias shifts the estimate by exactly -M^ b_a and the steady error by M^ b_a / (K_a K_p), the noise
 has its RMS and band and is the same per seed whatever the batch, the one-sample delay and the
 slew limit do what they say, against the independent reference where it applies."""
-import dataclasses
-
-import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
