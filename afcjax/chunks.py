@@ -1,10 +1,10 @@
 """One chunk of a sweep: its parameters in, its rows out. Used by the local runner and by Dask workers."""
 from __future__ import annotations
 
-import itertools
 import time
 from typing import NamedTuple
 
+import jax
 import numpy as np
 import pandas as pd
 
@@ -103,31 +103,92 @@ def chunk_frame(out, ctrl, cols, lo, hi):
     return df
 
 
-def run_local(spec, size, todo, done, compiling=lambda label, seconds=None: None):
-    """All local devices; chunk k+1 is dispatched before chunk k is written. Returns compile times.
-    compiling(label) is called as a controller's program starts compiling, and (label, seconds)
-    when it is done."""
-    pending, exes, compile_s = None, {}, {}
-    for job in itertools.chain(todo, [None]):
-        launched = None
-        if job is not None:
-            ci, lo, hi = job
-            ctrl = spec.controllers[ci]
-            cols = spec.columns(lo, hi)
-            p = chunk_params(spec, ctrl, cols, size)
-            static = static_for(spec, ctrl)
-            if linear_only(spec):  # no time integration
-                launched = (job, cols, linear_chunk(static, p, spec.metrics))
-            else:
-                if ctrl.label not in exes:  # compile once per controller, timed apart from running
-                    compiling(ctrl.label)
-                    t0 = time.perf_counter()
-                    exes[ctrl.label] = parallel.sharded(static).lower(p).compile()
-                    compile_s[ctrl.label] = time.perf_counter() - t0
-                    compiling(ctrl.label, compile_s[ctrl.label])
-                launched = (job, cols, with_linear(spec, static, p, exes[ctrl.label](p)))  # async dispatch
-        if pending is not None:
-            (pci, plo, phi), pcols, pres = pending
-            done(pending[0], chunk_frame(pres, spec.controllers[pci], pcols, plo, phi))
-        pending = launched
+def compile_segmented(static, p):
+    """The three programs of parallel.segmented(static), compiled for the shape of p."""
+    start, advance, finish = parallel.segmented(static)
+    carry = jax.eval_shape(start, p)
+    budget = jax.ShapeDtypeStruct((len(p.vehicle.ms0),), np.int32)
+    return start.lower(p).compile(), advance.lower(p, carry, budget).compile(), finish.lower(p, carry).compile()
+
+
+# A segment is sized to last about this long (its iteration budget follows the measured rate): long
+# enough that the host's check between segments costs nothing measurable, short enough for a bar.
+SEGMENT_S = 0.5
+
+
+def run_segments(exes, static, p, progress=lambda share: None, between=lambda: None, budget=None):
+    """One chunk a segment at a time, calling progress(share of its simulated time done) after each.
+
+    The next segment is queued before the host reads the last one, so the device never waits for
+    the host; once every lane is done the queued segment runs no iteration (the carry comes back
+    as it went in). between() runs once the first segment is queued (the previous chunk's rows are
+    written then). budget: {"n": iterations} carried from chunk to chunk of one controller, so a
+    chunk starts at the rate the last one measured."""
+    start, advance, finish = exes
+    lanes = len(p.vehicle.ms0)
+    budget = {"n": 64} if budget is None else budget
+    queue = lambda c, n: (advance(p, c, np.full(lanes, n, np.int32)), n)
+    pending = queue(start(p), budget["n"])
+    between()
+    t_last = time.perf_counter()
+    while True:
+        (cur, n_cur), pending = pending, None
+        pending = queue(cur, budget["n"])
+        done = bool(np.all(cur["done"]))  # waits for cur; `pending` is already queued behind it
+        now = time.perf_counter()
+        progress(core.batch_progress(static, cur))
+        if done:
+            return finish(p, pending[0])
+        rate = n_cur / max(now - t_last, 1e-3)
+        budget["n"] = max(8, int(np.clip(rate * SEGMENT_S, budget["n"] / 4, 4 * budget["n"])))
+        t_last = now
+
+
+def run_local(spec, size, todo, done, compiling=lambda label, seconds=None: None, progress=lambda job, share: None):
+    """All local devices, each chunk run a segment at a time (progress(job, share) after each).
+    While chunk k+1's first segment runs, the host writes chunk k and builds chunk k+2's parameters,
+    so the device does not wait for either. Returns compile times. compiling(label) is called as a
+    controller's programs start compiling, and (label, seconds) when they are done."""
+    exes, compile_s, budgets = {}, {}, {}
+    written, jobs = [], iter(todo)
+
+    def prepared():
+        job = next(jobs, None)
+        if job is None:
+            return None
+        ci, lo, hi = job
+        cols = spec.columns(lo, hi)
+        return job, cols, chunk_params(spec, spec.controllers[ci], cols, size)
+
+    def write():  # the chunk before the one now running
+        while written:
+            (ci, lo, hi), cols, out = written.pop()
+            done((ci, lo, hi), chunk_frame(out, spec.controllers[ci], cols, lo, hi))
+
+    nxt = prepared()
+    while nxt is not None:
+        job, cols, p = nxt
+        ctrl = spec.controllers[job[0]]
+        static = static_for(spec, ctrl)
+
+        def between():
+            nonlocal nxt
+            write()
+            nxt = prepared()
+
+        if linear_only(spec):  # no time integration
+            out = linear_chunk(static, p, spec.metrics)
+            between()
+        else:
+            if ctrl.label not in exes:  # compile once per controller, timed apart from running
+                compiling(ctrl.label)
+                t0 = time.perf_counter()
+                exes[ctrl.label] = compile_segmented(static, p)
+                compile_s[ctrl.label] = time.perf_counter() - t0
+                compiling(ctrl.label, compile_s[ctrl.label])
+            out = run_segments(exes[ctrl.label], static, p, lambda share, job=job: progress(job, share), between,
+                               budgets.setdefault(ctrl.label, {"n": 64}))
+            out = with_linear(spec, static, p, out)
+        written.append((job, cols, out))
+    write()
     return compile_s, []

@@ -32,13 +32,17 @@ def solve_one(static: P.Static, p: P.Params, *, observe=None, mhat_spline=None) 
     p's leaves are scalars (one lane) or (lanes,) arrays; the Solution is lanes-last.
     observe: what a trajectory records (default model.observe); mhat_spline: under `ilc-trial`,
     the trial's M^_j(t) (learning.coefficients)."""
-    dtype = jnp.dtype(static.dtype)
+    f, y0, p, kw = _wiring(static, p, observe, mhat_spline)
+    return _law_status(dopri.solve(f, y0, p, **kw), p)
+
+
+def _wiring(static: P.Static, p: P.Params, observe=None, mhat_spline=None):
+    """(vector field, initial state, prepared params, dopri keywords) of one configuration."""
     sampled = static.sampled
     grid = dopri.Grid(static.t_end, static.n_grid, static.save_stride, static.points_per_step)
     lay = model.layout(static)
     p = model.prepare(static, p, mhat_spline)
-    sol = dopri.solve(
-        model.vector_field(static), model.initial_state(p, dtype, static), p,
+    kw = dict(
         grid=grid, observe=observe or model.observe(static), extremes=model.extremes(static),
         breakpoints=breakpoints(static.road, p.disturbance, static.t_end,
                                 (model.ride_start(p),) if lay.ride is not None else ()),
@@ -48,9 +52,14 @@ def solve_one(static: P.Static, p: P.Params, *, observe=None, mhat_spline=None) 
         diverged=model.diverged(static), error_mask=lay.error_mask, max_steps=static.max_steps,
         dynamic_rows=lay.n_dynamic,
     )
-    if p.law_ok is not None:
-        sol = sol._replace(status=jnp.where(p.law_ok, sol.status, metrics.RICCATI_FAILED).astype(sol.status.dtype))
-    return sol
+    return model.vector_field(static), model.initial_state(p, jnp.dtype(static.dtype), static), p, kw
+
+
+def _law_status(sol: dopri.Solution, p) -> dopri.Solution:
+    """A law whose gains could not be computed (an LQI Riccati solve that failed) marks its lanes."""
+    if p.law_ok is None:
+        return sol
+    return sol._replace(status=jnp.where(p.law_ok, sol.status, metrics.RICCATI_FAILED).astype(sol.status.dtype))
 
 
 class BatchOut(NamedTuple):
@@ -68,10 +77,47 @@ TRACES = {"solve_batch": 0}  # incremented only while tracing: lets tests assert
 def solve_batch(static: P.Static, p: P.Params) -> BatchOut:
     """A batch: every leaf of p is (lanes,); the integrator runs all lanes natively."""
     TRACES["solve_batch"] += 1
-    sol = solve_one(static, p)
+    return _batch_out(solve_one(static, p), p, static)
+
+
+def _batch_out(sol: dopri.Solution, p: P.Params, static: P.Static) -> BatchOut:
     sol = sol._replace(y=sol.y.T, obs_max=sol.obs_max.T)  # lanes first
     m = metrics.compute(sol, p, static)
     return BatchOut(m, sol.status, sol.n_accepted, sol.n_rejected, sol.n_rhs, sol.traj)
+
+
+# solve_batch in three programs, for a caller that shows progress between segments of the loop
+# (a sweep chunk): batch_start(p) -> carry; batch_advance(p, carry, budget) -> carry, at most
+# budget[0] more iterations; batch_finish(p, carry) -> BatchOut. The carry is lanes-first (like
+# every argument and output, so that parallel.over_lanes can split it), the budget a (lanes,) int
+# array for the same reason; batch_progress(static, carry) is the share of the run done.
+def _lanes_first(c):
+    return jax.tree_util.tree_map(lambda a: jnp.moveaxis(a, -1, 0), c)
+
+
+def _lanes_last(c):
+    return jax.tree_util.tree_map(lambda a: jnp.moveaxis(a, 0, -1), c)
+
+
+def batch_start(static: P.Static, p: P.Params) -> dict:
+    f, y0, q, kw = _wiring(static, p)
+    return _lanes_first(dopri.start(f, y0, q, **kw))
+
+
+def batch_advance(static: P.Static, p: P.Params, carry: dict, budget: jax.Array) -> dict:
+    f, _, q, kw = _wiring(static, p)
+    return _lanes_first(dopri.advance(f, _lanes_last(carry), q, budget[0], **kw))
+
+
+def batch_finish(static: P.Static, p: P.Params, carry: dict) -> BatchOut:
+    f, _, q, kw = _wiring(static, p)
+    return _batch_out(_law_status(dopri.finish(f, _lanes_last(carry), q, **kw), q), p, static)
+
+
+def batch_progress(static: P.Static, carry: dict) -> float:
+    """The share of the batch's simulated time done (a lane that stopped early counts as done)."""
+    t, done = np.asarray(carry["t"]), np.asarray(carry["done"])
+    return float(np.mean(np.where(done, 1.0, np.minimum(t / static.t_end, 1.0))))
 
 
 # LLVM fast math on XLA CPU with NaN, inf, division and library-function semantics kept:

@@ -202,11 +202,38 @@ def solve(f: Callable, y0: jax.Array, args, **kw) -> Solution:
     return _solve(f, y0, args, **kw)
 
 
-def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0.0, h_max=jnp.inf,
-           period=jnp.inf, update=None, diverged=None, error_mask=None, max_steps=100_000, h0=None,
-           dynamic_rows=None, extremes=None):
-    dtype = y0.dtype
-    n_state, lanes = y0.shape
+def _solve(f, y0, args, **kw):
+    begin, body, finish = _machine(f, args, y0.dtype, *y0.shape, **kw)
+    return finish(jax.lax.while_loop(lambda c: jnp.any(~c["done"]), body, begin(y0)))
+
+
+# The same solve in pieces, so that a caller can run it a segment at a time and see how far it is
+# (a sweep's progress bar) without a host callback, which would keep the program out of JAX's
+# persistent cache. start -> advance ... advance -> finish takes the same steps as solve; each
+# piece takes solve's keywords, and the carry is a dict of lanes-last arrays.
+def start(f, y0, args, **kw) -> dict:
+    """The carry before the first step: y0 (n_state, lanes), the first step size, the first observation."""
+    return _machine(f, args, y0.dtype, *y0.shape, **kw)[0](y0)
+
+
+def advance(f, carry, args, iterations, **kw) -> dict:
+    """At most `iterations` more loop iterations (steps tried per lane) from `carry`; a lane that is
+    done stays as it is."""
+    body = _machine(f, args, carry["y"].dtype, *carry["y"].shape, **kw)[1]
+    return jax.lax.while_loop(lambda ic: (ic[0] < iterations) & jnp.any(~ic[1]["done"]),
+                              lambda ic: (ic[0] + 1, body(ic[1])), (jnp.zeros((), jnp.int32), carry))[1]
+
+
+def finish(f, carry, args, **kw) -> Solution:
+    """The Solution of a carry whose lanes are all done (a lane that is not keeps status OK but never
+    records t_end: check carry["done"] first)."""
+    return _machine(f, args, carry["y"].dtype, *carry["y"].shape, **kw)[2](carry)
+
+
+def _machine(f, args, dtype, n_state, lanes, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0.0,
+             h_max=jnp.inf, period=jnp.inf, update=None, diverged=None, error_mask=None, max_steps=100_000,
+             h0=None, dynamic_rows=None, extremes=None):
+    """(begin(y0) -> carry, body(carry) -> carry, finish(carry) -> Solution) of one solve."""
     lane = lambda x: jnp.broadcast_to(jnp.asarray(x, dtype), (lanes,))
     rtol, atol, h_min, h_max, period = map(lane, (rtol, atol, h_min, h_max, period))
     breakpoints = jnp.broadcast_to(jnp.asarray(breakpoints, dtype), (breakpoints.shape[0], lanes))
@@ -217,29 +244,29 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
     # stretches it by LAND; the margin absorbs rounding in j * dt. t_end is recorded after
     # the loop, so no step needs a (K+1)-th slot for it.
     h_cap = jnp.minimum(h_max, grid.points_per_step * dt / LAND * (1 - 1e-6))
-    t0 = jnp.zeros(lanes, dtype)
     sampled = update is not None
-    if sampled:
-        y0 = update(t0, y0, args)
-    f0 = f(t0, y0[rows], args)
-    h0_auto = h0 is None
-    if h0_auto:
-        h0 = initial_step(f, t0, y0, f0, args, rtol, atol, err_rows, rows)
-    h = jax.lax.stop_gradient(jnp.minimum(lane(h0), h_cap))
-
     extremes = observe if extremes is None else extremes
-    at0 = (t0, y0[rows], f0[rows], args)
-    obs0, ex0 = observe(*at0), extremes(*at0)
-    n_obs = obs0.shape[0]
     n_traj = grid.n // grid.stride + 1 if grid.stride else 0
-    # Points never reached (a lane that diverged or hit max_steps) stay NaN, never a silent 0.
-    traj = jnp.full((n_traj, n_obs, lanes), jnp.nan, dtype).at[0].set(obs0) if grid.stride else None
-    ilane = lambda v: jnp.full(lanes, v, jnp.int32)
-    carry = dict(
-        t=t0, y=y0, f=f0, h=h, k=lane(1.0 if sampled else 0.0), j=ilane(1),
-        omax=ex0, traj=traj, status=ilane(OK), done=jnp.zeros(lanes, bool),
-        n_acc=ilane(0), n_rej=ilane(0), n_rhs=ilane(2 if h0_auto else 1),
-    )
+
+    def begin(y0):
+        t0 = jnp.zeros(lanes, dtype)
+        if sampled:
+            y0 = update(t0, y0, args)
+        f0 = f(t0, y0[rows], args)
+        h0_auto = h0 is None
+        h_first = initial_step(f, t0, y0, f0, args, rtol, atol, err_rows, rows) if h0_auto else h0
+        h = jax.lax.stop_gradient(jnp.minimum(lane(h_first), h_cap))
+        at0 = (t0, y0[rows], f0[rows], args)
+        obs0, ex0 = observe(*at0), extremes(*at0)
+        # Points never reached (a lane that diverged or hit max_steps) stay NaN, never a silent 0.
+        traj = jnp.full((n_traj, obs0.shape[0], lanes), jnp.nan, dtype).at[0].set(obs0) if grid.stride else None
+        ilane = lambda v: jnp.full(lanes, v, jnp.int32)
+        return dict(
+            t=t0, y=y0, f=f0, h=h, k=lane(1.0 if sampled else 0.0), j=ilane(1),
+            omax=ex0, traj=traj, status=ilane(OK), done=jnp.zeros(lanes, bool),
+            n_acc=ilane(0), n_rej=ilane(0), n_rhs=ilane(2 if h0_auto else 1),
+        )
+
     lane_ids = jnp.arange(lanes)
 
     offsets = jnp.arange(grid.points_per_step, dtype=jnp.int32)[:, None]  # (K, 1)
@@ -320,20 +347,22 @@ def _solve(f, y0, args, *, grid: Grid, observe, breakpoints, rtol, atol, h_min=0
         out = _freeze(active, kept, {k: c[k] for k in kept})
         return dict(out, traj=traj, omax=omax, j=j)
 
-    c = jax.lax.while_loop(lambda c: jnp.any(~c["done"]), body, carry)
-    # The last grid point, t_end, from the final state and f there (a fresh evaluation: the
-    # last step lands on t_end). Lanes that stopped early never reach it.
-    status = c["status"]
-    if diverged is not None:  # the end state, which no step started from
-        status = jnp.where(c["done"] & (status == OK) & diverged(c["t"], c["y"], c["f"], args), DIVERGED, status)
-    reached = c["done"] & (status == OK)
-    at_end = (c["t"], c["y"][rows], c["f"][rows], args)
-    omax = jnp.where(reached, jnp.maximum(c["omax"], extremes(*at_end)), c["omax"])
-    traj = c["traj"]
-    if grid.stride and grid.n % grid.stride == 0:
-        traj = traj.at[-1].set(jnp.where(reached, observe(*at_end), traj[-1]))
-    traj = None if traj is None else jnp.moveaxis(traj, 2, 0)
-    return Solution(
-        y=c["y"], t=c["t"], obs_max=omax, traj=traj, status=status,
-        n_accepted=c["n_acc"], n_rejected=c["n_rej"], n_rhs=c["n_rhs"],
-    )
+    def finish(c):
+        # The last grid point, t_end, from the final state and f there (a fresh evaluation: the
+        # last step lands on t_end). Lanes that stopped early never reach it.
+        status = c["status"]
+        if diverged is not None:  # the end state, which no step started from
+            status = jnp.where(c["done"] & (status == OK) & diverged(c["t"], c["y"], c["f"], args), DIVERGED, status)
+        reached = c["done"] & (status == OK)
+        at_end = (c["t"], c["y"][rows], c["f"][rows], args)
+        omax = jnp.where(reached, jnp.maximum(c["omax"], extremes(*at_end)), c["omax"])
+        traj = c["traj"]
+        if grid.stride and grid.n % grid.stride == 0:
+            traj = traj.at[-1].set(jnp.where(reached, observe(*at_end), traj[-1]))
+        traj = None if traj is None else jnp.moveaxis(traj, 2, 0)
+        return Solution(
+            y=c["y"], t=c["t"], obs_max=omax, traj=traj, status=status,
+            n_accepted=c["n_acc"], n_rejected=c["n_rej"], n_rhs=c["n_rhs"],
+        )
+
+    return begin, body, finish

@@ -11,7 +11,7 @@ import time
 import numpy as np
 
 from . import params as P, parallel
-from .chunks import chunk_params
+from .chunks import chunk_params, compile_segmented, run_segments
 from .sweepfile import static_for
 
 
@@ -61,10 +61,11 @@ def calibrate(spec, lanes_per_device=LANES_PER_DEVICE) -> list[str]:
     lines, total = [], 0.0
     for ctrl in spec.controllers:
         p = chunk_params(spec, ctrl, cols, k)
+        static = static_for(spec, ctrl)
         t0 = time.perf_counter()
-        exe = parallel.sharded(static_for(spec, ctrl)).lower(p).compile()
+        exes = compile_segmented(static, p)  # the run's own programs: the persistent cache keeps them for it
         t1 = time.perf_counter()
-        out = exe(p)
+        out = run_segments(exes, static, p)
         np.asarray(out.status)
         run_s = time.perf_counter() - t1
         rate = len(idx) / run_s

@@ -66,6 +66,8 @@ def z_plane_figure(table: pd.DataFrame):
     """Eigenvalues of the one-period map with the unit circle (outside it the loop diverges), and
     each mode's growth rate ln|z| / T_s against its frequency arg z / (2 pi T_s): the slow modes
     that decide stability sit within 0.1% of the circle, too close to see on the z-plane."""
+    import matplotlib.colors as mcolors
+
     from .plots import finish_axes, plt
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), layout="constrained")

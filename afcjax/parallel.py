@@ -35,6 +35,14 @@ def sharded(static: P.Static):
     return over_lanes(functools.partial(core.solve_batch, static))
 
 
+@functools.lru_cache(maxsize=64)
+def segmented(static: P.Static):
+    """(start, advance, finish) of one configuration over all local devices: core.batch_start,
+    batch_advance and batch_finish, for a caller that reports progress between segments."""
+    return tuple(over_lanes(functools.partial(fn, static))
+                 for fn in (core.batch_start, core.batch_advance, core.batch_finish))
+
+
 # Lanes per device of a default chunk, by backend: 1 024 measured fastest on XLA CPU (768-1 024 within
 # noise, benchmarks/NOTES.md); an accelerator needs tens of thousands of lanes to fill it (not measured here).
 LANES_PER_DEVICE = {"cpu": 1024}

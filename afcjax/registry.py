@@ -83,6 +83,6 @@ def _remove(table: dict, name: str, rebuild) -> None:
 def _forget_programs() -> None:
     """Compiled programs are cached per static configuration (the law's name): a law registered
     again under that name must not reuse the old one's."""
-    for cache in (core.compiled, parallel.sharded, trials.compiled, linear._compiled):
+    for cache in (core.compiled, parallel.sharded, parallel.segmented, trials.compiled, linear._compiled):
         cache.cache_clear()
     trials._EXECUTABLES.clear()

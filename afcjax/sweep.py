@@ -70,12 +70,20 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     t_run = time.perf_counter()
     clock = {"rate_from": t_run}  # the bar's rate and ETA leave compile time out
 
+    credited = {}  # scenarios of a running chunk already on the bar, by its share of simulated time
+
+    def progress(job, share):
+        ci, lo, hi = job
+        k = min(hi - lo - 1, int(share * (hi - lo)))  # the whole chunk only once it is written
+        bar.update(max(0, k - credited.get(job, 0)))
+        credited[job] = max(k, credited.get(job, 0))
+
     def done(job, df):
         ci, lo, hi = job
         io.atomic_write(chunk_path(out, ci, lo), lambda p: df.to_parquet(p, index=False))
         count["chunks"] += 1
         count["scenarios"] += hi - lo
-        bar.update(hi - lo)
+        bar.update(hi - lo - credited.pop(job, 0))
         bar.set_postfix_str(f"{resumed + count['chunks']} of {total} chunks")
         if after_chunk is not None:
             try:
@@ -101,7 +109,7 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         compile_s, failed = cluster.run_chunks(spec, size, ndev, todo, done, n_workers=dask_workers,
                                                address=scheduler, cache_dir=cache_dir, before_chunk=before_chunk)
     else:
-        compile_s, failed = run_local(spec, size, todo, done, compiling)
+        compile_s, failed = run_local(spec, size, todo, done, compiling, progress)
     ticking.set()
     bar.close()
     run_s = time.perf_counter() - t_run

@@ -1,6 +1,7 @@
 """Sweep files: grid expansion, validation, execution, resume, outputs."""
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -491,6 +492,48 @@ def test_the_bar_says_when_it_is_compiling(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "compiling pd ..." in err and "afc compiled in" in err
     assert "18/18" in err and "6 of 6 chunks" in err  # the bar counts scenarios: 9 x 2 controllers
+
+
+def test_a_chunk_in_segments_takes_the_steps_of_one_program(tmp_path):
+    """run_local runs a chunk a segment at a time (chunks.run_segments) so that the bar moves within
+    it; the steps are those of the single program (parallel.sharded) and the metrics agree to a few
+    ulps (XLA contracts the metrics' arithmetic differently in the separate finishing program:
+    2.7e-16 relative measured on the payload sweep)."""
+    from afcjax import chunks, parallel
+
+    spec = sweepfile.load(write(tmp_path, SMALL))
+    for ctrl in spec.controllers:
+        p = chunks.chunk_params(spec, ctrl, spec.columns(0, 9), 10)  # 10 lanes: a multiple of the devices
+        static = chunks.static_for(spec, ctrl)
+        one = parallel.sharded(static)(p)
+        shares = []
+        seg = chunks.run_segments(chunks.compile_segmented(static, p), static, p, shares.append)
+        for k in ("status", "steps", "rejected", "n_rhs"):
+            np.testing.assert_array_equal(getattr(seg, k), getattr(one, k))
+        for k, v in one.metrics.items():
+            np.testing.assert_allclose(seg.metrics[k], v, rtol=2e-15, atol=0, err_msg=k)
+        assert len(shares) >= 2 and shares == sorted(shares) and shares[0] < 1 and shares[-1] == 1.0
+
+
+def test_the_bar_moves_within_a_chunk(tmp_path, monkeypatch, capsys):
+    """Short segments: each chunk reports a rising share of its run before it is written, and the bar
+    still ends on exactly the sweep's scenario count (nothing credited twice)."""
+    from afcjax import chunks
+
+    monkeypatch.setattr(chunks, "SEGMENT_S", 1e-4)  # budgets shrink to their floor of 8 iterations
+    spec = sweepfile.load(write(tmp_path, SMALL))
+    seen = []
+    jobs = list(sweep.all_jobs(spec, 10))
+    sweep.run_local(spec, 10, iter(jobs), lambda job, df: seen.append((job, "written")),
+                    progress=lambda job, share: seen.append((job, share)))
+    for job in jobs:
+        shares = [s for j, s in seen if j == job]
+        assert shares[-1] == "written" and len(shares) > 3
+        assert shares[:-1] == sorted(shares[:-1]) and 0 < shares[0] < 1 and shares[-2] == 1.0
+    sweep.run(spec, tmp_path / "o", chunk_size=10)
+    err = capsys.readouterr().err
+    counts = {int(m) for m in re.findall(r"(\d+)/18 \[", err)}
+    assert max(counts) == 18  # the chunks' shares and their remainders add up to the sweep
 
 
 def test_a_resumed_bar_starts_at_the_scenarios_already_computed(tmp_path, capsys):
