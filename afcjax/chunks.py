@@ -106,9 +106,10 @@ def chunk_frame(out, ctrl, cols, lo, hi):
 def compile_segmented(static, p):
     """The three programs of parallel.segmented(static), compiled for the shape of p."""
     start, advance, finish = parallel.segmented(static)
-    carry = jax.eval_shape(start, p)
+    prepared, carry = parallel.split_shapes(jax.eval_shape(start, p))
     budget = jax.ShapeDtypeStruct((len(p.vehicle.ms0),), np.int32)
-    return start.lower(p).compile(), advance.lower(p, carry, budget).compile(), finish.lower(p, carry).compile()
+    return (start.lower(p).compile(), advance.lower(prepared, carry, budget).compile(),
+            finish.lower(p, prepared, carry).compile())
 
 
 # A segment is sized to last about this long (its iteration budget follows the measured rate): long
@@ -127,8 +128,9 @@ def run_segments(exes, static, p, progress=lambda share: None, between=lambda: N
     start, advance, finish = exes
     lanes = len(p.vehicle.ms0)
     budget = {"n": 64} if budget is None else budget
-    queue = lambda c, n: (advance(p, c, np.full(lanes, n, np.int32)), n)
-    pending = queue(start(p), budget["n"])
+    prepared, carry = start(p)
+    queue = lambda c, n: (advance(prepared, c, np.full(lanes, n, np.int32)), n)
+    pending = queue(carry, budget["n"])
     between()
     t_last = time.perf_counter()
     while True:
@@ -138,7 +140,7 @@ def run_segments(exes, static, p, progress=lambda share: None, between=lambda: N
         now = time.perf_counter()
         progress(core.batch_progress(static, cur))
         if done:
-            return finish(p, pending[0])
+            return finish(p, prepared, pending[0])
         rate = n_cur / max(now - t_last, 1e-3)
         budget["n"] = max(8, int(np.clip(rate * SEGMENT_S, budget["n"] / 4, 4 * budget["n"])))
         t_last = now

@@ -38,10 +38,16 @@ def solve_one(static: P.Static, p: P.Params, *, observe=None, mhat_spline=None) 
 
 def _wiring(static: P.Static, p: P.Params, observe=None, mhat_spline=None):
     """(vector field, initial state, prepared params, dopri keywords) of one configuration."""
+    p = model.prepare(static, p, mhat_spline)
+    f, kw = _solver(static, p, observe)
+    return f, model.initial_state(p, jnp.dtype(static.dtype), static), p, kw
+
+
+def _solver(static: P.Static, p, observe=None):
+    """(vector field, dopri keywords) of one configuration, from prepared params."""
     sampled = static.sampled
     grid = dopri.Grid(static.t_end, static.n_grid, static.save_stride, static.points_per_step)
     lay = model.layout(static)
-    p = model.prepare(static, p, mhat_spline)
     kw = dict(
         grid=grid, observe=observe or model.observe(static), extremes=model.extremes(static),
         breakpoints=breakpoints(static.road, p.disturbance, static.t_end,
@@ -52,7 +58,7 @@ def _wiring(static: P.Static, p: P.Params, observe=None, mhat_spline=None):
         diverged=model.diverged(static), error_mask=lay.error_mask, max_steps=static.max_steps,
         dynamic_rows=lay.n_dynamic,
     )
-    return model.vector_field(static), model.initial_state(p, jnp.dtype(static.dtype), static), p, kw
+    return model.vector_field(static), kw
 
 
 def _law_status(sol: dopri.Solution, p) -> dopri.Solution:
@@ -87,31 +93,34 @@ def _batch_out(sol: dopri.Solution, p: P.Params, static: P.Static) -> BatchOut:
 
 
 # solve_batch in three programs, for a caller that shows progress between segments of the loop
-# (a sweep chunk): batch_start(p) -> carry; batch_advance(p, carry, budget) -> carry, at most
-# budget[0] more iterations; batch_finish(p, carry) -> BatchOut. The carry is lanes-first (like
-# every argument and output, so that parallel.over_lanes can split it), the budget a (lanes,) int
-# array for the same reason; batch_progress(static, carry) is the share of the run done.
-def _lanes_first(c):
-    return jax.tree_util.tree_map(lambda a: jnp.moveaxis(a, -1, 0), c)
+# (a sweep chunk): batch_start(p) -> (prepared, carry); batch_advance(prepared, carry, budget) ->
+# carry, at most budget[0] more iterations; batch_finish(p, prepared, carry) -> BatchOut. The
+# prepared params (a road table, LQI gains) are built once, in batch_start. What passes between the
+# programs is private to each device: every leaf gets a leading axis of 1 on the way out and loses it
+# on the way in, so that parallel.over_lanes can split it along that axis whatever its own shape.
+def _private(tree):
+    return jax.tree_util.tree_map(lambda a: jnp.asarray(a)[None], tree)
 
 
-def _lanes_last(c):
-    return jax.tree_util.tree_map(lambda a: jnp.moveaxis(a, 0, -1), c)
+def _own(tree):
+    return jax.tree_util.tree_map(lambda a: a[0], tree)
 
 
-def batch_start(static: P.Static, p: P.Params) -> dict:
+def batch_start(static: P.Static, p: P.Params):
     f, y0, q, kw = _wiring(static, p)
-    return _lanes_first(dopri.start(f, y0, q, **kw))
+    return _private(q), _private(dopri.start(f, y0, q, **kw))
 
 
-def batch_advance(static: P.Static, p: P.Params, carry: dict, budget: jax.Array) -> dict:
-    f, _, q, kw = _wiring(static, p)
-    return _lanes_first(dopri.advance(f, _lanes_last(carry), q, budget[0], **kw))
+def batch_advance(static: P.Static, prepared, carry: dict, budget: jax.Array) -> dict:
+    q = _own(prepared)
+    f, kw = _solver(static, q)
+    return _private(dopri.advance(f, _own(carry), q, budget[0], **kw))
 
 
-def batch_finish(static: P.Static, p: P.Params, carry: dict) -> BatchOut:
-    f, _, q, kw = _wiring(static, p)
-    return _batch_out(_law_status(dopri.finish(f, _lanes_last(carry), q, **kw), q), p, static)
+def batch_finish(static: P.Static, p: P.Params, prepared, carry: dict) -> BatchOut:
+    q = _own(prepared)
+    f, kw = _solver(static, q)
+    return _batch_out(_law_status(dopri.finish(f, _own(carry), q, **kw), q), p, static)
 
 
 def batch_progress(static: P.Static, carry: dict) -> float:

@@ -5,7 +5,7 @@ import functools
 
 import jax
 import numpy as np
-from jax.sharding import Mesh, PartitionSpec
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from . import core, params as P
 
@@ -33,6 +33,16 @@ def sharded(static: P.Static):
     if jax.local_device_count() == 1:
         return core.compiled(static)
     return over_lanes(functools.partial(core.solve_batch, static))
+
+
+def split_shapes(tree):
+    """ShapeDtypeStructs for arguments that over_lanes splits along their first axis (to compile a
+    program for the outputs of another before they exist)."""
+    devs = jax.local_devices()
+    if len(devs) == 1:
+        return tree
+    sharding = NamedSharding(Mesh(np.array(devs), ("lanes",)), PartitionSpec("lanes"))
+    return jax.tree_util.tree_map(lambda a: jax.ShapeDtypeStruct(a.shape, a.dtype, sharding=sharding), tree)
 
 
 @functools.lru_cache(maxsize=64)
