@@ -55,7 +55,7 @@ def cache_dir() -> str | None:
 
 if cache_dir() is not None:
     _jax.config.update("jax_compilation_cache_dir", cache_dir())
-    _jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
+    _jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.05)
 
 from importlib.metadata import PackageNotFoundError as _NF, version as _version  # noqa: E402
 

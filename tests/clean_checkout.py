@@ -15,6 +15,7 @@ import pathlib
 import re
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pandas as pd
@@ -82,9 +83,11 @@ def porcelain() -> list[tuple[str, str]]:
 def main() -> int:
     command = first_command((ROOT / "README.md").read_text())
     print(f"README's first command: {command}", flush=True)
+    t0 = time.perf_counter()
     if subprocess.run(["bash", "-c", command], cwd=ROOT).returncode != 0:
         print("clean checkout: the README's first command failed", file=sys.stderr)
         return 1
+    print(f"README's first command took {time.perf_counter() - t0:.1f} s", flush=True)
     changes = porcelain()
     if not changes:
         print("clean checkout: git status --porcelain is empty after the README's first command")
