@@ -1,6 +1,7 @@
 """One chunk of a sweep: its parameters in, its rows out. Used by the local runner and by Dask workers."""
 from __future__ import annotations
 
+import logging
 import time
 from typing import NamedTuple
 
@@ -10,6 +11,8 @@ import pandas as pd
 
 from . import core, metrics as M, params as P, parallel
 from .sweepfile import static_for
+
+LOG = logging.getLogger(__name__)
 
 
 def chunk_params(spec, ctrl, cols, size):
@@ -164,8 +167,11 @@ def run_local(spec, size, todo, done, compiling=lambda label, seconds=None: None
 
     def write():  # the chunk before the one now running
         while written:
-            (ci, lo, hi), cols, out = written.pop()
-            done((ci, lo, hi), chunk_frame(out, spec.controllers[ci], cols, lo, hi))
+            (ci, lo, hi), cols, out, seconds = written.pop()
+            frame = chunk_frame(out, spec.controllers[ci], cols, lo, hi)
+            LOG.info("%s, scenarios %d-%d: %.2f s, %s", spec.controllers[ci].label, lo, hi - 1, seconds,
+                     ", ".join(f"{n} {s}" for s, n in frame["status"].value_counts().items()))
+            done((ci, lo, hi), frame)
 
     nxt = prepared()
     while nxt is not None:
@@ -178,6 +184,7 @@ def run_local(spec, size, todo, done, compiling=lambda label, seconds=None: None
             write()
             nxt = prepared()
 
+        t0 = time.perf_counter()
         if linear_only(spec):  # no time integration
             out = linear_chunk(static, p, spec.metrics)
             between()
@@ -188,9 +195,12 @@ def run_local(spec, size, todo, done, compiling=lambda label, seconds=None: None
                 exes[ctrl.label] = compile_segmented(static, p)
                 compile_s[ctrl.label] = time.perf_counter() - t0
                 compiling(ctrl.label, compile_s[ctrl.label])
+                LOG.info("%s: start, advance and finish for %d lanes compiled or loaded in %.2f s", ctrl.label,
+                         size, compile_s[ctrl.label])
+            t0 = time.perf_counter()
             out = run_segments(exes[ctrl.label], static, p, lambda share, job=job: progress(job, share), between,
                                budgets.setdefault(ctrl.label, {"n": 64}))
             out = with_linear(spec, static, p, out)
-        written.append((job, cols, out))
+        written.append((job, cols, out, time.perf_counter() - t0))
     write()
     return compile_s, []

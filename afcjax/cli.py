@@ -1,6 +1,8 @@
 """The `afcjax` console script: afcjax sweep FILE | paper | tune FILE | ride | compare | linear | ilc FILE | envelope | fronts | figures."""
 from __future__ import annotations
 
+import argparse
+import logging
 import sys
 
 COMMANDS = {
@@ -17,12 +19,66 @@ COMMANDS = {
 }
 
 
+# Said once, in every command's --help and in the console script's usage.
+REFERENCE = ("Files: README.md 'Sweep files' and 'Tuning'; every parameter (unit, default, range, who reads it): "
+             "docs/PARAMETERS.md (afcjax sweep --list-params); every result column: docs/METRICS.md.")
+EXIT_CODES = "Exit codes: 0 done, 1 a run failed, 2 bad input or usage, 130 interrupted (finished work kept)."
+
+
 def usage() -> str:
     lines = ["usage: afcjax COMMAND [options]   (afcjax COMMAND --help for each; afcjax --version)", "", "commands:"]
     lines += [f"  {name:<8} {text}" for name, (_, text) in COMMANDS.items()]
-    lines += ["", "Files: README.md 'Sweep files' and 'Tuning'; every parameter: docs/PARAMETERS.md "
-              "(afcjax sweep --list-params).", "Exit codes: 0 done, 1 a run failed, 2 bad input or usage, 130 interrupted."]
+    lines += ["", REFERENCE, EXIT_CODES]
     return "\n".join(lines)
+
+
+def _version() -> str:
+    from importlib.metadata import version
+
+    return f"afcjax {version('afcjax')}"
+
+
+def parser(prog: str, description: str, epilog: str | None = None, quiet: str = "no progress output",
+           **kw) -> argparse.ArgumentParser:
+    """The parser of one command, with the options every command shares: -V/--version, and -q/--quiet
+    or -v/--verbose (-vv); its --help ends with the file reference and the exit codes."""
+    ap = argparse.ArgumentParser(prog=prog, description=description,
+                                 epilog="\n".join(filter(None, (epilog, REFERENCE, EXIT_CODES))), **kw)
+    ap.add_argument("-V", "--version", action="version", version=_version())
+    loud = ap.add_mutually_exclusive_group()
+    loud.add_argument("-q", "--quiet", action="store_true", help=quiet)
+    loud.add_argument("-v", "--verbose", action="count", default=0,
+                      help="also log each compiled program, each chunk and each file written; -vv adds JAX's "
+                           "own log of every compilation")
+    return ap
+
+
+class _AboveTheBar(logging.Handler):
+    """Log lines printed above a running progress bar, not through it."""
+
+    def emit(self, record):
+        from tqdm import tqdm
+
+        tqdm.write(self.format(record), file=sys.stderr)
+
+
+LOG = logging.getLogger("afcjax")
+
+
+def parse(ap: argparse.ArgumentParser, argv=None) -> argparse.Namespace:
+    """ap.parse_args(argv), then the log level its -v asks for."""
+    args = ap.parse_args(argv)
+    if not any(isinstance(h, _AboveTheBar) for h in LOG.handlers):
+        handler = _AboveTheBar()
+        handler.setFormatter(logging.Formatter("afcjax: %(message)s"))
+        LOG.addHandler(handler)
+        LOG.propagate = False
+    LOG.setLevel(logging.INFO if args.verbose else logging.WARNING)
+    if args.verbose > 1:
+        import jax
+
+        jax.config.update("jax_log_compiles", True)
+    return args
 
 
 def main(argv=None) -> int:
@@ -31,9 +87,7 @@ def main(argv=None) -> int:
         print(usage())
         return 0
     if argv and argv[0] in ("-V", "--version"):
-        from importlib.metadata import version
-
-        print(f"afcjax {version('afcjax')}")
+        print(_version())
         return 0
     if not argv:  # a usage error, as argparse treats a missing argument
         print(usage(), file=sys.stderr)

@@ -9,14 +9,13 @@ Writes results/compare/tuned_vs_tuned.csv and tuned_vs_tuned.png, and prints the
 """
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from . import core, io, params as P, tunefile
+from . import cli, core, io, params as P, tunefile
 from .objective import FAILED_COST, aggregate, scenario_costs
 
 COLUMNS = ("e_max_after_2s", "fa_peak", "power_mean", "aw")
@@ -131,13 +130,14 @@ def _ride_window_fits(spec):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="afcjax compare", description="Tuned against tuned: run each tune file's tuned "
-                                 "gains on the shared batch and nominal scenario; writes tuned_vs_tuned.csv.")
+    ap = cli.parser(prog="afcjax compare", description="Tuned against tuned: run each tune file's tuned "
+                    "gains on the shared batch and nominal scenario; writes tuned_vs_tuned.csv.",
+                    quiet="no progress lines")
     ap.add_argument("files", nargs="*", default=DEFAULT, help=f"tune files (default: {' '.join(DEFAULT)})")
     ap.add_argument("--out", type=Path, default=Path("results/compare"), help="output folder (default results/compare)")
     ap.add_argument("--redraw", action="store_true", help="draw tuned_vs_tuned.png again from the tuned_vs_tuned.csv "
                     "already in the output folder, without running anything")
-    args = ap.parse_args(argv)
+    args = cli.parse(ap, argv)
     if args.redraw:
         return io.redraw_command(redraw, args.out)
     try:
@@ -157,8 +157,9 @@ def main(argv=None):
     rows = []
     for i, (s, g) in enumerate(zip(specs, gains)):  # each: a compile and the batch, then the nominal run
         n = len(next(iter(s.scenarios().values()), [0]))
-        print(f"[{i + 1}/{len(specs)}] {label(s)}: tuned gains on the {n}-scenario batch and the nominal scenario ...",
-              flush=True)
+        if not args.quiet:
+            print(f"[{i + 1}/{len(specs)}] {label(s)}: tuned gains on the {n}-scenario batch and the nominal "
+                  "scenario ...", flush=True)
         rows.append(run_one(s, g))
     table = pd.DataFrame(rows)
     args.out.mkdir(parents=True, exist_ok=True)

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from . import core, envelope, io, params as P, spectral, stamp
+from . import cli, core, envelope, io, params as P, spectral, stamp
 from .metrics import COMFORT
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -147,18 +147,17 @@ def redraw(out: Path) -> list[Path]:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afcjax envelope", description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter,
-                                 epilog="Writes envelope.png, envelope.csv (the slices) and points.csv (controllers) "
-                                        "under --out. docs/MODEL.md 9.2 defines every quantity.")
+    ap = cli.parser(prog="afcjax envelope", description=__doc__.split("\n\n")[0],
+                    formatter_class=argparse.RawDescriptionHelpFormatter,
+                    epilog="Writes envelope.png, envelope.csv (the slices) and points.csv (controllers) "
+                           "under --out. docs/MODEL.md 9.2 defines every quantity.", quiet="no progress lines")
     ap.add_argument("--out", default="results/envelope", help="output folder (default: results/envelope)")
     ap.add_argument("--class", dest="road_class", default="C", choices=list(P.ROAD_CLASSES), help="ISO 8608 class (C)")
     ap.add_argument("--speed", type=float, default=20.0, help="m/s (default 20)")
     ap.add_argument("--payloads", type=float, nargs="+", default=[0.0, 300.0], help="kg (default 0 300)")
-    ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     ap.add_argument("--redraw", action="store_true", help="draw envelope.png again from envelope.csv and points.csv "
                     "in --out (default title), computing nothing")
-    a = ap.parse_args(argv)
+    a = cli.parse(ap, argv)
     say = (lambda *_: None) if a.quiet else (lambda s: print(s, flush=True))
     if a.redraw:
         return io.redraw_command(redraw, Path(a.out))

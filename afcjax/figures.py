@@ -20,13 +20,12 @@ A figure whose data is missing is named with the command that writes it, and the
 """
 from __future__ import annotations
 
-import argparse
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-from . import io, stamp
+from . import cli, io, stamp
 
 ROOT = Path("results")
 
@@ -85,13 +84,13 @@ def redraw(command: str, pngs) -> list[Path]:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afcjax figures", description=__doc__.split("\n\n")[0],
-                                 epilog="Each command also redraws its own figures: add --redraw to it.")
+    ap = cli.parser(prog="afcjax figures", description=__doc__.split("\n\n")[0],
+                    epilog="Each command also redraws its own figures: add --redraw to it.",
+                    quiet="only errors and the total")
     ap.add_argument("--root", type=Path, default=ROOT, help="where the committed figures are (default results)")
     ap.add_argument("--only", metavar="TEXT", help="only the commands that contain TEXT (for example ride)")
     ap.add_argument("--list", action="store_true", help="print each command and its figures, draw nothing")
-    ap.add_argument("-q", "--quiet", action="store_true", help="only errors and the total")
-    a = ap.parse_args(argv)
+    a = cli.parse(ap, argv)
     todo = plan(committed_pngs(a.root))
     unstamped = todo.pop(None, [])
     if a.only:

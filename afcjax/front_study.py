@@ -5,7 +5,6 @@ car's road holding and travel (docs/MODEL.md 9.4). The figure reads the front.cs
 epsilon-constraint problem per file (a_w alone, the tyre load's mean capped at passive's)."""
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -13,7 +12,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from . import envelope, io, spectral, stamp
+from . import cli, envelope, io, spectral, stamp
 
 COMMAND = "python -m afcjax.front_study"
 STUDY = ("front_passive", "front_pd", "front_pid", "front_lqi", "front_hook", "front_afc", "front_afc_hook")
@@ -129,16 +128,15 @@ def redraw(out: Path) -> list[Path]:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="afcjax fronts", description=__doc__.split("\n\n")[0],
-                                 epilog="Writes fronts.png, fronts.csv, reference.yaml and envelope_curve.csv "
-                                        "(the LQ envelope drawn) under --out.")
+    ap = cli.parser(prog="afcjax fronts", description=__doc__.split("\n\n")[0],
+                    epilog="Writes fronts.png, fronts.csv, reference.yaml and envelope_curve.csv "
+                           "(the LQ envelope drawn) under --out.", quiet="no progress lines")
     ap.add_argument("--results", type=Path, default=Path("results"), help="where the tune-front_* folders are (results)")
     ap.add_argument("--sweeps", type=Path, default=Path("sweeps"), help="where the front_*.yaml files are (sweeps)")
     ap.add_argument("--out", type=Path, default=Path("results/fronts"), help="output folder (results/fronts)")
-    ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     ap.add_argument("--redraw", action="store_true", help="draw fronts.png again from envelope_curve.csv and "
                     "reference.yaml in --out and the fronts beside it (--out's parent), computing nothing")
-    a = ap.parse_args(argv)
+    a = cli.parse(ap, argv)
     if a.redraw:
         return io.redraw_command(redraw, a.out)
     if io.refuse_out(a.out):

@@ -13,7 +13,6 @@ results/<name>/:
 """
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import resource
@@ -27,7 +26,7 @@ import jax
 import numpy as np
 import pandas as pd
 
-from . import core, io, metrics as M, params as P, parallel, plots, stamp, sweepfile, trials as trial_loop
+from . import cli, core, io, metrics as M, parallel, params as P, plots, stamp, sweepfile, trials as trial_loop
 from .chunks import chunk_params
 from .sweepfile import possible_values, static_for
 
@@ -208,20 +207,20 @@ def _versions():
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(
+    ap = cli.parser(
         prog="afcjax ilc", description="Iteration-domain learning (mass ilc-trial, docs/MODEL.md 8.6): every scenario "
         "of FILE repeated over its trials: J, with M^_j(t) learnt between trials. Writes learning.parquet, "
-        "summary.csv (with converged), learning_curves.png and, on a 2-axis grid, heatmaps into results/<name>/.")
+        "summary.csv (with converged), learning_curves.png and, on a 2-axis grid, heatmaps into results/<name>/.",
+        quiet="no progress bar")
     ap.add_argument("file", help="ILC file (YAML): a sweep file plus trials:, e.g. sweeps/ilc_convergence.yaml")
     ap.add_argument("--out", type=Path, help="output folder (default results/<name>)")
-    ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     ap.add_argument("--overwrite", action="store_true", help="recompute every chunk (an interrupted run of the same "
                     "file resumes from its finished chunks; another file's are refused without this)")
     ap.add_argument("--chunk-size", type=int, help="scenarios per batched call (default: the file's chunk_size, "
                     f"else what fits {trial_loop.MEMORY_BUDGET / 2**30:g} GiB)")
     ap.add_argument("--redraw", action="store_true", help="draw the figures again from the committed learning.parquet "
                     "and summary.csv in the output folder, without simulating")
-    args = ap.parse_args(argv)
+    args = cli.parse(ap, argv)
 
     def load():
         if args.chunk_size is not None and args.chunk_size < 1:

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import math
 import os
 import re
@@ -14,6 +15,8 @@ from pathlib import Path
 import yaml
 
 from . import params as P
+
+LOG = logging.getLogger(__name__)
 
 
 class MissingData(FileNotFoundError):
@@ -316,6 +319,7 @@ def atomic_write(path: Path, write):
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual permissions
         os.replace(tmp, path)
+        LOG.info("wrote %s", path)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)

@@ -9,7 +9,6 @@ without analysing anything).
 """
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import sys
 from pathlib import Path
@@ -17,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import core, io, linear, linear_plots, params as P, stamp
+from . import cli, core, io, linear, linear_plots, params as P, stamp
 from .plots import finish_axes
 
 CONTROLLERS = {  # label -> analyse() keywords
@@ -226,8 +225,9 @@ def _selection(args):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="afcjax linear", description="Linear analysis: modes, frequency responses, "
-                                 "Bode and pole figures, wheel-hop damping, and the sampled loop's band.")
+    ap = cli.parser(prog="afcjax linear", description="Linear analysis: modes, frequency responses, "
+                    "Bode and pole figures, wheel-hop damping, and the sampled loop's band.",
+                    quiet="no progress lines")
     ap.add_argument("file", nargs="?", help="a sweep file: analyse its controllers at its base point")
     ap.add_argument("--controller", choices=P.CONTROLLERS, help="analyse this controller only (default: passive, "
                     "pd, pid, lqi, afc filtered and ideal)")
@@ -237,7 +237,7 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=Path("results/linear"), help="output folder (default results/linear)")
     ap.add_argument("--redraw", action="store_true", help="draw the figures again from the CSVs in the output folder, "
                     "without analysing anything")
-    args = ap.parse_args(argv)
+    args = cli.parse(ap, argv)
     if args.redraw:
         return io.redraw_command(redraw, args.out)
     chosen, code = io.run_or_refuse(args.file, lambda: (io.check_out(args.out), _selection(args))[1])
@@ -245,18 +245,19 @@ def main(argv=None):
         return code
     controllers, overrides = chosen
     args.out.mkdir(parents=True, exist_ok=True)
-    print(f"linearising {len(controllers)} configuration(s): modes and frequency responses ...", flush=True)
+    say = (lambda *_: None) if args.quiet else (lambda m: print(m, flush=True))
+    say(f"linearising {len(controllers)} configuration(s): modes and frequency responses ...")
     modes, frf, _ = tables(controllers, overrides)
     vehicles = [core.batch_params({**overrides, **kw.get("base", {})})[0].vehicle for kw in controllers.values()]
     vehicles = pd.DataFrame([{"controller": label, **{f.name: float(np.ravel(getattr(veh, f.name))[0])
                                                       for f in dataclasses.fields(P.Vehicle)}}
                              for label, veh in zip(controllers, vehicles)])  # bode's and disturbance's invariant points
     data = {"modes": (modes, "%.8g"), "frf": (frf, "%.6g"), "vehicles": (vehicles, "%.10g")}
-    print("the sampled loop's z-plane, the filtered loop's root loci and the a_w PSD on a class C road ...", flush=True)
+    say("the sampled loop's z-plane, the filtered loop's root loci and the a_w PSD on a class C road ...")
     data["z_plane"] = (linear_plots.z_plane_table(base=overrides), "%.8g")  # a FILE's base, else the paper's
     data["root_locus"] = (linear_plots.root_locus_table(base=overrides), "%.8g")
     data["aw_psd"] = (linear_plots.aw_psd_table(base=overrides), "%.8g")
-    print("wheel-hop damping over M^_0 / m_s and the filter time constant ...", flush=True)
+    say("wheel-hop damping over M^_0 / m_s and the filter time constant ...")
     data["wheel_hop_damping"] = (wheel_hop_table(), "%.6g")
     if all(p.is_file() for p in BAND_CELLS):
         grid, failed = band_tables(*(pd.read_csv(p) for p in BAND_CELLS))

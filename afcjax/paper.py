@@ -1,7 +1,6 @@
 """`python -m afcjax.paper`: the paper's PD vs AFC comparison, figures 10-14."""
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
@@ -9,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import io, stamp
+from . import cli, io, stamp
 from .core import simulate
 
 SUMMARY_COLUMNS = ["controller", "zs_min", "zs_max", "zs_final", "e_rms", "e_max_after_2s", "e_ss", "itae",
@@ -91,11 +90,12 @@ def draw_wheel(table: pd.DataFrame, out: Path):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="afcjax paper", description=__doc__.split(":", 1)[1].strip())
+    ap = cli.parser(prog="afcjax paper", description=__doc__.split(":", 1)[1].strip(),
+                    quiet="print only the output folder, not the summary table")
     ap.add_argument("--out", type=Path, default=Path("results/paper"), help="output folder (default results/paper)")
     ap.add_argument("--redraw", action="store_true", help="draw the figures again from trajectories.csv and "
                     f"{FIGURE_DATA} in the output folder, without simulating")
-    args = ap.parse_args(argv)
+    args = cli.parse(ap, argv)
     if args.redraw:
         return io.redraw_command(redraw, args.out)
     if io.refuse_out(args.out):
@@ -103,8 +103,9 @@ def main(argv=None):
     t0 = time.perf_counter()
     results = run()
     summary = write(results, args.out)
-    with np.printoptions(precision=4):
-        print(io.terminal_table(summary, "controller"))
+    if not args.quiet:
+        with np.printoptions(precision=4):
+            print(io.terminal_table(summary, "controller"))
     print(f"wrote {args.out}/ in {time.perf_counter() - t0:.1f} s")
 
 

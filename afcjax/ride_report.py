@@ -12,7 +12,6 @@ trace.parquet, response_psd.csv); --redraw draws them again from those, simulati
 """
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
@@ -22,7 +21,7 @@ import numpy as np
 import pandas as pd
 from scipy.signal import welch
 
-from . import io, params as P, plots, roads, stamp
+from . import cli, io, params as P, plots, roads, stamp
 from .core import simulate
 
 plt = plots.plt
@@ -237,15 +236,14 @@ def redraw(out: Path) -> list[Path]:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="afcjax ride", description="Write the ride figures (road PSD, comfort vs road holding, "
-                                 "a class C trace, response PSDs).")
+    ap = cli.parser(prog="afcjax ride", description="Write the ride figures (road PSD, comfort vs road holding, "
+                    "a class C trace, response PSDs).", quiet="no progress lines")
     ap.add_argument("--sweep", type=Path, default=Path("results/ride"),
                     help="a finished ride sweep's folder, for comfort_vs_holding.png (default results/ride)")
     ap.add_argument("--out", type=Path, default=Path("results/ride"), help="where the PNGs go (default results/ride)")
-    ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     ap.add_argument("--redraw", action="store_true", help="draw the figures again from the tables in --out, "
                     "simulating nothing")
-    a = ap.parse_args(argv)
+    a = cli.parse(ap, argv)
     say = (lambda *_: None) if a.quiet else (lambda m: print(m, flush=True))
     if a.redraw:
         return io.redraw_command(redraw, a.out)

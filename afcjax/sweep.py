@@ -7,7 +7,6 @@ reductions (reduce) -> results.parquet/csv, summary, maps and trajectories (outp
 """
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import threading
@@ -18,7 +17,7 @@ from typing import NamedTuple
 
 import pandas as pd
 
-from . import cluster, dryrun, io, parallel, reduce, sweepfile
+from . import cli, cluster, dryrun, io, parallel, reduce, sweepfile
 from .chunks import run_local
 from .outputs import (MAPS, RUN, TRAJECTORY_FIGURE, assemble, draw_maps, load_results, redraw, save_trajectories,
                       units, versions)
@@ -173,10 +172,10 @@ class ChunksFailed(Exception):
 
 def main(argv=None, hooks=None):
     """hooks: sweep.run's after_chunk / before_chunk, for the tests."""
-    ap = argparse.ArgumentParser(
+    ap = cli.parser(
         prog="afcjax sweep", description="Run a sweep file: scenarios x controllers, in parallel, "
         "into results/<name>/ (results.parquet/csv, summary.csv, meta.json, heatmaps).",
-        epilog="File keys: README.md 'Sweep files'; every parameter: docs/PARAMETERS.md (or --list-params).")
+        quiet="no progress bar")
     ap.add_argument("file", nargs="?", help="sweep file (YAML), e.g. sweeps/payload.yaml")
     ap.add_argument("--list-params", action="store_true", help="print every parameter (unit, default, allowed "
                     "values, who reads it) as a Markdown table and exit")
@@ -186,7 +185,6 @@ def main(argv=None, hooks=None):
                     help="print the JSON Schema of sweep (default), ILC or tune files and exit (docs/schema/)")
     ap.add_argument("--out", type=Path, help="output folder (default results/<name>)")
     ap.add_argument("--overwrite", action="store_true", help="replace results of a changed sweep file")
-    ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     ap.add_argument("--chunk-size", type=int, help="at most this many scenarios per batched call, shared evenly "
                     "over the fewest such chunks (default from the file, else 1 024 per CPU device, 32 768 per GPU)")
     ap.add_argument("--dask", type=int, metavar="N", help="run chunks on a local Dask cluster of N worker processes")
@@ -201,7 +199,7 @@ def main(argv=None, hooks=None):
     ap.add_argument("--redraw", action="store_true", help="draw the figures again from the committed heatmap.parquet "
                     "and trajectories_figure.parquet in the output folder, without simulating (python -m afcjax.figures: "
                     "all)")
-    args = ap.parse_args(argv)
+    args = cli.parse(ap, argv)
     if args.list_params:
         from . import paramdoc
 

@@ -6,7 +6,6 @@ bounds after every step. Gradients are forward mode through the adaptive integra
 """
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
@@ -14,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import core, io, stamp, tunefile
+from . import cli, core, io, stamp, tunefile
 from .objective import make_objective, value_and_grad
 
 
@@ -172,17 +171,16 @@ def redraw(spec, out: Path, simulate_missing: bool = True) -> list[Path]:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="afcjax tune", description="Tune gains by gradient descent through the "
-                                 "simulation, robust over a scenario batch; or, for a file with a front: section, "
-                                 "a comfort / road-holding / working-space trade-off front on the spectral ride "
-                                 "metrics, validated in simulation (README: Trade-off fronts; docs/MODEL.md 9.4). "
-                                 "Writes results/tune-<name>/.")
+    ap = cli.parser(prog="afcjax tune", description="Tune gains by gradient descent through the "
+                    "simulation, robust over a scenario batch; or, for a file with a front: section, "
+                    "a comfort / road-holding / working-space trade-off front on the spectral ride "
+                    "metrics, validated in simulation (README: Trade-off fronts; docs/MODEL.md 9.4). "
+                    "Writes results/tune-<name>/.", quiet="no progress bar")
     ap.add_argument("file", help="tune file (YAML), e.g. sweeps/tune_pd.yaml")
     ap.add_argument("--out", type=Path, help="output folder (default results/tune-<name>)")
-    ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     ap.add_argument("--redraw", action="store_true", help="redraw the figures from the results already in the output "
                     "folder (front.csv; or history.csv and tuned.yaml) without tuning")
-    args = ap.parse_args(argv)
+    args = cli.parse(ap, argv)
 
     def work():
         spec = tunefile.load(args.file)

@@ -1,5 +1,8 @@
 """The `afcjax` console script: usage errors exit 2, --version and --help exit 0 (in-process)."""
+import importlib
 from importlib.metadata import version
+
+import pytest
 
 from afcjax import cli
 
@@ -42,3 +45,22 @@ def test_summary_tables_fit_the_terminal(monkeypatch):
     assert "1234567" in io.terminal_table(counts, "controller")  # a count keeps all its digits
     narrow = summary.iloc[:, :3]
     assert io.terminal_table(narrow, "controller") == narrow.to_string(index=False)
+
+
+@pytest.mark.parametrize("name", list(cli.COMMANDS))
+def test_every_command_shares_one_convention(name, capsys):
+    """-V/--version, -q or -v (not both, exit 2), and a --help that ends with the file reference and
+    the exit codes, the same words for every command."""
+    command = importlib.import_module(cli.COMMANDS[name][0]).main
+    with pytest.raises(SystemExit) as e:
+        command(["--version"])
+    assert e.value.code == 0 and capsys.readouterr().out.strip() == f"afcjax {version('afcjax')}"
+    with pytest.raises(SystemExit) as e:
+        command(["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert e.value.code == 0 and f"afcjax {name}" in text
+    assert text.endswith(" ".join(f"{cli.REFERENCE} {cli.EXIT_CODES}".split()))
+    assert "-q, --quiet" in text and "-v, --verbose" in text
+    with pytest.raises(SystemExit) as e:
+        command(["-q", "-v"])
+    assert e.value.code == 2 and "not allowed with argument" in capsys.readouterr().err

@@ -602,3 +602,19 @@ def test_chunks_share_the_scenarios_evenly(monkeypatch):
                 assert sweep.chunk_size_for(spec, size) == size  # a resume with the recorded size
     monkeypatch.setattr(sweep.parallel, "n_devices", lambda: 2)
     assert sweep.chunk_size_for(SimpleNamespace(n_scenarios=lambda: 2500, chunk_size=0), 2048) == 1250
+
+
+def test_verbose_logs_programs_chunks_and_files_and_quiet_prints_nothing(tmp_path, capsys):
+    """-v logs each controller's compiled programs, each chunk with its status counts and every file
+    written, above the bar; -q prints no bar and no log; the outputs are the same either way."""
+    f = write(tmp_path, SMALL)
+    assert sweep.main([str(f), "--out", str(tmp_path / "v"), "-v"]) == 0
+    err = capsys.readouterr().err
+    for c in ("pd", "afc"):
+        assert re.search(rf"afcjax: {c}: start, advance and finish for \d+ lanes compiled or loaded in [\d.]+ s", err)
+        assert re.search(rf"afcjax: {c}, scenarios 0-\d+: [\d.]+ s, \d+ ok", err)
+    written = set(re.findall(r"afcjax: wrote (\S+)", err))
+    assert {str(tmp_path / "v" / n) for n in ("summary.csv", "meta.json", "cells.csv")} <= written
+    assert sweep.main([str(f), "--out", str(tmp_path / "q"), "-q"]) == 0
+    assert capsys.readouterr().err == ""
+    assert (tmp_path / "v" / "summary.csv").read_bytes() == (tmp_path / "q" / "summary.csv").read_bytes()
