@@ -187,6 +187,7 @@ def run_local(spec, size, todo, done, compiling=lambda label, seconds=None: None
         t0 = time.perf_counter()
         if linear_only(spec):  # no time integration
             out = linear_chunk(static, p, spec.metrics)
+            seconds = time.perf_counter() - t0
             between()
         else:
             if ctrl.label not in exes:  # compile once per controller, timed apart from running
@@ -201,6 +202,7 @@ def run_local(spec, size, todo, done, compiling=lambda label, seconds=None: None
             out = run_segments(exes[ctrl.label], static, p, lambda share, job=job: progress(job, share), between,
                                budgets.setdefault(ctrl.label, {"n": 64}))
             out = with_linear(spec, static, p, out)
-        written.append((job, cols, out, time.perf_counter() - t0))
+            seconds = time.perf_counter() - t0  # with the host's work on its neighbours, which overlaps it
+        written.append((job, cols, out, seconds))
     write()
     return compile_s, []

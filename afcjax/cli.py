@@ -33,9 +33,9 @@ def usage() -> str:
 
 
 def _version() -> str:
-    from importlib.metadata import version
+    import afcjax  # its __version__ also covers a source tree that was never installed
 
-    return f"afcjax {version('afcjax')}"
+    return f"afcjax {afcjax.__version__}"
 
 
 def parser(prog: str, description: str, epilog: str | None = None, quiet: str = "no progress output",
@@ -74,10 +74,9 @@ def parse(ap: argparse.ArgumentParser, argv=None) -> argparse.Namespace:
         LOG.addHandler(handler)
         LOG.propagate = False
     LOG.setLevel(logging.INFO if args.verbose else logging.WARNING)
-    if args.verbose > 1:
-        import jax
+    import jax
 
-        jax.config.update("jax_log_compiles", True)
+    jax.config.update("jax_log_compiles", args.verbose > 1)  # set every time: one process may parse twice
     return args
 
 

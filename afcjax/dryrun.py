@@ -63,7 +63,7 @@ def calibrate(spec, lanes_per_device=LANES_PER_DEVICE) -> list[str]:
         p = chunk_params(spec, ctrl, cols, k)
         static = static_for(spec, ctrl)
         t0 = time.perf_counter()
-        exes = compile_segmented(static, p)  # the run's own programs: the persistent cache keeps them for it
+        exes = compile_segmented(static, p)  # the run's three programs, for the calibration's smaller batch
         t1 = time.perf_counter()
         out = run_segments(exes, static, p)
         np.asarray(out.status)

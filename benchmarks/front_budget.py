@@ -34,6 +34,8 @@ def main(argv=None):
     doc = yaml.safe_load(text)
     shipped = pd.read_csv(ROOT / "results" / f"tune-{doc['name']}" / "front.csv")
     budget = doc["optimizer"]["steps"]
+    if a.steps == budget:
+        ap.error(f"--steps {a.steps} is the file's own budget: give another")
     # the file's own text with one number changed (a YAML round trip would turn its `on:` keys into True)
     text, n = re.subn(r"^(optimizer:.*\bsteps:\s*)\d+", rf"\g<1>{a.steps}", text, flags=re.M)
     assert n == 1, f"{a.file}: no one-line `optimizer: {{..., steps: N}}` to change"

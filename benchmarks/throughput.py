@@ -69,7 +69,7 @@ def run_afcjax(n, n_acc):
     base = {"vehicle.payload": payloads(n), "solver.rtol": RTOL, "solver.atol": ATOL}
     p, _ = core.batch_params(base)
     static = core.finalize_static(P.Static("afc", "filtered", "ilc"), p)
-    fn = parallel.sharded(static)  # exactly what a sweep chunk runs
+    fn = parallel.sharded(static)  # a sweep chunk as one program (a sweep runs it in segments: NOTES.md)
     t0 = time.perf_counter()
     exe = fn.lower(p).compile()
     compile_s = time.perf_counter() - t0

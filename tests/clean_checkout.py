@@ -3,10 +3,11 @@
 Runs the README's first command as written, then reads `git status --porcelain`. On a machine like
 the one that committed results/ it must be empty. On another CPU XLA may round differently and the
 adaptive solver take slightly different steps (README: "What reproduces, and how closely"), so a
-modified file is accepted only within that statement: tables with the same rows, labels and flags,
-metrics within METRIC_RTOL, step counts within STEPS_RTOL, meta.json byte-identical, and figures or
-the heatmap data changed only where a table changed too. Anything untracked, deleted or outside
-those bounds fails, with the file and the column named.
+modified file is accepted only within that statement: tables (CSV, and the Parquet data the maps
+draw) with the same rows, labels, counts and shares, metrics within METRIC_RTOL, step counts within
+STEPS_RTOL; meta.json byte-identical; a figure changed only where a table in its folder changed too.
+Anything untracked, deleted, renamed or outside those bounds fails, with the file and the column
+named.
 """
 from __future__ import annotations
 
@@ -21,9 +22,11 @@ import numpy as np
 import pandas as pd
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-METRIC_RTOL = 2e-5   # rtol 1e-6 of the solver, seen through tables rounded to 6 significant digits
-STEPS_RTOL = 0.05    # PD's rejected steps read 57 on one CPU and 51 on another; totals move less
-FOLLOWERS = (".png", ".parquet")  # drawn from the tables: may move only when a table moved
+# The solver's rtol 1e-6 acts on the states; an error metric is a small difference of states (AFC's
+# e_max_after_2s is 1.7 mm of a 40 mm step), so it moves by up to ~25x that, relative to itself.
+METRIC_RTOL = 1e-4
+STEPS_RTOL = 0.15  # step counts and rejected steps: PD's rejected read 57 on one CPU and 51 on another
+TABLES = (".csv", ".parquet")
 
 
 def first_command(readme: str) -> str:
@@ -39,12 +42,12 @@ def table_differences(name: str, old: pd.DataFrame, new: pd.DataFrame) -> list[s
     out = []
     for col in old.columns:
         a, b = old[col], new[col]
-        numeric = pd.api.types.is_float_dtype(a) and pd.api.types.is_float_dtype(b)
-        if not numeric or col.startswith(("share_", "scenarios")):
+        number = lambda x: pd.api.types.is_numeric_dtype(x) and not pd.api.types.is_bool_dtype(x)
+        if not (number(a) and number(b)) or col.startswith(("share_", "scenarios")):
             if not a.equals(b):
                 out.append(f"{name}: column {col!r} changed (labels, flags and counts must not)")
             continue
-        rtol = STEPS_RTOL if col.startswith("steps") else METRIC_RTOL
+        rtol = STEPS_RTOL if col.startswith(("steps", "rejected")) else METRIC_RTOL
         x, y = a.to_numpy(float), b.to_numpy(float)
         bad = ~(np.isclose(x, y, rtol=rtol, atol=0) | (np.isnan(x) & np.isnan(y)))
         if bad.any():
@@ -53,31 +56,40 @@ def table_differences(name: str, old: pd.DataFrame, new: pd.DataFrame) -> list[s
     return out
 
 
-def judge(changes: list[tuple[str, str]], head_text, work_text) -> list[str]:
+def read_table(path: str, data: bytes) -> pd.DataFrame:
+    return pd.read_parquet(io.BytesIO(data)) if path.endswith(".parquet") else pd.read_csv(io.BytesIO(data))
+
+
+def judge(changes: list[tuple[str, str]], head_bytes, work_bytes) -> list[str]:
     """Problems in `git status --porcelain` entries [(code, path)], reading a file's committed and
-    working versions through head_text(path) and work_text(path)."""
-    problems, tables_moved, followers = [], False, []
+    working versions through head_bytes(path) and work_bytes(path)."""
+    problems, moved, figures = [], set(), []
     for code, path in changes:
         if code != "M":
             problems.append(f"{path}: {'untracked' if code == '??' else 'status ' + code} "
                             "(a run may only rewrite tracked files)")
-        elif path.endswith(".csv"):
-            problems += table_differences(path, pd.read_csv(io.StringIO(head_text(path))),
-                                          pd.read_csv(io.StringIO(work_text(path))))
-            tables_moved = True
-        elif path.endswith(FOLLOWERS):
-            followers.append(path)
+        elif path.endswith(TABLES):
+            problems += table_differences(path, read_table(path, head_bytes(path)), read_table(path, work_bytes(path)))
+            moved.add(str(pathlib.PurePosixPath(path).parent))
+        elif path.endswith(".png"):
+            figures.append(path)
         else:
             problems.append(f"{path}: changed (it holds no number that rounding could move)")
-    if followers and not tables_moved:
-        problems += [f"{p}: changed although no table did" for p in followers]
+    problems += [f"{p}: changed although no table in its folder did" for p in figures
+                 if str(pathlib.PurePosixPath(p).parent) not in moved]
     return problems
 
 
 def porcelain() -> list[tuple[str, str]]:
-    out = subprocess.run(["git", "status", "--porcelain", "--untracked-files=all"], cwd=ROOT,
-                         check=True, capture_output=True, text=True).stdout
-    return [(line[:2].strip(), line[3:]) for line in out.splitlines() if line]
+    """[(status code, path)]: NUL-separated, so that no path is quoted; a rename's source is skipped."""
+    out = subprocess.run(["git", "status", "--porcelain=v1", "-z", "--untracked-files=all"], cwd=ROOT,
+                         check=True, capture_output=True, text=True).stdout.split("\0")
+    entries, i = [], 0
+    while i < len(out) and out[i]:
+        code, path = out[i][:2].strip(), out[i][3:]
+        entries.append((code, path))
+        i += 2 if code[:1] in ("R", "C") else 1
+    return entries
 
 
 def main() -> int:
@@ -92,9 +104,8 @@ def main() -> int:
     if not changes:
         print("clean checkout: git status --porcelain is empty after the README's first command")
         return 0
-    show = lambda p: subprocess.run(["git", "show", f"HEAD:{p}"], cwd=ROOT, check=True,
-                                    capture_output=True, text=True).stdout
-    problems = judge(changes, show, lambda p: (ROOT / p).read_text())
+    show = lambda p: subprocess.run(["git", "show", f"HEAD:{p}"], cwd=ROOT, check=True, capture_output=True).stdout
+    problems = judge(changes, show, lambda p: (ROOT / p).read_bytes())
     for code, path in changes:
         print(f"  {code} {path}")
     if problems:
