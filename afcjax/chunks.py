@@ -135,7 +135,7 @@ def run_segments(exes, static, p, progress=lambda share: None, between=lambda: N
     queue = lambda c, n: (advance(prepared, c, np.full(lanes, n, np.int32)), n)
     pending = queue(carry, budget["n"])
     between()
-    t_last = time.perf_counter()
+    t_last = None  # the first segment may have finished during between(): its time is not measured
     while True:
         (cur, n_cur), pending = pending, None
         pending = queue(cur, budget["n"])
@@ -144,8 +144,9 @@ def run_segments(exes, static, p, progress=lambda share: None, between=lambda: N
         progress(core.batch_progress(static, cur))
         if done:
             return finish(p, prepared, pending[0])
-        rate = n_cur / max(now - t_last, 1e-3)
-        budget["n"] = max(8, int(np.clip(rate * SEGMENT_S, budget["n"] / 4, 4 * budget["n"])))
+        if t_last is not None:
+            rate = n_cur / max(now - t_last, 1e-3)
+            budget["n"] = max(8, int(np.clip(rate * SEGMENT_S, budget["n"] / 4, 4 * budget["n"])))
         t_last = now
 
 

@@ -38,12 +38,21 @@ def _version() -> str:
     return f"afcjax {afcjax.__version__}"
 
 
+class Paragraphs(argparse.HelpFormatter):
+    """Wraps each blank-line-separated paragraph of a description or epilog on its own (the default
+    formatter runs them into one)."""
+
+    def _fill_text(self, text, width, indent):
+        return "\n\n".join(super(Paragraphs, self)._fill_text(part, width, indent) for part in text.split("\n\n"))
+
+
 def parser(prog: str, description: str, epilog: str | None = None, quiet: str = "no progress output",
            **kw) -> argparse.ArgumentParser:
     """The parser of one command, with the options every command shares: -V/--version, and -q/--quiet
-    or -v/--verbose (-vv); its --help ends with the file reference and the exit codes."""
+    or -v/--verbose (-vv); its --help ends with the file reference and the exit codes, each a paragraph."""
+    kw.setdefault("formatter_class", Paragraphs)
     ap = argparse.ArgumentParser(prog=prog, description=description,
-                                 epilog="\n".join(filter(None, (epilog, REFERENCE, EXIT_CODES))), **kw)
+                                 epilog="\n\n".join(filter(None, (epilog, REFERENCE, EXIT_CODES))), **kw)
     ap.add_argument("-V", "--version", action="version", version=_version())
     loud = ap.add_mutually_exclusive_group()
     loud.add_argument("-q", "--quiet", action="store_true", help=quiet)

@@ -166,9 +166,9 @@ def resolve_auto(static: P.Static, value, drawn=()) -> P.Static:
     and it runs fastest with 5 (h < 4.95 ms), where the recording costs less.
     """
     if not (static.sampled):
-        static = dataclasses.replace(static, delay=False)  # only the sampled AFC loop has it
+        static = static.with_branches(delay=False)  # only the sampled AFC loop has it
     if static.law is None:
-        static = dataclasses.replace(static, lag=False, saturation=False, slew=False, sensors=False)
+        static = static.with_branches(lag=False, saturation=False, slew=False, sensors=False)
     if static.points_per_step == 0:
         static = dataclasses.replace(static, points_per_step=5 if static.controller == "afc" else 11)
     if static.max_steps == 0:
@@ -181,18 +181,18 @@ def resolve_auto(static: P.Static, value, drawn=()) -> P.Static:
             "sensors": (P.SENSOR_PATHS, nonzero), "delay": (("afc.delay",), nonzero),
             "slew": (("actuator.slew",), np.isfinite)}
     for name, (paths, on) in auto.items():
-        if getattr(static, name) is None:
+        if getattr(static.branches, name) is None:
             hit = any(np.any(on(np.asarray(value(path), float))) for path in paths)
-            static = dataclasses.replace(static, **{name: bool(hit)})
-    if static.noise is None:
+            static = static.with_branches(**{name: bool(hit)})
+    if static.branches.noise is None:
         from .sensors import CHANNELS, RMS_PATHS
 
-        static = dataclasses.replace(static, noise=tuple(
+        static = static.with_branches(noise=tuple(
             c for c, path in zip(CHANNELS, RMS_PATHS) if np.any(np.asarray(value(path), float) != 0)))
     if static.ride is None:
         static = dataclasses.replace(static, ride=P.ride_on(static))
-    if static.road_table is None:
-        static = dataclasses.replace(static, road_table=road_table(static, value, drawn))
+    if static.branches.road_table is None:
+        static = static.with_branches(road_table=road_table(static, value, drawn))
     return static
 
 

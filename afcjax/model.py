@@ -66,10 +66,10 @@ def dynamic_names(static: Static) -> tuple:
     names = ["zs", "vs", "zu", "vu"]
     if static.controller == "afc":
         names += _AFC_LOOP_STATES[static.loop]
-        names += ["pending"] if static.loop == "sampled" and static.delay is not False else []
+        names += ["pending"] if static.loop == "sampled" and static.branches.has("delay") else []
         names.append("mhat")
     if static.law is not None:
-        names += ["fa"] if static.lag is not False else []
+        names += ["fa"] if static.branches.has("lag") else []
         names += list(LAWS[static.law].states)
     return tuple(names)
 
@@ -117,7 +117,7 @@ def prepare(static: Static, p: Params, mhat_spline=None) -> Prepared:
     dtype = jnp.result_type(p.vehicle.ms0)
     lines = None
     if static.road == "iso8608":
-        table = static.road_table  # None (unresolved, a direct call): the line sum
+        table = static.branches.road_table  # None (unresolved, a direct call): the line sum
         lines = (iso_table(p.disturbance.road, static.road_lines, table) if table
                  else iso_coefficients(p.disturbance.road, static.road_lines))
     channels = noise_channels(static)
@@ -133,10 +133,11 @@ def prepare(static: Static, p: Params, mhat_spline=None) -> Prepared:
 
 def noise_channels(static: Static) -> tuple:
     """The sensor channels whose noise is compiled in: those the configuration reads and
-    Static.noise names (the channels with a nonzero RMS somewhere in the batch; None: all)."""
-    if static.sensors is False or static.law is None:
+    Static.branches.noise names (the channels with a nonzero RMS somewhere in the batch; None: all)."""
+    if not static.branches.has("sensors") or static.law is None:
         return ()
-    return tuple(c for c in sensors.read_channels(static.afc) if static.noise is None or c in static.noise)
+    noise = static.branches.noise
+    return tuple(c for c in sensors.read_channels(static.afc) if noise is None or c in noise)
 
 
 def _prepared(static: Static, p: Params) -> Prepared:
@@ -184,7 +185,7 @@ def body_forces(static: Static, p: Params, fd, y):
     """S: every force on the body except the actuator's, N (upward positive). y: the state's view (Layout.view)."""
     v = p.vehicle
     s = v.ks * (y["zu"] - y["zs"]) + v.c * (y["vu"] - y["vs"])
-    if static.stops is not False:  # None (not resolved from a batch): compiled in, as lag
+    if static.branches.has("stops"):  # None (not resolved from a batch): compiled in, as lag
         s = s + stop_force(p, y)
     return s - fd - v.payload_weight * v.payload * v.g
 
@@ -216,16 +217,16 @@ def tyre_force(static: Static, p: Params, y, zr):
     wheel is minus the first. A unilateral tyre cannot pull: the contact force
     F0 - k_t (z_u - z_r) is floored at 0."""
     ft = p.vehicle.kt * (y["zu"] - zr)
-    if static.unilateral is False:
+    if not static.branches.has("unilateral"):
         return ft, ft
     return jnp.where(p.tyre.unilateral > 0, jnp.minimum(ft, static_wheel_load(p)), ft), ft
 
 
-# Static.lag / saturation / sensors / slew False: no scenario of the batch uses them, so those
+# Branches.lag / saturation / sensors / slew False: no scenario of the batch uses them, so those
 # branches are left out of the program. Same results; the lag alone measured +7%, mostly because
 # the recorded F_a then needs no interpolated lag state (benchmarks/NOTES.md).
 def _saturate(static: Static, p: Params, u):
-    return u if static.saturation is False else jnp.clip(u, -p.actuator.f_max, p.actuator.f_max)
+    return jnp.clip(u, -p.actuator.f_max, p.actuator.f_max) if static.branches.has("saturation") else u
 
 
 def _noise(static: Static, p: Params, t):
@@ -238,7 +239,7 @@ def _noise(static: Static, p: Params, t):
 def measure(static: Static, p: Params, st: dict, noise) -> Measured:
     """The outer law's inputs: z_s and z_s' with the position and velocity sensor errors."""
     zs, vs = st["zs"], st["vs"]
-    if static.sensors is not False:
+    if static.branches.has("sensors"):
         s = p.sensors
         noise = noise or {}
         zs = zs + s.position_bias + noise.get("position", 0.0)
@@ -248,7 +249,7 @@ def measure(static: Static, p: Params, st: dict, noise) -> Measured:
 
 def estimate(static: Static, p: Params, fa, a_s, mhat, noise):
     """AFC's raw disturbance estimate F_m - M^ a_m (paper Eq. 1) from the sensor readings."""
-    if static.sensors is False:
+    if not static.branches.has("sensors"):
         return fa - mhat * a_s
     s, noise = p.sensors, noise or {}
     f_m = (1 + s.force_scale) * fa + s.force_bias + noise.get("force", 0.0)
@@ -287,14 +288,14 @@ def actuator(static: Static, p: Params, fd, st: dict, noise):
 def _lag_rate(static: Static, p: Params, usat, fa):
     tau = jnp.where(p.actuator.tau > 0, p.actuator.tau, 1.0)
     rate = (usat - fa) / tau
-    if static.slew is not False:
+    if static.branches.has("slew"):
         rate = jnp.clip(rate, -p.actuator.slew, p.actuator.slew)
     return jnp.where(p.actuator.tau > 0, rate, 0.0)
 
 
 def _integral_rate(static: Static, p: Params, m: Measured, u):
     """d/dt int e = e, stopped while the command is clipped and e would drive it further (anti-windup)."""
-    if static.saturation is False:
+    if not static.branches.has("saturation"):
         return m.e
     push = LAWS[static.law].integral_gain(_prepared(static, p)) * m.e * u > 0
     return jnp.where((p.gains.antiwindup > 0) & (jnp.abs(u) > p.actuator.f_max) & push, 0.0, m.e)
@@ -328,7 +329,7 @@ def vector_field_inputs(static: Static):
         ft, ft_free = tyre_force(static, p, st, zr)
         a_s = (S + fa) / m_s
         wheel = -ft - v.ks * (y[ZU] - y[ZS]) - v.c * (y[VU] - y[VS]) - fa
-        a_u = (wheel if static.stops is False else wheel - stop_force(p, st)) / v.mu
+        a_u = (wheel - stop_force(p, st) if static.branches.has("stops") else wheel) / v.mu
         e = p.reference.height - y[ZS]
         d = {"zs": y[VS], "vs": a_s, "zu": y[VU], "vu": a_u}
         if lay.has("q"):

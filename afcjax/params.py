@@ -238,8 +238,32 @@ class Params:
 
 
 @dataclass(frozen=True)
+class Branches:
+    """Which optional physics a compiled program holds: decided from the batch (core.resolve_auto),
+    never chosen by the user. A branch left out is exact for that batch (no scenario uses it);
+    None: not decided yet (a direct call), so compiled in."""
+
+    lag: bool | None = None  # actuator.tau > 0 somewhere
+    saturation: bool | None = None  # a finite actuator.f_max somewhere
+    unilateral: bool | None = None  # the unilateral-tyre floor (tyre.unilateral = 1 somewhere)
+    stops: bool | None = None  # bump stops (a finite stops.gap somewhere)
+    sensors: bool | None = None  # any nonzero sensor error
+    noise: tuple | None = None  # the sensor channels with noise somewhere (sensors.CHANNELS); None: all
+    delay: bool | None = None  # afc.delay = 1 somewhere (sampled loop)
+    slew: bool | None = None  # a finite actuator.slew somewhere
+    # iso8608: (keys, cells) of the tabulated road (roads.iso_table), () the line sum at every call;
+    # None: the line sum (a table when the batch's distinct roads fit roads.TABLE_BYTES)
+    road_table: tuple | None = None
+
+    def has(self, name: str) -> bool:
+        """Is branch `name` compiled in (True, or not decided yet)?"""
+        return getattr(self, name) is not False
+
+
+@dataclass(frozen=True)
 class Static:
-    """What is fixed per compiled program (MODEL.md section 6)."""
+    """What is fixed per compiled program (MODEL.md section 6): the user's choices, and in
+    `branches` what the batch decided."""
 
     controller: str = "afc"
     loop: str = "filtered"
@@ -251,24 +275,16 @@ class Static:
     points_per_step: int = 0  # grid points one step may cover, caps h; 0: auto (11 passive/pd, 5 afc; NOTES.md)
     max_steps: int = 0  # 0: chosen from t_end (and Ts in sampled mode)
     dtype: str = "float64"
-    # Compile the actuator lag / saturation branches; None: decided from the batch (core.resolve_auto).
-    lag: bool | None = None
-    saturation: bool | None = None
-    unilateral: bool | None = None  # the unilateral-tyre floor (tyre.unilateral = 1 somewhere)
-    stops: bool | None = None  # bump stops (a finite stops.gap somewhere)
     # Ride metrics (Wk filter states and windowed quadratures); None: on for the iso8608 road.
     ride: bool | None = None
     road_lines: int = 16  # iso8608: sinusoids per octave band, 8 bands: N = 128 (NOTES.md: convergence)
-    # iso8608: (keys, cells) of the tabulated road (roads.iso_table), () the line sum at every call;
-    # None: decided from the batch (a table when its distinct roads fit roads.TABLE_BYTES)
-    road_table: tuple | None = None
     outer: str = "pd"  # afc: the outer law its estimate is added to (OUTERS)
     spectral_road: str = "band"  # the spectral metrics' road model (SPECTRAL_ROADS; afcjax.spectral)
-    # Compiled in only if some scenario uses them (None: decided from the batch, as lag):
-    sensors: bool | None = None  # any nonzero sensor error
-    noise: tuple | None = None  # the sensor channels with noise somewhere (sensors.CHANNELS); None: all
-    delay: bool | None = None  # afc.delay = 1 somewhere (sampled loop)
-    slew: bool | None = None  # a finite actuator.slew somewhere
+    branches: Branches = Branches()
+
+    def with_branches(self, **flags) -> "Static":
+        """This configuration with some branches decided."""
+        return dataclasses.replace(self, branches=dataclasses.replace(self.branches, **flags))
 
     @property
     def law(self) -> str | None:
@@ -420,20 +436,22 @@ def check_params(params: Params, static: Static) -> None:
 # ---------------------------------------------------------------- which configuration reads what
 
 def applies(where, static: Static) -> bool:
-    """True if `static` matches every {field: allowed values} of `where` (empty: always);
-    a tuple of such dicts applies if any of them does."""
+    """True if `static` matches every {field: allowed values} of `where` (a Static or Branches
+    field; empty: always); a tuple of such dicts applies if any of them does."""
     if isinstance(where, tuple):
         return any(applies(w, static) for w in where)
     special = {"ride": lambda: ride_on(static), "law": lambda: static.law,  # ride: the automatic choice too
                "driven": lambda: static.law is not None, "controller_is_afc": lambda: static.afc,
                "noisy": lambda: _noisy(static)}
-    field_of = lambda k: special[k]() if k in special else getattr(static, k)
+    branch = {f.name for f in dataclasses.fields(Branches)}
+    field_of = lambda k: special[k]() if k in special else getattr(static.branches if k in branch else static, k)
     return all(field_of(k) in v for k, v in where.items())
 
 
 def _noisy(static: Static) -> bool:
-    """Some noise the configuration reads is on (Static.noise, resolved by core.resolve_auto; None: maybe)."""
-    return static.noise is None or any(c in static.noise for c in read_channels(static.afc))
+    """Some noise the configuration reads is on (Branches.noise, resolved by core.resolve_auto; None: maybe)."""
+    noise = static.branches.noise
+    return noise is None or any(c in noise for c in read_channels(static.afc))
 
 
 def ride_on(static: Static) -> bool:

@@ -2,9 +2,12 @@
 
 The revision's package is extracted (git archive) under another name, both are compiled for the
 same configuration and batch, and timed runs alternate, so that the shared VM's drift falls on
-both alike. Prints the median scenarios/s of each and checks that the results agree.
+both alike. Prints the median scenarios/s of each and checks that the results agree. With
+--programs it times nothing: it lowers both to StableHLO (no debug info) and says whether the
+programs are identical, which proves a refactor changes neither results nor speed.
 
     python benchmarks/ab_commit.py [--rev 451d5b4] [--n 2048] [--reps 6] [--controller afc --loop filtered]
+    python benchmarks/ab_commit.py --programs --road iso8608 --set tyre.unilateral=1 --set stops.gap=0.08
 """
 from __future__ import annotations
 
@@ -32,6 +35,10 @@ def load_revision(rev: str, name: str = "afcjax_ab"):
     return importlib.import_module(name)
 
 
+def over_names(over: dict) -> str:
+    return ", ".join(f"{k}={v:g}" for k, v in over.items() if k != "vehicle.payload") or "payloads only"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rev", default="HEAD", help="the git revision to compare against (default HEAD)")
@@ -42,6 +49,9 @@ def main(argv=None):
     ap.add_argument("--mass", default="ilc")
     ap.add_argument("--road", default="bump_hole", help="e.g. iso8608 (a class C ride run, ride metrics on)")
     ap.add_argument("--t-end", type=float, default=20.0)
+    ap.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                    help="a parameter for every scenario, e.g. actuator.tau=0.01 (repeatable)")
+    ap.add_argument("--programs", action="store_true", help="compare the lowered programs instead of timing")
     args = ap.parse_args(argv)
     os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=1")
     import afcjax as new  # noqa: F401  (sets jax's configuration)
@@ -50,16 +60,26 @@ def main(argv=None):
 
     old = load_revision(args.rev)
     payload = np.random.default_rng(0).uniform(0.0, 300.0, args.n)
-    runs = {}
+    over = {"vehicle.payload": payload, **{k: float(v) for k, v in (a.split("=", 1) for a in args.set)}}
+    runs, texts = {}, {}
     for label, pkg in (("rev " + args.rev, old), ("working tree", new)):
         static = pkg.params.Static(args.controller, args.loop, args.mass, args.road, args.t_end)
-        p, _ = pkg.core.batch_params({"vehicle.payload": payload})
+        p, _ = pkg.core.batch_params(over)
         static = pkg.core.finalize_static(static, p)
         fn = pkg.core.compiled(static)
+        if args.programs:
+            texts[label] = fn.lower(p).as_text()
+            continue
         t0 = time.perf_counter()
         out = jax.block_until_ready(fn(p))
         print(f"{label}: compile + first run {time.perf_counter() - t0:.1f} s", flush=True)
         runs[label] = (fn, p, out)
+    if args.programs:
+        (a, ta), (b, tb) = texts.items()
+        print(f"{args.controller}/{args.loop}/{args.road} {over_names(over)}: " + (
+            f"identical programs ({len(ta):,} characters of StableHLO)" if ta == tb else
+            f"the programs differ ({len(ta):,} against {len(tb):,} characters)"))
+        return 0 if ta == tb else 1
     walls = {k: [] for k in runs}
     for _ in range(args.reps):
         for label, (fn, p, _) in runs.items():
@@ -81,4 +101,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

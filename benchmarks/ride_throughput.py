@@ -6,7 +6,7 @@ Rows, all AFC (filtered loop, ILC), 20 s, rtol 1e-6, atol 1e-9, float64, payload
   bump + ride           the same with the ride metrics on (Wk states, windowed quadratures)
   C, 8 seeds            class C, ride metrics on: 8 seeds across the lanes, speeds 10-30 m/s (the
                         shipped ride sweeps' shape): the tabulated road (roads.iso_table)
-  C, 8 seeds, line sum  the same forced to sum its 128 lines at every call (Static.road_table=())
+  C, 8 seeds, line sum  the same forced to sum its 128 lines at every call (Branches.road_table=())
   C, seed per lane      one seed per lane at 20 m/s: too many roads to tabulate, the line sum
 The line-sum rows run --n-slow lanes (they are 10-30x slower). Each row is compiled once and
 warmed; then every round times each row once (A B C D E A B C D E ...), so a slow minute of this
@@ -18,7 +18,6 @@ rounds with their range.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import time
 
 import numpy as np
@@ -51,12 +50,12 @@ def workloads(n, n_slow):
 
 def compile_row(static, over, forced):
     p, n = core.batch_params(over)
-    static = dataclasses.replace(core.finalize_static(static, p), **forced)
+    static = core.finalize_static(static, p).with_branches(**forced)
     t0 = time.perf_counter()
     exe = parallel.sharded(static).lower(p).compile()
     compile_s = time.perf_counter() - t0
     out = exe(p)  # warm-up
-    table = static.road_table if static.road_table else "line sum" if static.road == "iso8608" else "-"
+    table = static.branches.road_table if static.branches.road_table else "line sum" if static.road == "iso8608" else "-"
     return dict(run=lambda: exe(p), n=n, compile_s=compile_s, table=table,
                 steps=float(np.asarray(out.steps).mean()), ok=int((np.asarray(out.status) == 0).sum()))
 

@@ -65,8 +65,8 @@ def test_lqi_gain_matches_scipy(q):
 def test_lqi_closed_loop_poles_in_the_vector_field():
     """Linearise afcjax's own LQI vector field at rest: its eigenvalues are eig(A - B K) of the
     hand-written nominal plant (no payload, no disturbance)."""
-    static = P.Static("lqi", ride=False, saturation=False, lag=False, sensors=False, stops=False, unilateral=False,
-                      slew=False, delay=False)
+    static = P.Static("lqi", ride=False).with_branches(
+        saturation=False, lag=False, sensors=False, stops=False, unilateral=False, slew=False, delay=False)
     lay = model.layout(static)
     rows = [lay.row(n) for n in ("zs", "vs", "zu", "vu", "integ")]
     p = P.with_overrides(P.Params(), {**FLAT, "disturbance.constant.on": 0.0, "reference.height": 0.0})

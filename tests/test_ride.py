@@ -104,16 +104,14 @@ def test_tabulated_and_summed_roads_give_the_same_ride():
     """One batch of 4 seeds over 8 lanes (AFC, ride metrics), with the table and forced to sum its
     lines: the same statuses and steps, and every ride metric within 1e-10 relative (measured
     2026-12-17: the same steps, ride metrics within 6.4e-12, e_ss and itae within 9e-10)."""
-    import dataclasses
-
     from afcjax import core
 
     over = {"disturbance.road.seed": np.arange(8) % 4.0, "disturbance.road.speed": np.repeat([10.0, 30.0], 4),
             "vehicle.payload": np.linspace(0, 300, 8), "disturbance.harmonic.on": 0.0}
     static, p, _ = core.configure(afcjax.params.Static("afc", road="iso8608", t_end=8.0, road_lines=4), over)
-    assert static.road_table == (4, 24576)  # 4 roads over 30 m/s x 8 s = 240 m, 32 cells per 0.35 m
+    assert static.branches.road_table == (4, 24576)  # 4 roads over 30 m/s x 8 s = 240 m, 32 cells per 0.35 m
     tab = core.compiled(static)(p)
-    summed = core.compiled(dataclasses.replace(static, road_table=()))(p)
+    summed = core.compiled(static.with_branches(road_table=()))(p)
     assert np.array_equal(np.asarray(tab.status), np.asarray(summed.status))
     assert np.array_equal(np.asarray(tab.steps), np.asarray(summed.steps))
     for k in ("aw", "vdv", "ride_accel_rms", "ride_tyre_load_rms", "ride_travel_rms", "ride_travel_max", "zs_final"):

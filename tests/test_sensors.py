@@ -24,8 +24,8 @@ def test_zero_sensor_errors_change_nothing(loop):
     """The sensor branch compiled in with every error 0 against the program without it."""
     over = {"vehicle.payload": [0.0, 150.0, 300.0]}
     base, s0 = _run(P.Static("afc", loop, t_end=6.0), over)
-    with_sensors, s1 = _run(P.Static("afc", loop, t_end=6.0, sensors=True, noise=sensors.CHANNELS), over)
-    assert s0.sensors is False and s1.sensors is True
+    with_sensors, s1 = _run(P.Static("afc", loop, t_end=6.0).with_branches(sensors=True, noise=sensors.CHANNELS), over)
+    assert s0.branches.sensors is False and s1.branches.sensors is True
     assert base.status.tolist() == with_sensors.status.tolist() == ["ok"] * 3
     assert base.steps.tolist() == with_sensors.steps.tolist()
     for k in afcjax.metrics.METRICS:
@@ -34,8 +34,8 @@ def test_zero_sensor_errors_change_nothing(loop):
 
 
 def test_accelerometer_bias_shifts_the_raw_estimate_by_minus_mhat_ba():
-    static = P.Static("afc", "filtered", sensors=True, lag=False, saturation=False, stops=False, unilateral=False,
-                      slew=False, delay=False, ride=False)
+    static = P.Static("afc", "filtered", ride=False).with_branches(
+        sensors=True, lag=False, saturation=False, stops=False, unilateral=False, slew=False, delay=False)
     lay = model.layout(static)
     f = model.vector_field(static)
     rng = np.random.default_rng(3)

@@ -31,7 +31,7 @@ def test_actuator_branches_left_out_only_when_no_scenario_needs_them():
     mixed = afcjax.simulate("afc", t_end=3.0, overrides=over).metrics  # lag and saturation compiled in
     batch, _ = S.batch_params({"vehicle.payload": 0.0})
     pruned = S.finalize_static(afcjax.params.Static("afc", t_end=3.0), batch)
-    assert pruned.lag is False and pruned.saturation is False
+    assert pruned.branches.lag is False and pruned.branches.saturation is False
     plain = afcjax.simulate("afc", t_end=3.0, overrides={"vehicle.payload": 0.0}).metrics.iloc[0]
     assert mixed.steps[0] == plain.steps
     for k in ("zs_min", "e_rms", "accel_peak", "fa_peak", "fa_rms", "mhat_final"):

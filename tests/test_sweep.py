@@ -67,12 +67,12 @@ def test_actuator_branches_follow_the_sweep_values(tmp_path):
         return sweep.static_for(spec, spec.controllers[0])
 
     plain = static(SMALL)
-    assert plain.lag is False and plain.saturation is False
+    assert plain.branches.lag is False and plain.branches.saturation is False
     lagged = static(SMALL.replace("disturbance.constant.force: {linspace: [0, 5000, 3]}", "actuator.tau: {values: [0, 0.01]}")
                     .replace("y: disturbance.constant.force", "y: actuator.tau"))
-    assert lagged.lag is True and lagged.saturation is False
+    assert lagged.branches.lag is True and lagged.branches.saturation is False
     capped = static(SMALL.replace("name: tiny", "name: tiny\nbase: {actuator: {f_max: 3000}}"))
-    assert capped.lag is False and capped.saturation is True
+    assert capped.branches.lag is False and capped.branches.saturation is True
 
 
 def test_lhs_samples_cover_each_stratum(tmp_path):
@@ -474,7 +474,7 @@ def test_a_derived_axis_turns_on_what_its_target_needs(tmp_path):
     f.write_text("name: bw\ncontrollers: [pid]\naxes:\n  actuator.bandwidth: {values: [5, 50]}\n")
     spec = sweepfile.load(f)
     static = sweepfile.static_for(spec, spec.controllers[0])
-    assert static.lag is True
+    assert static.branches.lag is True
     np.testing.assert_allclose(sweepfile.possible_values(spec, spec.controllers[0], "actuator.tau"),
                                1 / (2 * np.pi * np.array([5.0, 50.0])))
 

@@ -51,8 +51,8 @@ def analysis_static(static: P.Static) -> P.Static:
     no clip (the clip has no derivative at a saturated point: the unclipped equilibrium's command
     is compared with F_max instead, and such a point is reported `saturated`). The road enters as an
     input, so no road table is built (its cells are shared by the lanes, which are vmapped here)."""
-    return dataclasses.replace(static, mass="fixed", ride=False, sensors=False, noise=(), stops=False,
-                               unilateral=False, slew=False, saturation=False, road_table=())
+    return dataclasses.replace(static, mass="fixed", ride=False).with_branches(
+        sensors=False, noise=(), stops=False, unilateral=False, slew=False, saturation=False, road_table=())
 
 
 def _rows(static):
