@@ -8,8 +8,11 @@ F_i the batch mean (or worst) of objective i over the lanes (payloads), excess_l
 excess of limit l's worst lane over its bound (an exterior penalty: 0 inside). The ideal and
 nadir points come from the anchor problems (one objective each, from several starts), solved
 first; all problems of a stage run as one vmapped optimiser loop (lax.scan), and the iterate with the
-lowest J is returned. The default optimiser is L-BFGS (optax, zoom line search), projected onto the
-box; Adam converged to within a grid's resolution on only half of PD's problems in 200 steps.
+lowest J is returned. The problems are not convex (AFC around hook has local optima that a longer
+budget does not leave), so the front is then exchanged: a point whose problem another point's
+optimum solves better is solved again from there (Front.exchange). The default optimiser is L-BFGS
+(optax, zoom line search), projected onto the box; Adam converged to within a grid's resolution on
+only half of PD's problems in 200 steps.
 
 The objectives name the front's speed. Spectral ones (the rational road, reverse mode through the
 Lyapunov solve) take microseconds a lane. Simulated ones (the ride metrics of the tune file's own
@@ -77,6 +80,7 @@ class Settings:
     method: str = "lbfgs"  # or "adam" (cosine-decayed learning rate)
     learning_rate: float = 0.05
     tol: float = 1e-6
+    exchanges: int = 3  # passes of Front.exchange (0: none)
 
 
 def weight_vectors(m: int, count: int) -> np.ndarray:
@@ -269,15 +273,18 @@ class Front:
         all_ok = np.all(ok, 1)[:, None]  # a point with a failed lane has no value: NaN, not a mean over the rest
         return np.where(all_ok, F, np.nan), np.where(all_ok, L, np.nan), all_ok[:, 0]
 
-    def best_under_caps(self, objective: str, caps: dict):
+    def best_under_caps(self, objective: str, caps: dict, seeds=None):
         """The epsilon-constraint problem: `objective` alone with the aggregated objectives in caps
-        ({name: bound}) held below their bounds, from every start; the best feasible run (a solve()
-        dict of one row, with `feasible`). Caps are data: no recompile."""
+        ({name: bound}) held below their bounds, from every start and every row of seeds (unit box,
+        for example a front's points: the problem has local optima); the best feasible run (a
+        solve() dict of one row, with `feasible`). Caps are data: no recompile."""
         names = self.settings.objectives
         m = len(names)
         cap = np.array([caps.get(n, np.inf) for n in names], float)
         U0 = self.starts()
         F0 = self.scale(U0[:1])
+        if seeds is not None:
+            U0 = np.vstack([U0, np.clip(np.asarray(seeds, float), 0.0, 1.0)])
         w = np.eye(m)[names.index(objective)]
         runs = self.solve(U0, np.tile(w, (len(U0), 1)), np.zeros(m), F0, True, cap)
         good = runs["ok"] & feasible(runs["L"], runs["ok"], self.settings.limits) & np.all(runs["F"] <= cap, 1)
@@ -300,8 +307,9 @@ class Front:
     def anchors_and_front(self, W):
         """The anchors (each objective alone, normalised by the start's value) from every start; the
         best run of each sets the ideal point and the nadir. Each front problem then starts from the
-        anchor run with the lowest value of its own objective. Returns (anchors, front, ideal, nadir):
-        solve() dicts, the anchors' one row per objective (the best run)."""
+        anchor run with the lowest value of its own objective; the front is exchanged, and anchors
+        that its points beat are settled. Returns (anchors, front, ideal, nadir): solve() dicts, the
+        anchors' one row per objective (the best run)."""
         s, m = self.settings, len(self.settings.objectives)
         U0 = self.starts()
         F0 = self.scale(U0[:1])
@@ -312,7 +320,60 @@ class Front:
         ideal, nadir = ideal_and_nadir(a["F"])
         cost = np.stack([chebyshev(runs["F"], w, ideal, nadir, runs["L"], s) for w in W])  # (k, runs)
         cost = np.where(runs["ok"][None], cost, np.inf)
-        return a, self.solve(runs["u"][np.argmin(cost, 1)], W, ideal, nadir, False), ideal, nadir
+        front = self.exchange(self.solve(runs["u"][np.argmin(cost, 1)], W, ideal, nadir, False), W, ideal, nadir)
+        return self.settle(a, front, W, ideal, nadir, F0)
+
+    def settle(self, a, front, W, ideal, nadir, F0):
+        """An anchor that a front point beats on the anchor's own problem (objective i alone,
+        normalised by F0) is solved again from that point and kept where its J is lower; the ideal
+        and nadir points then move, so the front is solved once more from its own points and
+        exchanged. Returns (anchors, front, ideal, nadir)."""
+        s, m = self.settings, len(self.settings.objectives)
+        if not s.exchanges:  # `exchange: 0` turns this off too
+            return a, front, ideal, nadir
+        bounds = np.array([b for _, b in s.limits], float)
+        penalty = s.penalty * (np.asarray(excess(front["L"], bounds)) ** 2).sum(-1) if s.limits else 0.0
+        cost = np.where(front["ok"][:, None], front["F"] / F0 + np.asarray(penalty)[..., None], np.inf)  # (point, i)
+        j = np.argmin(cost, 0)
+        beaten = np.flatnonzero(cost[j, np.arange(m)] < a["J"] - 1e-9 * np.abs(a["J"]))
+        if not len(beaten):
+            return a, front, ideal, nadir
+        again = self.solve(front["u"][j[beaten]], np.eye(m)[beaten], np.zeros(m), F0, True)
+        keep = again["J"] < a["J"][beaten]
+        a = {k: np.array(v) for k, v in a.items()}
+        for key, v in again.items():
+            a[key][beaten[keep]] = v[keep]
+        ideal, nadir = ideal_and_nadir(a["F"])
+        seed = front["seed"]
+        front = self.exchange(self.solve(front["u"], W, ideal, nadir, False), W, ideal, nadir)
+        front["seed"] = np.where(front["seed"] >= 0, front["seed"], seed)
+        return a, front, ideal, nadir
+
+    def exchange(self, front: dict, W, ideal, nadir) -> dict:
+        """Each point whose problem another point's optimum solves better (the objective in numpy at
+        that point's F and L) solved again from that optimum, the result kept where its J is lower;
+        repeated until no point gains or after settings.exchanges passes. A solve starts at its seed,
+        so a point ends no worse than any other point's gains for its weights, and a point dominated
+        by another point cannot stay so. front: a solve() dict; returns one with `seed` (k,): the
+        point whose optimum the kept solve started from, -1 for the first solve."""
+        s = self.settings
+        front = {k: np.array(v) for k, v in front.items()} | {"seed": np.full(len(W), -1)}
+        for _ in range(s.exchanges):
+            C = np.stack([chebyshev(front["F"], w, ideal, nadir, front["L"], s) for w in W])  # (problem, point)
+            C = np.where(front["ok"][None], C, np.inf)
+            own, j = np.diag(C), np.argmin(C, 1)
+            gain = own - C[np.arange(len(W)), j]  # inf where the point failed and another did not
+            todo = np.flatnonzero(gain > 1e-9 * np.where(np.isfinite(own), np.abs(own), 0.0))
+            if not len(todo):
+                break
+            again = self.solve(front["u"][j[todo]], np.asarray(W)[todo], ideal, nadir, False)
+            keep = again["J"] < front["J"][todo]
+            for key, v in again.items():
+                front[key][todo[keep]] = v[keep]
+            front["seed"][todo[keep]] = j[todo][keep]
+            if not keep.any():
+                break
+        return front
 
     def refine(self, anchors, U, W):
         """A front's points re-solved from where another front (the spectral one) left them:
@@ -320,9 +381,10 @@ class Front:
         the ideal and nadir points come from the refined anchors. Returns (anchors, front, ideal,
         nadir) as anchors_and_front."""
         m = len(self.settings.objectives)
-        a = self.solve(anchors, np.eye(m), np.zeros(m), self.scale(anchors[:1]), True)
+        F0 = self.scale(anchors[:1])
+        a = self.solve(anchors, np.eye(m), np.zeros(m), F0, True)
         ideal, nadir = ideal_and_nadir(a["F"])
-        return a, self.solve(U, W, ideal, nadir, False), ideal, nadir
+        return self.settle(a, self.exchange(self.solve(U, W, ideal, nadir, False), W, ideal, nadir), W, ideal, nadir, F0)
 
     def gains(self, U) -> np.ndarray:
         """(k, knobs) parameter values at the rows of U."""

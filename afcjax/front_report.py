@@ -75,8 +75,8 @@ def tune_front(spec, say=print) -> tuple[pd.DataFrame, dict]:
         rows[k] = v
     say(f"  {len(W)} problems x {s.steps} {'L-BFGS' if s.method == 'lbfgs' else 'Adam'} steps on "
         f"{batch.vehicle.ms0.shape[0]} {'simulated' if fr.simulated else 'spectral'} lanes in {wall:.1f} s "
-        f"(with compile); {int(rows.converged.sum())} converged, {int(rows.feasible.sum())} feasible, "
-        f"{int(rows.nondominated.sum())} non-dominated")
+        f"(with compile); {int((f['seed'] >= 0).sum())} solved again from another point's optimum (exchange); "
+        f"{int(rows.converged.sum())} converged, {int(rows.feasible.sum())} feasible, {int(rows.nondominated.sum())} non-dominated")
     info = dict(front=fr, U=U, ideal=ideal, nadir=nadir, static=static, batch=batch, solve_s=wall,
                 history=np.vstack([a["history"], f["history"]]))
     if fs["refine"] is not None:

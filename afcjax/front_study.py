@@ -46,16 +46,19 @@ def envelope_curve(base: dict, payloads, travel: float) -> pd.DataFrame:
     return g[["aw", "tyre_load_rms"]].mean()[full].sort_values("tyre_load_rms")
 
 
-def at_passive(sweeps: Path, name: str, ref: dict, say=print) -> dict:
+def at_passive(sweeps: Path, name: str, ref: dict, points: pd.DataFrame, say=print) -> dict:
     """The best comfort at the passive car's road holding: spectral_aw alone, with the file's limits
     (travel at the passive car's worst lane, force) and the tyre load's mean capped at passive's
-    (an epsilon constraint, Front.best_under_caps, 8 starts); its gains, efficiency and validation."""
+    (an epsilon constraint, Front.best_under_caps, from 8 starts and every point of the front
+    `points`, its front.csv); its gains, efficiency and validation."""
     from . import front as Fr, front_report, tunefile
 
     spec = tunefile.load(sweeps / f"{name}.yaml")
     static, batch = front_report.lanes(spec)
-    fr = Fr.Front(static, batch, spec.front["knobs"], spec.front["settings"])
-    best = fr.best_under_caps("spectral_aw", {"spectral_tyre_load_rms": ref["tyre"]})
+    knobs = spec.front["knobs"]
+    fr = Fr.Front(static, batch, knobs, spec.front["settings"])
+    seeds = np.stack([k.to_unit(points[front_report.short(k.path)].to_numpy(float)) for k in knobs], 1)
+    best = fr.best_under_caps("spectral_aw", {"spectral_tyre_load_rms": ref["tyre"]}, seeds)
     row = pd.DataFrame({front_report.short(k.path): fr.gains(best["u"])[:, i] for i, k in enumerate(spec.front["knobs"])})
     row = front_report.effective_gains(row, batch, static)
     out = dict(feasible=bool(best["feasible"][0]), converged=bool(best["converged"][0]),
@@ -153,7 +156,7 @@ def main(argv=None) -> int:
     rows = []
     for name in fronts:
         say(f"  {name}: best a_w at passive's tyre load ...")
-        rows.append(dict(controller=name.removeprefix("front_"), **at_passive(a.sweeps, name, ref, say)))
+        rows.append(dict(controller=name.removeprefix("front_"), **at_passive(a.sweeps, name, ref, fronts[name], say)))
     table = pd.DataFrame(rows)
     table.insert(3, "aw_vs_passive", table.aw / ref["aw"])
     table["envelope_efficiency_aw"] = table.pop("envelope_efficiency_aw")

@@ -9,8 +9,10 @@ from .front import LIMITS, OBJECTIVES, SIM_LIMITS, SIM_OBJECTIVES, Knob, Setting
 from .io import check_keys, flatten, number, type_name
 from .sweepfile import _axis, _check_values, _choice
 
-KEYS = ("objectives", "limits", "weights", "aggregate", "temperature", "augmentation", "penalty", "validate", "refine")
+KEYS = ("objectives", "limits", "weights", "aggregate", "temperature", "augmentation", "penalty", "exchange",
+        "validate", "refine")
 MAX_REFINE = 200
+MAX_EXCHANGE = 20
 VALIDATE_KEYS = ("axes", "base", "t_end", "road_lines")
 KNOB_KEYS = ("init", "bounds", "scale")
 SCALES = ("log", "linear")
@@ -157,7 +159,10 @@ def parse(doc, d, spec) -> dict:
                         augmentation=float(number(doc, "front.augmentation", f.get("augmentation", 0.01))),
                         penalty=_positive(doc, "front.penalty", f.get("penalty", 1.0e4)),
                         steps=opt.get("steps", 60), method=opt.get("name", "lbfgs"),
-                        learning_rate=spec.optimizer["learning_rate"], tol=opt.get("tol", 1e-9))
+                        learning_rate=spec.optimizer["learning_rate"], tol=opt.get("tol", 1e-9),
+                        exchanges=number(doc, "front.exchange", f.get("exchange", 3), integer=True))
+    if not 0 <= settings.exchanges <= MAX_EXCHANGE:
+        raise doc.error("front.exchange", f"is a number of passes in [0, {MAX_EXCHANGE}] (0: none); got {settings.exchanges}")
     if settings.augmentation < 0:
         raise doc.error("front.augmentation", f"must be >= 0; got {settings.augmentation}")
     return dict(settings=settings, weights=_weights(doc, f.get("weights", 16), len(objs)),

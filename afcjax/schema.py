@@ -172,6 +172,7 @@ def tune_schema() -> dict:
                               {"type": "array", "minItems": 1, "items": {"type": "array", "items": {"type": "number", "minimum": 0}}}]},
         "aggregate": _choice(frontfile.AGGREGATES), "temperature": {"type": "number", "exclusiveMinimum": 0},
         "augmentation": {"type": "number", "minimum": 0}, "penalty": {"type": "number", "exclusiveMinimum": 0},
+        "exchange": {"type": "integer", "minimum": 0, "maximum": frontfile.MAX_EXCHANGE},
         "validate": validate,
         "refine": _closed({"steps": {"type": "integer", "minimum": 1, "maximum": frontfile.MAX_REFINE}})})
     assert tuple(front["properties"]) == frontfile.KEYS

@@ -100,6 +100,54 @@ def test_front_point_beats_a_brute_force_grid(pd_front):
         assert mine <= grid.min() + 1e-9 * abs(grid.min()), (i, mine, grid.min())
 
 
+def test_no_point_gains_from_another_points_gains(pd_front):
+    """After the exchange, each point's objective (the independent numpy one) is no worse than that
+    of any other point's parameters under its weights."""
+    fr, W, a, f, ideal, nadir = pd_front
+    for i in range(len(W)):
+        others = _cheb(f["F"], W[i], ideal, nadir, f["L"], SETTINGS)
+        assert others[i] <= others.min() * (1 + 1e-9), (i, others)
+
+
+def test_exchange_frees_a_point_stuck_away_from_its_optimum(pd_front):
+    """Point 1 put where the tyre-load anchor ended, as a solve stuck at a poor local optimum would
+    leave it: the exchange solves it again from a neighbour's optimum, to the front's own J, and
+    leaves no point worse."""
+    fr, W, a, f, ideal, nadir = pd_front
+    stuck = {k: np.array(v) for k, v in f.items() if k != "seed"}
+    F, L, _ = fr.metrics(a["u"][1:2])
+    stuck["u"][1], stuck["F"][1], stuck["L"][1] = a["u"][1], F[0], L[0]
+    stuck["J"][1] = _cheb(F[0], W[1], ideal, nadir, L[0], SETTINGS)
+    assert stuck["J"][1] > f["J"][1] * 1.05  # stuck well above the optimum
+    out = fr.exchange(stuck, W, ideal, nadir)
+    assert out["seed"][1] in (0, 2)
+    assert out["J"][1] == pytest.approx(f["J"][1], rel=1e-9)
+    assert np.all(out["J"] <= stuck["J"])
+    # the exchange's own numpy ranking agrees with the independent objective
+    assert _cheb(out["F"][1], W[1], ideal, nadir, out["L"][1], SETTINGS) == pytest.approx(out["J"][1], rel=1e-9)
+
+
+def test_an_anchor_a_front_point_beats_is_solved_again_from_it(pd_front):
+    """The comfort anchor put at the road-holding anchor's parameters, as a stuck solve would leave
+    it (and the ideal point with it): settle solves it again from the front point best on a_w, back
+    to the anchor's own optimum, and the front re-normalised by the restored ideal point comes back
+    to the same points."""
+    fr, W, a, f, ideal, nadir = pd_front
+    F0 = fr.scale(fr.starts()[:1])
+    stuck = {k: np.array(v) for k, v in a.items()}
+    for key in ("u", "F", "L", "J"):
+        stuck[key][0] = stuck[key][1] if key != "J" else stuck["F"][1, 0] / F0[0]
+    bad_ideal, bad_nadir = Fr.ideal_and_nadir(stuck["F"])
+    a2, f2, ideal2, nadir2 = fr.settle(stuck, f, W, bad_ideal, bad_nadir, F0)
+    assert a2["J"][0] == pytest.approx(a["J"][0], rel=1e-9)
+    np.testing.assert_allclose(ideal2, ideal, rtol=1e-9)
+    np.testing.assert_allclose(nadir2, nadir, rtol=1e-8)
+    # the same points (measured 1.7e-10); J is a small difference from the ideal point, so it
+    # carries the ideal's 1e-9 as about 3e-8 absolute
+    np.testing.assert_allclose(f2["F"], f["F"], rtol=1e-9)
+    np.testing.assert_allclose(f2["J"], f["J"], rtol=0, atol=1e-7)
+
+
 def test_ideal_point_bounds_the_front(pd_front):
     fr, W, a, f, ideal, nadir = pd_front
     assert np.all(f["F"][f["ok"]] >= ideal - 1e-6 * np.abs(ideal))

@@ -186,4 +186,6 @@ front_simulated_spectral_limit.yaml: {cmd: tune, expect: ["front.limits.spectral
 front_simulated_tunes_ka.yaml: {cmd: tune, expect: ["tune.ka", "simulated front", "k_a k_p"]}
 front_refine_without_ride.yaml: {cmd: tune, expect: ["front.refine", "ride states", "iso8608"]}
 front_refine_steps_zero.yaml: {cmd: tune, expect: ["front.refine.steps", "[1, 200]", "got 0"]}
+front_exchange_negative.yaml: {cmd: tune, expect: ["front.exchange", "[0, 20]", "got -1"]}
+front_exchange_fraction.yaml: {cmd: tune, expect: ["front.exchange", "an integer", "1.5"]}
 plot_stability_not_bool.yaml: {expect: ["plot.stability", "must be true or false", "'yes'"]}
