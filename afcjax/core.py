@@ -155,9 +155,10 @@ def compiled(static: P.Static):
 
 
 def resolve_auto(static: P.Static, value, drawn=()) -> P.Static:
-    """Fill the automatic settings: max_steps, grid points per step (which caps h), and whether
-    the actuator lag, saturation, unilateral tyre and bump stops are compiled in (only if some
-    scenario has tau > 0, a finite f_max, tyre.unilateral = 1 or a finite stops.gap).
+    """Fill the automatic settings: max_steps, grid points per step (which caps h), the ride
+    states, and static.branches: whether the actuator lag, saturation and slew, the unilateral tyre,
+    bump stops, sensor errors and the one-sample delay are compiled in (only if some scenario uses
+    them: tau > 0, a finite f_max, ...), which noise channels, and the road table's shape.
     value(path): every value the parameter takes in the batch; drawn: the paths drawn at random,
     whose value() are only their range's ends.
 

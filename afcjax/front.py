@@ -80,7 +80,7 @@ class Settings:
     method: str = "lbfgs"  # or "adam" (cosine-decayed learning rate)
     learning_rate: float = 0.05
     tol: float = 1e-6
-    exchanges: int = 3  # passes of Front.exchange (0: none)
+    exchanges: int = 3  # passes of Front.exchange and rounds of Front.settle (0: neither)
 
 
 def weight_vectors(m: int, count: int) -> np.ndarray:
@@ -325,44 +325,52 @@ class Front:
 
     def settle(self, a, front, W, ideal, nadir, F0):
         """An anchor that a front point beats on the anchor's own problem (objective i alone,
-        normalised by F0) is solved again from that point and kept where its J is lower; the ideal
-        and nadir points then move, so the front is solved once more from its own points and
-        exchanged. Returns (anchors, front, ideal, nadir)."""
+        normalised by F0, with the limit penalty) is solved again from that point and kept where
+        its J is lower; the ideal and nadir points then move, so the front is solved once more from
+        its own points and exchanged. Repeated while an anchor improves, at most settings.exchanges
+        times (0: never). Returns (anchors, front, ideal, nadir); `solves` (k,) in front and anchors
+        counts the solves behind each kept result (its `steps` and `converged` are the last one's)."""
         s, m = self.settings, len(self.settings.objectives)
-        if not s.exchanges:  # `exchange: 0` turns this off too
-            return a, front, ideal, nadir
-        bounds = np.array([b for _, b in s.limits], float)
-        penalty = s.penalty * (np.asarray(excess(front["L"], bounds)) ** 2).sum(-1) if s.limits else 0.0
-        cost = np.where(front["ok"][:, None], front["F"] / F0 + np.asarray(penalty)[..., None], np.inf)  # (point, i)
-        j = np.argmin(cost, 0)
-        beaten = np.flatnonzero(cost[j, np.arange(m)] < a["J"] - 1e-9 * np.abs(a["J"]))
-        if not len(beaten):
-            return a, front, ideal, nadir
-        again = self.solve(front["u"][j[beaten]], np.eye(m)[beaten], np.zeros(m), F0, True)
-        keep = again["J"] < a["J"][beaten]
         a = {k: np.array(v) for k, v in a.items()}
-        for key, v in again.items():
-            a[key][beaten[keep]] = v[keep]
-        ideal, nadir = ideal_and_nadir(a["F"])
-        seed = front["seed"]
-        front = self.exchange(self.solve(front["u"], W, ideal, nadir, False), W, ideal, nadir)
-        front["seed"] = np.where(front["seed"] >= 0, front["seed"], seed)
+        a.setdefault("solves", np.ones(m, int))
+        bounds = np.array([b for _, b in s.limits], float)
+        for _ in range(s.exchanges):
+            penalty = s.penalty * (np.asarray(excess(front["L"], bounds)) ** 2).sum(-1) if s.limits else 0.0
+            cost = np.where(front["ok"][:, None], front["F"] / F0 + np.asarray(penalty)[..., None], np.inf)  # (point, i)
+            j = np.argmin(cost, 0)
+            beaten = np.flatnonzero(cost[j, np.arange(m)] < a["J"] - 1e-9 * np.abs(a["J"]))
+            if not len(beaten):
+                break
+            again = self.solve(front["u"][j[beaten]], np.eye(m)[beaten], np.zeros(m), F0, True)
+            keep = again["J"] < a["J"][beaten]
+            if not keep.any():
+                break
+            for key, v in again.items():
+                a[key][beaten[keep]] = v[keep]
+            a["solves"][beaten[keep]] += 1
+            ideal, nadir = ideal_and_nadir(a["F"])
+            seed, solves = front["seed"], front["solves"]
+            front = self.exchange(self.solve(front["u"], W, ideal, nadir, False), W, ideal, nadir)
+            front["seed"] = np.where(front["seed"] >= 0, front["seed"], seed)
+            front["solves"] += solves
         return a, front, ideal, nadir
 
     def exchange(self, front: dict, W, ideal, nadir) -> dict:
         """Each point whose problem another point's optimum solves better (the objective in numpy at
         that point's F and L) solved again from that optimum, the result kept where its J is lower;
-        repeated until no point gains or after settings.exchanges passes. A solve starts at its seed,
-        so a point ends no worse than any other point's gains for its weights, and a point dominated
-        by another point cannot stay so. front: a solve() dict; returns one with `seed` (k,): the
-        point whose optimum the kept solve started from, -1 for the first solve."""
+        repeated until no point gains or after settings.exchanges passes (0: none). A solve starts
+        at its seed and returns its best iterate, so once no point gains, no point's objective is
+        above that of another point's parameters for its weights. front: a solve() dict; returns
+        one with `seed` (k,): the point whose optimum the kept solve started from (-1: none), and
+        `solves` (k,): how many solves it took."""
         s = self.settings
-        front = {k: np.array(v) for k, v in front.items()} | {"seed": np.full(len(W), -1)}
+        front = {k: np.array(v) for k, v in front.items()} | {"seed": np.full(len(W), -1), "solves": np.ones(len(W), int)}
         for _ in range(s.exchanges):
             C = np.stack([chebyshev(front["F"], w, ideal, nadir, front["L"], s) for w in W])  # (problem, point)
             C = np.where(front["ok"][None], C, np.inf)
             own, j = np.diag(C), np.argmin(C, 1)
-            gain = own - C[np.arange(len(W)), j]  # inf where the point failed and another did not
+            with np.errstate(invalid="ignore"):  # inf - inf where every point failed a problem: no gain
+                gain = own - C[np.arange(len(W)), j]  # inf where the point failed and another did not
             todo = np.flatnonzero(gain > 1e-9 * np.where(np.isfinite(own), np.abs(own), 0.0))
             if not len(todo):
                 break
@@ -371,6 +379,7 @@ class Front:
             for key, v in again.items():
                 front[key][todo[keep]] = v[keep]
             front["seed"][todo[keep]] = j[todo][keep]
+            front["solves"][todo[keep]] += 1
             if not keep.any():
                 break
         return front
@@ -378,8 +387,9 @@ class Front:
     def refine(self, anchors, U, W):
         """A front's points re-solved from where another front (the spectral one) left them:
         anchors (m, knobs), one per objective in order, then the problems of W from the rows of U;
-        the ideal and nadir points come from the refined anchors. Returns (anchors, front, ideal,
-        nadir) as anchors_and_front."""
+        the ideal and nadir points come from the refined anchors; the front is exchanged and settled
+        (each round solves again, so a refine can take several times its steps). Returns (anchors,
+        front, ideal, nadir) as anchors_and_front."""
         m = len(self.settings.objectives)
         F0 = self.scale(anchors[:1])
         a = self.solve(anchors, np.eye(m), np.zeros(m), F0, True)

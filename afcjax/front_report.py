@@ -75,7 +75,9 @@ def tune_front(spec, say=print) -> tuple[pd.DataFrame, dict]:
         rows[k] = v
     say(f"  {len(W)} problems x {s.steps} {'L-BFGS' if s.method == 'lbfgs' else 'Adam'} steps on "
         f"{batch.vehicle.ms0.shape[0]} {'simulated' if fr.simulated else 'spectral'} lanes in {wall:.1f} s "
-        f"(with compile); {int((f['seed'] >= 0).sum())} solved again from another point's optimum (exchange); "
+        f"(with compile); {int((f['seed'] >= 0).sum())} points solved again from another point's optimum, "
+        f"{int((a['solves'] > 1).sum())} anchors from a point (at most {int(max(f['solves'].max(), a['solves'].max()))} "
+        f"solves a problem; `steps` and `converged` are the last one's); "
         f"{int(rows.converged.sum())} converged, {int(rows.feasible.sum())} feasible, {int(rows.nondominated.sum())} non-dominated")
     info = dict(front=fr, U=U, ideal=ideal, nadir=nadir, static=static, batch=batch, solve_s=wall,
                 history=np.vstack([a["history"], f["history"]]))
@@ -92,7 +94,7 @@ def refined_settings(s: Fr.Settings, steps: int) -> Fr.Settings:
 
 def refine(spec, fr, anchors, U, say=print) -> pd.DataFrame:
     """Each spectral point re-solved from where it ended by simulated steps on the file's batch
-    (Front.refine): ref_<parameter>, ref_<objective>, ref_worst_<limit>, ref_feasible,
+    (Front.refine, exchanged and settled as a spectral front is): ref_<parameter>, ref_<objective>, ref_worst_<limit>, ref_feasible,
     ref_converged, ref_steps, ref_nondominated, one row per point as tune_front's."""
     fs = spec.front
     s = refined_settings(fs["settings"], fs["refine"]["steps"])
@@ -114,7 +116,8 @@ def refine(spec, fr, anchors, U, say=print) -> pd.DataFrame:
     out["ref_nondominated"] = Fr.nondominated(F, out.ref_feasible.to_numpy())
     say(f"  refined: {len(out)} points x {s.steps} simulated {'L-BFGS' if s.method == 'lbfgs' else 'Adam'} steps on "
         f"{fr.batch.vehicle.ms0.shape[0]} lanes "
-        f"in {time.perf_counter() - t0:.1f} s; {int(out.ref_converged.sum())} converged, "
+        f"in {time.perf_counter() - t0:.1f} s, at most {int(max(f['solves'].max(), a['solves'].max()))} solves a problem "
+        f"(exchange); {int(out.ref_converged.sum())} converged, "
         f"{int(out.ref_feasible.sum())} feasible")
     return out
 

@@ -57,6 +57,10 @@ def at_passive(sweeps: Path, name: str, ref: dict, points: pd.DataFrame, say=pri
     static, batch = front_report.lanes(spec)
     knobs = spec.front["knobs"]
     fr = Fr.Front(static, batch, knobs, spec.front["settings"])
+    lost = [front_report.short(k.path) for k in knobs if front_report.short(k.path) not in points]
+    if lost:
+        raise io.MissingData(f"the front.csv of {name} has no column {', '.join(lost)} for the file's tuned parameters: "
+                             f"run python -m afcjax.tune {sweeps / name}.yaml")
     seeds = np.stack([k.to_unit(points[front_report.short(k.path)].to_numpy(float)) for k in knobs], 1)
     best = fr.best_under_caps("spectral_aw", {"spectral_tyre_load_rms": ref["tyre"]}, seeds)
     row = pd.DataFrame({front_report.short(k.path): fr.gains(best["u"])[:, i] for i, k in enumerate(spec.front["knobs"])})
@@ -147,16 +151,16 @@ def main(argv=None) -> int:
     say = (lambda *_: None) if a.quiet else (lambda m: print(m, flush=True))
     try:
         fronts = read_fronts(a.results, a.sweeps)
+        base, payloads, travel = study_base(a.sweeps, STUDY[0])
+        ref = passive_reference(base, payloads)
+        env = envelope_curve(base, payloads, travel)
+        rows = []
+        for name in fronts:
+            say(f"  {name}: best a_w at passive's tyre load ...")
+            rows.append(dict(controller=name.removeprefix("front_"), **at_passive(a.sweeps, name, ref, fronts[name], say)))
     except io.MissingData as e:
         print(f"error: {e} first", file=sys.stderr)
         return 2
-    base, payloads, travel = study_base(a.sweeps, STUDY[0])
-    ref = passive_reference(base, payloads)
-    env = envelope_curve(base, payloads, travel)
-    rows = []
-    for name in fronts:
-        say(f"  {name}: best a_w at passive's tyre load ...")
-        rows.append(dict(controller=name.removeprefix("front_"), **at_passive(a.sweeps, name, ref, fronts[name], say)))
     table = pd.DataFrame(rows)
     table.insert(3, "aw_vs_passive", table.aw / ref["aw"])
     table["envelope_efficiency_aw"] = table.pop("envelope_efficiency_aw")

@@ -256,7 +256,8 @@ class Branches:
     road_table: tuple | None = None
 
     def has(self, name: str) -> bool:
-        """Is branch `name` compiled in (True, or not decided yet)?"""
+        """Is the on/off branch `name` (a bool field, not noise or road_table) compiled in: True, or
+        not decided yet?"""
         return getattr(self, name) is not False
 
 

@@ -4,7 +4,7 @@ given number of weight vectors, and a scipy peer that solves the same problems o
 Rows, per front file:
   first solve     anchors (2 objectives x 8 starts) + the front's problems, compile included
   second solve    the same on the same Front (programs reused): the cost of a new weight set
-  per problem     second solve / (anchor runs + front problems)
+  per problem     second solve / (anchor runs + front problems), the exchange off (one solve each)
   scipy peer      scipy.optimize.minimize (L-BFGS-B, bounds) on the same objective, jitted value and
                   gradient, one problem at a time, for the first 8 front problems; its J against afcjax's
 
@@ -13,6 +13,7 @@ Rows, per front file:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 
 import jax
@@ -26,7 +27,8 @@ from afcjax import front as Fr, front_report, tunefile
 def bench(path, weights):
     spec = tunefile.load(path)
     static, batch = front_report.lanes(spec)
-    s = spec.front["settings"]
+    # exchange off: the cost of one solve of every problem (the exchange and settle add solves)
+    s = dataclasses.replace(spec.front["settings"], exchanges=0)
     W = Fr.weight_vectors(len(s.objectives), weights)
     t0 = time.perf_counter()
     fr = Fr.Front(static, batch, spec.front["knobs"], s)

@@ -4,7 +4,9 @@ Writes a copy of a front file (default sweeps/front_lqi.yaml) with `optimizer.st
 tunes it into a temporary folder (`python -m afcjax.tune`, validation included) and prints, point by
 point against the committed results/tune-<name>/front.csv: the objectives, whether the point
 converged and in how many steps, and its envelope efficiency. J is not compared: the ideal and
-nadir points that normalise it come from the anchors, which move with the budget too.
+nadir points that normalise it come from the anchors, which move with the budget too. The file's
+`front.exchange` applies to both runs (so a point may take several solves of that budget); the
+numbers in README and NOTES.md dated 2026-12-22 compare against fronts made before the exchange.
 
     python benchmarks/front_budget.py [sweeps/front_lqi.yaml] [--steps 200]
 """

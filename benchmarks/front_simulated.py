@@ -15,6 +15,7 @@ Rows:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import tempfile
 import time
 from pathlib import Path
@@ -109,6 +110,7 @@ def main():
         return
 
     W = Fr.weight_vectors(2, a.weights)
+    fr.settings = dataclasses.replace(fr.settings, exchanges=0)  # one solve of every problem (host-side: no recompile)
     t0 = time.perf_counter()
     _, f, _, _ = fr.anchors_and_front(W)
     first = time.perf_counter() - t0

@@ -57,9 +57,13 @@ def test_every_command_shares_one_convention(name, capsys):
     assert e.value.code == 0 and capsys.readouterr().out.strip() == f"afcjax {version('afcjax')}"
     with pytest.raises(SystemExit) as e:
         command(["--help"])
-    text = " ".join(capsys.readouterr().out.split())
+    raw = capsys.readouterr().out
+    text = " ".join(raw.split())
     assert e.value.code == 0 and f"afcjax {name}" in text
     assert text.endswith(" ".join(f"{cli.REFERENCE} {cli.EXIT_CODES}".split()))
+    # the file reference and the exit codes are paragraphs of their own (cli.Paragraphs)
+    paragraphs = [" ".join(p.split()) for p in raw.split("\n\n")]
+    assert paragraphs[-2:] == [" ".join(cli.REFERENCE.split()), " ".join(cli.EXIT_CODES.split())], paragraphs[-2:]
     assert "-q, --quiet" in text and "-v, --verbose" in text
     with pytest.raises(SystemExit) as e:
         command(["-q", "-v"])

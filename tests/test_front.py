@@ -58,14 +58,18 @@ def test_front_values_equal_a_fresh_spectral_call(pd_front):
 
 
 def test_batched_problems_equal_the_same_problems_one_at_a_time(pd_front):
+    """From the file's own (cold) start, the vmapped solve of every problem against each problem
+    solved alone."""
     fr, W, a, f, ideal, nadir = pd_front
+    cold = fr.solve(fr.starts()[0], W, ideal, nadir, False)
     one = jax.jit(fr.run_one)  # the same problem from the same start, unbatched
     for i in (1, 2):
-        u, j, _, _ = one(jnp.asarray(f["start"][i]), jnp.asarray(W[i]), jnp.asarray(ideal), jnp.asarray(nadir), False,
+        u, j, _, _ = one(jnp.asarray(cold["start"][i]), jnp.asarray(W[i]), jnp.asarray(ideal), jnp.asarray(nadir), False,
                          jnp.full(2, jnp.inf))
-        # J is flat at the optimum, so u agrees less closely than J (measured: 2.7e-8 and 3.5e-10)
-        np.testing.assert_allclose(np.asarray(u), f["u"][i], rtol=0, atol=1e-7)
-        np.testing.assert_allclose(float(j), f["J"][i], rtol=1e-8)
+        assert np.abs(cold["start"][i] - cold["u"][i]).max() > 0.05  # a solve that had to travel
+        # J is flat at the optimum, so u agrees less closely than J
+        np.testing.assert_allclose(np.asarray(u), cold["u"][i], rtol=0, atol=1e-7)
+        np.testing.assert_allclose(float(j), cold["J"][i], rtol=1e-8)
 
 
 def test_weights_do_not_recompile(pd_front):
@@ -120,31 +124,34 @@ def test_exchange_frees_a_point_stuck_away_from_its_optimum(pd_front):
     stuck["J"][1] = _cheb(F[0], W[1], ideal, nadir, L[0], SETTINGS)
     assert stuck["J"][1] > f["J"][1] * 1.05  # stuck well above the optimum
     out = fr.exchange(stuck, W, ideal, nadir)
-    assert out["seed"][1] in (0, 2)
+    assert out["seed"][1] in (0, 2) and out["solves"][1] == 2
     assert out["J"][1] == pytest.approx(f["J"][1], rel=1e-9)
-    assert np.all(out["J"] <= stuck["J"])
+    untouched = out["seed"] < 0
+    np.testing.assert_array_equal(out["u"][untouched], stuck["u"][untouched])
     # the exchange's own numpy ranking agrees with the independent objective
     assert _cheb(out["F"][1], W[1], ideal, nadir, out["L"][1], SETTINGS) == pytest.approx(out["J"][1], rel=1e-9)
 
 
 def test_an_anchor_a_front_point_beats_is_solved_again_from_it(pd_front):
     """The comfort anchor put at the road-holding anchor's parameters, as a stuck solve would leave
-    it (and the ideal point with it): settle solves it again from the front point best on a_w, back
-    to the anchor's own optimum, and the front re-normalised by the restored ideal point comes back
-    to the same points."""
+    it, and the front solved under the ideal point that makes: settle solves the anchor again from
+    the front point best on a_w, back to its own optimum, and the front, solved again under the
+    restored ideal point, comes back to the points of the front solved under the right one."""
     fr, W, a, f, ideal, nadir = pd_front
     F0 = fr.scale(fr.starts()[:1])
     stuck = {k: np.array(v) for k, v in a.items()}
     for key in ("u", "F", "L", "J"):
         stuck[key][0] = stuck[key][1] if key != "J" else stuck["F"][1, 0] / F0[0]
     bad_ideal, bad_nadir = Fr.ideal_and_nadir(stuck["F"])
-    a2, f2, ideal2, nadir2 = fr.settle(stuck, f, W, bad_ideal, bad_nadir, F0)
+    bad = fr.exchange(fr.solve(f["u"], W, bad_ideal, bad_nadir, False), W, bad_ideal, bad_nadir)
+    assert np.abs(bad["F"] / f["F"] - 1).max() > 1e-3  # the wrong ideal point puts the points elsewhere
+    a2, f2, ideal2, nadir2 = fr.settle(stuck, bad, W, bad_ideal, bad_nadir, F0)
     assert a2["J"][0] == pytest.approx(a["J"][0], rel=1e-9)
     np.testing.assert_allclose(ideal2, ideal, rtol=1e-9)
     np.testing.assert_allclose(nadir2, nadir, rtol=1e-8)
-    # the same points (measured 1.7e-10); J is a small difference from the ideal point, so it
-    # carries the ideal's 1e-9 as about 3e-8 absolute
-    np.testing.assert_allclose(f2["F"], f["F"], rtol=1e-9)
+    # the same points as the front solved under the right ideal point (measured 8.2e-10); J is a
+    # small difference from the ideal point, so it carries the ideal's 1e-9 as about 3e-8 absolute
+    np.testing.assert_allclose(f2["F"], f["F"], rtol=5e-9)
     np.testing.assert_allclose(f2["J"], f["J"], rtol=0, atol=1e-7)
 
 
@@ -259,3 +266,14 @@ def test_epsilon_constraint_beats_the_grid_under_the_same_cap(pd_front):
     assert fr.run._cache_size() == before
     assert best["feasible"][0] and best["F"][0, 1] <= cap
     assert best["F"][0, 0] <= F[keep, 0].min() * (1 + 1e-9)
+    # seeded also from the grid's best feasible point: solved from it as well, and no worse than it
+    seed = U[keep][np.argmin(F[keep, 0])][None]
+    starts = []
+    solve = fr.solve
+    fr.solve = lambda u0, *args: starts.append(np.asarray(u0)) or solve(u0, *args)
+    try:
+        seeded = fr.best_under_caps("spectral_aw", {"spectral_tyre_load_rms": cap}, seed)
+    finally:
+        del fr.solve
+    assert len(starts) == 1 and len(starts[0]) == Fr.STARTS + 1 and np.array_equal(starts[0][-1], seed[0])
+    assert seeded["feasible"][0] and seeded["F"][0, 0] <= F[keep, 0].min() * (1 + 1e-9)
