@@ -320,8 +320,11 @@ class Front:
         ideal, nadir = ideal_and_nadir(a["F"])
         cost = np.stack([chebyshev(runs["F"], w, ideal, nadir, runs["L"], s) for w in W])  # (k, runs)
         cost = np.where(runs["ok"][None], cost, np.inf)
-        front = self.exchange(self.solve(runs["u"][np.argmin(cost, 1)], W, ideal, nadir, False), W, ideal, nadir)
-        return self.settle(a, front, W, ideal, nadir, F0)
+        return self.settle(a, self.solve_front(runs["u"][np.argmin(cost, 1)], W, ideal, nadir), W, ideal, nadir, F0)
+
+    def solve_front(self, U, W, ideal, nadir) -> dict:
+        """The front problems of W from the rows of U, then exchanged."""
+        return self.exchange(self.solve(U, W, ideal, nadir, False), W, ideal, nadir)
 
     def settle(self, a, front, W, ideal, nadir, F0):
         """An anchor that a front point beats on the anchor's own problem (objective i alone,
@@ -333,10 +336,9 @@ class Front:
         s, m = self.settings, len(self.settings.objectives)
         a = {k: np.array(v) for k, v in a.items()}
         a.setdefault("solves", np.ones(m, int))
-        bounds = np.array([b for _, b in s.limits], float)
         for _ in range(s.exchanges):
-            penalty = s.penalty * (np.asarray(excess(front["L"], bounds)) ** 2).sum(-1) if s.limits else 0.0
-            cost = np.where(front["ok"][:, None], front["F"] / F0 + np.asarray(penalty)[..., None], np.inf)  # (point, i)
+            cost = front["F"] / F0 + np.asarray(penalty(front["L"], s))[..., None]  # (point, i)
+            cost = np.where(front["ok"][:, None], cost, np.inf)
             j = np.argmin(cost, 0)
             beaten = np.flatnonzero(cost[j, np.arange(m)] < a["J"] - 1e-9 * np.abs(a["J"]))
             if not len(beaten):
@@ -350,7 +352,7 @@ class Front:
             a["solves"][beaten[keep]] += 1
             ideal, nadir = ideal_and_nadir(a["F"])
             seed, solves = front["seed"], front["solves"]
-            front = self.exchange(self.solve(front["u"], W, ideal, nadir, False), W, ideal, nadir)
+            front = self.solve_front(front["u"], W, ideal, nadir)
             front["seed"] = np.where(front["seed"] >= 0, front["seed"], seed)
             front["solves"] += solves
         return a, front, ideal, nadir
@@ -394,7 +396,7 @@ class Front:
         F0 = self.scale(anchors[:1])
         a = self.solve(anchors, np.eye(m), np.zeros(m), F0, True)
         ideal, nadir = ideal_and_nadir(a["F"])
-        return self.settle(a, self.exchange(self.solve(U, W, ideal, nadir, False), W, ideal, nadir), W, ideal, nadir, F0)
+        return self.settle(a, self.solve_front(U, W, ideal, nadir), W, ideal, nadir, F0)
 
     def gains(self, U) -> np.ndarray:
         """(k, knobs) parameter values at the rows of U."""
@@ -428,16 +430,21 @@ def excess(L, bounds):
     return jnp.maximum(L / (bounds * (1 - LIMIT_MARGIN)) - 1.0, 0.0)
 
 
+def penalty(L, s: Settings):
+    """The limits' exterior penalty in numpy for rows of L (k, limits): (k,), or 0 without limits."""
+    if not s.limits:
+        return 0.0
+    bounds = np.array([b for _, b in s.limits], float)
+    return s.penalty * (np.asarray(excess(L, bounds)) ** 2).sum(-1)
+
+
 def chebyshev(F, w, ideal, nadir, L, s: Settings):
     """The objective in numpy for rows of F (k, m) and L (k, limits): to rank starts."""
     f = (F - ideal) / (nadir - ideal)
     z = w * f / s.temperature
     top = z.max(-1, keepdims=True)
     cheb = s.temperature * (top[..., 0] + np.log(np.exp(z - top).sum(-1))) + s.augmentation * (w * f).sum(-1)
-    bounds = np.array([b for _, b in s.limits], float)
-    if s.limits:
-        cheb = cheb + s.penalty * (np.asarray(excess(L, bounds)) ** 2).sum(-1)
-    return cheb
+    return cheb + penalty(L, s)
 
 
 def nondominated(F: np.ndarray, feasible: np.ndarray) -> np.ndarray:

@@ -76,7 +76,7 @@ def tune_front(spec, say=print) -> tuple[pd.DataFrame, dict]:
     say(f"  {len(W)} problems x {s.steps} {'L-BFGS' if s.method == 'lbfgs' else 'Adam'} steps on "
         f"{batch.vehicle.ms0.shape[0]} {'simulated' if fr.simulated else 'spectral'} lanes in {wall:.1f} s "
         f"(with compile); {int((f['seed'] >= 0).sum())} points solved again from another point's optimum, "
-        f"{int((a['solves'] > 1).sum())} anchors from a point (at most {int(max(f['solves'].max(), a['solves'].max()))} "
+        f"{int((a['solves'] > 1).sum())} anchors from a point (at most {most_solves(a, f)} "
         f"solves a problem; `steps` and `converged` are the last one's); "
         f"{int(rows.converged.sum())} converged, {int(rows.feasible.sum())} feasible, {int(rows.nondominated.sum())} non-dominated")
     info = dict(front=fr, U=U, ideal=ideal, nadir=nadir, static=static, batch=batch, solve_s=wall,
@@ -84,6 +84,11 @@ def tune_front(spec, say=print) -> tuple[pd.DataFrame, dict]:
     if fs["refine"] is not None:
         rows = rows.join(refine(spec, fr, a["u"], f["u"], say))
     return rows, info
+
+
+def most_solves(anchors: dict, front: dict) -> int:
+    """The most solves one problem took (Front.exchange and settle)."""
+    return int(max(front["solves"].max(), anchors["solves"].max()))
 
 
 def refined_settings(s: Fr.Settings, steps: int) -> Fr.Settings:
@@ -94,8 +99,9 @@ def refined_settings(s: Fr.Settings, steps: int) -> Fr.Settings:
 
 def refine(spec, fr, anchors, U, say=print) -> pd.DataFrame:
     """Each spectral point re-solved from where it ended by simulated steps on the file's batch
-    (Front.refine, exchanged and settled as a spectral front is): ref_<parameter>, ref_<objective>, ref_worst_<limit>, ref_feasible,
-    ref_converged, ref_steps, ref_nondominated, one row per point as tune_front's."""
+    (Front.refine, exchanged and settled as a spectral front is): ref_<parameter>, ref_<objective>,
+    ref_worst_<limit>, ref_feasible, ref_converged, ref_steps, ref_nondominated, one row per point
+    as tune_front's."""
     fs = spec.front
     s = refined_settings(fs["settings"], fs["refine"]["steps"])
     t0 = time.perf_counter()
@@ -116,7 +122,7 @@ def refine(spec, fr, anchors, U, say=print) -> pd.DataFrame:
     out["ref_nondominated"] = Fr.nondominated(F, out.ref_feasible.to_numpy())
     say(f"  refined: {len(out)} points x {s.steps} simulated {'L-BFGS' if s.method == 'lbfgs' else 'Adam'} steps on "
         f"{fr.batch.vehicle.ms0.shape[0]} lanes "
-        f"in {time.perf_counter() - t0:.1f} s, at most {int(max(f['solves'].max(), a['solves'].max()))} solves a problem "
+        f"in {time.perf_counter() - t0:.1f} s, at most {most_solves(a, f)} solves a problem "
         f"(exchange); {int(out.ref_converged.sum())} converged, "
         f"{int(out.ref_feasible.sum())} feasible")
     return out

@@ -57,11 +57,12 @@ def at_passive(sweeps: Path, name: str, ref: dict, points: pd.DataFrame, say=pri
     static, batch = front_report.lanes(spec)
     knobs = spec.front["knobs"]
     fr = Fr.Front(static, batch, knobs, spec.front["settings"])
-    lost = [front_report.short(k.path) for k in knobs if front_report.short(k.path) not in points]
+    columns = [front_report.short(k.path) for k in knobs]
+    lost = [c for c in columns if c not in points]
     if lost:
         raise io.MissingData(f"the front.csv of {name} has no column {', '.join(lost)} for the file's tuned parameters: "
                              f"run python -m afcjax.tune {sweeps / name}.yaml")
-    seeds = np.stack([k.to_unit(points[front_report.short(k.path)].to_numpy(float)) for k in knobs], 1)
+    seeds = np.stack([k.to_unit(points[c].to_numpy(float)) for k, c in zip(knobs, columns)], 1)
     best = fr.best_under_caps("spectral_aw", {"spectral_tyre_load_rms": ref["tyre"]}, seeds)
     row = pd.DataFrame({front_report.short(k.path): fr.gains(best["u"])[:, i] for i, k in enumerate(spec.front["knobs"])})
     row = front_report.effective_gains(row, batch, static)
