@@ -59,8 +59,8 @@ if cache_dir() is not None:
 
 from importlib.metadata import PackageNotFoundError as _NF, version as _version  # noqa: E402
 
-from .params import PATHS as PATHS, Params as Params, Static as Static  # noqa: E402
-from .core import Result as Result, simulate as simulate  # noqa: E402
+from .physics.params import PATHS as PATHS, Params as Params, Static as Static  # noqa: E402
+from .simulation.core import Result as Result, simulate as simulate  # noqa: E402
 from . import linear as linear  # noqa: E402  (a package: `python -m afcjax.linear` runs its __main__)
 
 try:

@@ -11,9 +11,9 @@ COMMANDS = {
     "tune": ("afcjax.tune", "tune gains by gradient descent over a scenario batch"),
     "ride": ("afcjax.ride_report", "ride figures: road PSD, comfort vs road holding, trace, response PSDs"),
     "compare": ("afcjax.compare", "tuned against tuned: each tune file's gains on the shared batch"),
-    "linear": ("afcjax.linear_report", "linear analysis: modes, frequency responses, Bode and pole figures, band"),
+    "linear": ("afcjax.reports.linear_report", "linear analysis: modes, frequency responses, Bode and pole figures, band"),
     "ilc": ("afcjax.ilc", "learning over trials (mass ilc-trial): learning curves, convergence maps"),
-    "envelope": ("afcjax.envelope_report", "the LQ envelope against every controller (comfort vs road holding)"),
+    "envelope": ("afcjax.reports.envelope_report", "the LQ envelope against every controller (comfort vs road holding)"),
     "fronts": ("afcjax.front_study", "every shipped trade-off front (tune sweeps/front_*.yaml) against the envelope"),
     "figures": ("afcjax.figures", "every committed figure drawn again from its committed data (no simulation)"),
 }

@@ -15,8 +15,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import cli, core, io, params as P, tunefile
-from .objective import FAILED_COST, aggregate, scenario_costs
+from . import cli
+from .simulation import core
+from .files import io, tunefile
+from .physics import params as P
+from .analysis.objective import FAILED_COST, aggregate, scenario_costs
 
 COLUMNS = ("e_max_after_2s", "fa_peak", "power_mean", "aw")
 PANELS = (("objective", 1.0, "objective (log)"), ("e_max_after_2s", 1e3, "largest error after 2 s (mm)"),
@@ -27,7 +30,7 @@ PANELS = (("objective", 1.0, "objective (log)"), ("e_max_after_2s", 1e3, "larges
 def compare_figure(table: pd.DataFrame):
     """One panel per column of the table: each controller's nominal and batch-worst value (the
     objective: one bar, on a log scale)."""
-    from .plots import plt
+    from .reports.plots import plt
 
     fig, axes = plt.subplots(1, len(PANELS), figsize=(3.1 * len(PANELS), 3.8), layout="constrained")
     x = np.arange(len(table))
@@ -49,8 +52,8 @@ def compare_figure(table: pd.DataFrame):
 
 
 def draw(table: pd.DataFrame, out: Path):
-    from . import stamp
-    from .plots import plt
+    from .reports import stamp
+    from .reports.plots import plt
 
     fig = compare_figure(table)
     stamp.save_png(fig, out / "tuned_vs_tuned.png", compare_figure, "python -m afcjax.compare")

@@ -1,7 +1,7 @@
 """`python -m afcjax.figures` (also `afcjax figures`): every committed figure drawn again from the
 data committed beside it, with no simulation.
 
-Each PNG's stamp (afcjax.stamp) names the command that wrote it. That command's module has a
+Each PNG's stamp (afcjax.reports.stamp) names the command that wrote it. That command's module has a
 `redraw` that reads only what the command commits in its folder, and draws through the same
 functions as the run:
 
@@ -25,7 +25,9 @@ import sys
 import time
 from pathlib import Path
 
-from . import cli, io, stamp
+from . import cli
+from .files import io
+from .reports import stamp
 
 ROOT = Path("results")
 
@@ -61,7 +63,7 @@ def redraw(command: str, pngs) -> list[Path]:
         raise ValueError(f"not an afcjax command: {command!r}")
     module, args = words[2].removeprefix("afcjax."), words[3:]
     if module in ("sweep", "ilc"):
-        from . import sweepfile
+        from .files import sweepfile
 
         spec = sweepfile.load(args[0], kind="ilc" if module == "ilc" else "sweep")
         if module == "ilc":
@@ -72,14 +74,15 @@ def redraw(command: str, pngs) -> list[Path]:
 
         return sweep.redraw(spec, _out(pngs))
     if module == "tune":
-        from . import tune, tunefile
+        from . import tune
+        from .files import tunefile
 
         return tune.redraw(tunefile.load(args[0]), _out(pngs), simulate_missing=False)
     if module in ("compare", "paper", "ride_report", "envelope", "front_study", "linear"):
         import importlib
 
-        name = {"envelope": "envelope_report", "linear": "linear_report"}.get(module, module)
-        return importlib.import_module(f".{name}", __package__).redraw(_out(pngs))
+        name = {"envelope": ".reports.envelope_report", "linear": ".reports.linear_report"}.get(module, f".{module}")
+        return importlib.import_module(name, __package__).redraw(_out(pngs))
     raise ValueError(f"no redraw for {command!r}")
 
 

@@ -12,7 +12,10 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from . import cli, envelope, io, spectral, stamp
+from . import cli, envelope
+from .files import io
+from .analysis import spectral
+from .reports import stamp
 
 COMMAND = "python -m afcjax.front_study"
 STUDY = ("front_passive", "front_pd", "front_pid", "front_lqi", "front_hook", "front_afc", "front_afc_hook")
@@ -21,7 +24,7 @@ GAIN_COLUMNS = ("c", "ka_kp", "ka_kd", "ka_ki", "kp", "q1", "q2", "q3", "q4", "q
 
 def study_base(sweeps: Path, name: str) -> tuple[dict, list, float]:
     """(tuning base as dotted paths, payloads, travel limit) of one front file."""
-    from . import tunefile
+    from .files import tunefile
 
     spec = tunefile.load(sweeps / f"{name}.yaml")
     limits = dict(spec.front["settings"].limits)
@@ -51,7 +54,9 @@ def at_passive(sweeps: Path, name: str, ref: dict, points: pd.DataFrame, say=pri
     (travel at the passive car's worst lane, force) and the tyre load's mean capped at passive's
     (an epsilon constraint, Front.best_under_caps, from 8 starts and every point of the front
     `points`, its front.csv); its gains, efficiency and validation."""
-    from . import front as Fr, front_report, tunefile
+    from .analysis import front as Fr
+    from .reports import front_report
+    from .files import tunefile
 
     spec = tunefile.load(sweeps / f"{name}.yaml")
     static, batch = front_report.lanes(spec)
@@ -80,7 +85,7 @@ def at_passive(sweeps: Path, name: str, ref: dict, points: pd.DataFrame, say=pri
 
 
 def figure(fronts: dict, env: pd.DataFrame, ref: dict, travel: float, path: Path):
-    from . import plots
+    from .reports import plots
 
     plt = plots.plt
     fig, axes = plt.subplots(1, 2, figsize=(13, 5.4), layout="constrained")

@@ -26,9 +26,14 @@ import jax
 import numpy as np
 import pandas as pd
 
-from . import cli, core, io, metrics as M, parallel, params as P, plots, stamp, sweepfile, trials as trial_loop
-from .chunks import chunk_params
-from .sweepfile import possible_values, static_for
+from . import cli
+from .simulation import core, metrics as M, parallel
+from .files import io, sweepfile
+from .physics import params as P
+from .reports import plots, stamp
+from .analysis import trials as trial_loop
+from .runs.chunks import chunk_params
+from .files.sweepfile import possible_values, static_for
 
 MAP_METRICS = ("e_rms", "e_max_after_2s", "converged")
 
@@ -173,7 +178,7 @@ def _chunk_folder(spec, out: Path, plan, quiet, overwrite=False) -> Path:
     """out/chunks/, holding each finished chunk (all its trials) of this file and chunking: an
     interrupted run resumes from them. Chunks of another version of the file, or of another
     chunking, are refused (resume.Refused) unless `overwrite`, which starts afresh."""
-    from .resume import Refused
+    from .runs.resume import Refused
 
     chunks = out / "chunks"
     state = {"hash": spec.hash, "file": spec.file, "trials": spec.trials,
@@ -201,7 +206,7 @@ def peak_rss_mb() -> float:
 
 
 def _versions():
-    from .outputs import versions
+    from .runs.outputs import versions
 
     return versions()
 
@@ -236,7 +241,7 @@ def main(argv=None):
     spec, out = loaded
     if args.redraw:
         return io.redraw_command(redraw, spec, out)
-    from .resume import Refused
+    from .runs.resume import Refused
 
     try:
         df = run(spec, out, quiet=args.quiet, chunk_size=args.chunk_size, overwrite=args.overwrite)

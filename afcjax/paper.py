@@ -8,8 +8,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import cli, io, stamp
-from .core import simulate
+from . import cli
+from .files import io
+from .reports import stamp
+from .simulation.core import simulate
 
 SUMMARY_COLUMNS = ["controller", "zs_min", "zs_max", "zs_final", "e_rms", "e_max_after_2s", "e_ss", "itae",
                    "accel_rms", "accel_peak", "travel_max", "tyre_load_rms", "fa_peak", "fa_rms",
@@ -61,7 +63,7 @@ def write(results: dict, out: Path) -> pd.DataFrame:
 def redraw(out: Path) -> list[Path]:
     """Draw this command's figures again from the files committed in `out` (no simulation):
     wheel_tyre_travel.png from trajectories.csv, figures 10-14 from trajectories_1ms.parquet."""
-    from . import plots
+    from .reports import plots
 
     out = Path(out)
     table_path, fine_path = io.need(out / "trajectories.csv", COMMAND), io.need(out / FIGURE_DATA, COMMAND)
@@ -79,8 +81,9 @@ def redraw(out: Path) -> list[Path]:
 
 def draw_wheel(table: pd.DataFrame, out: Path):
     """wheel_tyre_travel.png from the trajectories table (the paper's vehicle and forces)."""
-    from . import model, plots
-    from .params import Params
+    from .physics import model
+    from .reports import plots
+    from .physics.params import Params
 
     p = Params()
     fig = plots.wheel_figure(table, p.vehicle.kt, float(model.static_wheel_load(p)), float(model.wheel_load(p)))

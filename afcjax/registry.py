@@ -7,10 +7,13 @@ from __future__ import annotations
 
 import dataclasses
 
-from . import controllers, core, linear, metrics, parallel, params, roads, trials
-from .controllers import Law
-from .metrics import Metric
-from .roads import Profile
+from .physics import controllers, params, roads
+from .simulation import core, metrics, parallel
+from . import linear
+from .analysis import trials
+from .physics.controllers import Law
+from .simulation.metrics import Metric
+from .physics.roads import Profile
 
 
 def register(name: str, law: Law) -> None:

@@ -21,8 +21,11 @@ import numpy as np
 import pandas as pd
 from scipy.signal import welch
 
-from . import cli, io, params as P, plots, roads, stamp
-from .core import simulate
+from . import cli
+from .files import io
+from .physics import params as P, roads
+from .reports import plots, stamp
+from .simulation.core import simulate
 
 plt = plots.plt
 CONTROLLERS = ("passive", "pd", "afc")
@@ -110,7 +113,8 @@ def traces(t_end=36.0, dt=0.002, say=lambda _: None):
 def trace_loads():
     """(F0, F_st) of the trace runs: the tyre's nominal load at the states' origin and the static
     wheel load with the constant force (model.static_wheel_load, model.wheel_load)."""
-    from . import core, model
+    from .simulation import core
+    from .physics import model
 
     p = core.batch_params(TRACE)[0]
     return float(model.static_wheel_load(p)[0]), float(model.wheel_load(p)[0])

@@ -17,12 +17,15 @@ from typing import NamedTuple
 
 import pandas as pd
 
-from . import cli, cluster, dryrun, io, parallel, reduce, sweepfile
-from .chunks import run_local
-from .outputs import (MAPS, RUN, TRAJECTORY_FIGURE, assemble, draw_maps, load_results, redraw, save_trajectories,
+from . import cli
+from .runs import cluster, dryrun, reduce
+from .files import io, sweepfile
+from .simulation import parallel
+from .runs.chunks import run_local
+from .runs.outputs import (MAPS, RUN, TRAJECTORY_FIGURE, assemble, draw_maps, load_results, redraw, save_trajectories,
                       units, versions)
-from .resume import Refused, all_jobs, chunk_path, chunk_size_for, is_job, job_scenarios, n_jobs, prepare_out
-from .sweepfile import static_for
+from .runs.resume import Refused, all_jobs, chunk_path, chunk_size_for, is_job, job_scenarios, n_jobs, prepare_out
+from .files.sweepfile import static_for
 
 # What the tests, benchmarks and notebooks reach through `sweep`, wherever it is defined.
 __all__ = ["run", "main", "Ran", "ChunksFailed", "Refused", "load_results", "redraw", "chunk_size_for",
@@ -35,10 +38,10 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     a `Ran` (row count, chunks computed by this run, the summary table).
 
     dask_workers / scheduler: run the chunks on a Dask LocalCluster of that many worker
-    processes, or on the cluster at that address (see afcjax.cluster); same files either way.
-    Scenarios are built chunk by chunk from their indices (afcjax.scenarios): memory is bounded
+    processes, or on the cluster at that address (see afcjax.runs.cluster); same files either way.
+    Scenarios are built chunk by chunk from their indices (afcjax.files.scenarios): memory is bounded
     by the chunk size, not the sweep size: the results files, summaries, cells and maps are
-    streamed from the chunk files (afcjax.reduce). Only load=True reads the whole table back.
+    streamed from the chunk files (afcjax.runs.reduce). Only load=True reads the whole table back.
     after_chunk(n): called once the n-th chunk of this run is on disk (the tests stop or pause a
     run there); before_chunk(ci, lo): called on a Dask worker before it computes a chunk (the
     tests inject faults there); it must pickle.
@@ -201,17 +204,17 @@ def main(argv=None, hooks=None):
                     "all)")
     args = cli.parse(ap, argv)
     if args.list_params:
-        from . import paramdoc
+        from .files import paramdoc
 
         print(paramdoc.markdown(), end="")
         return 0
     if args.list_metrics:
-        from . import paramdoc
+        from .files import paramdoc
 
         print(paramdoc.metrics_markdown(), end="")
         return 0
     if args.schema:
-        from . import schema
+        from .files import schema
 
         print(schema.text(args.schema), end="")
         return 0

@@ -1,5 +1,5 @@
 """`python -m afcjax.tune FILE`: gradient-based gain tuning over a scenario batch (optax); a file
-with a `front:` section runs a trade-off front instead (afcjax.front, front_report).
+with a `front:` section runs a trade-off front instead (afcjax.analysis.front, front_report).
 
 Gains are optimised in log space (so they stay positive) and projected onto their
 bounds after every step. Gradients are forward mode through the adaptive integrator.
@@ -13,8 +13,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import cli, core, io, stamp, tunefile
-from .objective import make_objective, value_and_grad
+from . import cli
+from .simulation import core
+from .files import io, tunefile
+from .reports import stamp
+from .analysis.objective import make_objective, value_and_grad
 
 
 def build(spec):
@@ -128,7 +131,7 @@ def draw_outputs(spec, hist, traces: pd.DataFrame, costs: pd.DataFrame, out: Pat
     """convergence.png and comparison.png from the history, the nominal traces and the batch's costs."""
     from types import SimpleNamespace
 
-    from . import plots
+    from .reports import plots
 
     names = list(spec.tune)  # as build() orders them
     bounds = {g: tuple(spec.tune[g][:3]) for g in names}
@@ -156,7 +159,7 @@ def redraw(spec, out: Path, simulate_missing: bool = True) -> list[Path]:
     for name in need:
         io.need(out / name, f"python -m afcjax.tune {spec.file}")
     if spec.front is not None:
-        from . import front_report
+        from .reports import front_report
 
         front_report.draw(spec, pd.read_csv(out / "front.csv"), out)
         return [out / "front.png"]
@@ -193,7 +196,7 @@ def main(argv=None):
         return spec, out, None if spec.front is not None else optimise(spec, quiet=args.quiet)
 
     def work_front(spec, out):
-        from . import front_report
+        from .reports import front_report
 
         say = (lambda *_: None) if args.quiet else (lambda m: print(m, flush=True))
         say(f"front {spec.name}: {spec.controller}, {len(spec.front['weights'])} weight vectors, "

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.util
 import io
 import os
 import subprocess
@@ -33,6 +34,15 @@ def load_revision(rev: str, name: str = "afcjax_ab"):
     (tmp / "afcjax").rename(tmp / name)
     sys.path.insert(0, str(tmp))
     return importlib.import_module(name)
+
+
+def part(pkg, name: str):
+    """pkg's module `name` wherever its layout keeps it: flat (before 2026-12-22) or in its layer."""
+    for where in ("physics", "simulation", None):
+        full = ".".join(n for n in (pkg.__name__, where, name) if n)
+        if importlib.util.find_spec(full.rpartition(".")[0]) and importlib.util.find_spec(full):
+            return importlib.import_module(full)
+    raise ModuleNotFoundError(f"{pkg.__name__} has no module {name}")
 
 
 def over_names(over: dict) -> str:
@@ -63,10 +73,11 @@ def main(argv=None):
     over = {"vehicle.payload": payload, **{k: float(v) for k, v in (a.split("=", 1) for a in args.set)}}
     runs, texts = {}, {}
     for label, pkg in (("rev " + args.rev, old), ("working tree", new)):
-        static = pkg.params.Static(args.controller, args.loop, args.mass, args.road, args.t_end)
-        p, _ = pkg.core.batch_params(over)
-        static = pkg.core.finalize_static(static, p)
-        fn = pkg.core.compiled(static)
+        params, core = part(pkg, "params"), part(pkg, "core")
+        static = params.Static(args.controller, args.loop, args.mass, args.road, args.t_end)
+        p, _ = core.batch_params(over)
+        static = core.finalize_static(static, p)
+        fn = core.compiled(static)
         if args.programs:
             texts[label] = fn.lower(p).as_text()
             continue

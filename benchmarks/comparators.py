@@ -34,7 +34,8 @@ def main(argv=None):
     import jax
     import numpy as np
 
-    from afcjax import core, params as P
+    from afcjax.simulation import core
+    from afcjax.physics import params as P
 
     payload = np.random.default_rng(0).uniform(0.0, 300.0, args.n)
     print(f"{'controller':38s} {'scen/s':>8s} {'mean steps':>11s} {'max steps':>10s} {'ns/step/lane':>13s} {'compile s':>10s}")

@@ -21,9 +21,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 SPLIT = r"""
 import json, sys, time
-from afcjax import parallel, sweepfile
-from afcjax.chunks import chunk_params
-from afcjax.sweepfile import static_for
+from afcjax.simulation import parallel
+from afcjax.files import sweepfile
+from afcjax.runs.chunks import chunk_params
+from afcjax.files.sweepfile import static_for
 from afcjax.sweep import chunk_size_for
 spec = sweepfile.load(sys.argv[1])
 size = chunk_size_for(spec)

@@ -21,7 +21,9 @@ import jax.numpy as jnp
 import numpy as np
 
 import afcjax  # noqa: F401  (sets up the CPU devices)
-from afcjax import front as Fr, front_report, tunefile
+from afcjax.analysis import front as Fr
+from afcjax.reports import front_report
+from afcjax.files import tunefile
 
 
 def bench(path, weights):

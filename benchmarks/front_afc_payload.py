@@ -8,8 +8,9 @@ the final M^.
 """
 import afcjax  # noqa: F401
 import numpy as np  # noqa: F401
-from afcjax import core, params as P
-from afcjax.scenarios import Space
+from afcjax.simulation import core
+from afcjax.physics import params as P
+from afcjax.files.scenarios import Space
 grid = Space({"vehicle.payload": [0, 200, 400], "disturbance.road.speed": [10, 30], "disturbance.road.class": [1, 3]}, None).all()
 base = {"disturbance.constant.on": 0.0, "disturbance.harmonic.on": 0.0, "tyre.unilateral": 1.0, "stops.gap": 0.08, "actuator.f_max": 1e4, "actuator.tau": 0.01}
 for label, ctl, kw, g in [("passive", "passive", {}, {}), ("afc fixed", "afc", dict(mass="fixed"), {"afc.tau_f": 0.05, "gains.kp": 0.001, "gains.kd": 0.001}),
@@ -20,7 +21,7 @@ for label, ctl, kw, g in [("passive", "passive", {}, {}), ("afc fixed", "afc", d
     print(label, "aw mean", round(m.aw.mean(), 4), "status", m.status.unique().tolist(), "aw", m.aw.round(3).tolist(), "mhat_final", m.mhat_final.round(0).tolist(), flush=True)
 
 # The lag alone, on the rational road of the tuning (payloads 0/150/300 kg, class C, 20 m/s).
-from afcjax import spectral  # noqa: E402
+from afcjax.analysis import spectral  # noqa: E402
 
 lanes = {"disturbance.road.gd0": float(P.class_gd0(2)), "disturbance.road.speed": 20.0, "disturbance.constant.on": 0.0,
          "disturbance.harmonic.on": 0.0, "vehicle.payload": [0.0, 150.0, 300.0]}

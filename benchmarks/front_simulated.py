@@ -25,7 +25,10 @@ import jax.numpy as jnp
 import numpy as np
 
 import afcjax  # noqa: F401  (sets up the CPU devices)
-from afcjax import core, front as Fr, front_report, tunefile
+from afcjax.simulation import core
+from afcjax.analysis import front as Fr
+from afcjax.reports import front_report
+from afcjax.files import tunefile
 
 FILE = """\
 name: front_sim_hook

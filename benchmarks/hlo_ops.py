@@ -32,7 +32,8 @@ import tempfile
 import numpy as np
 
 import afcjax  # noqa: F401
-from afcjax import core, params as P
+from afcjax.simulation import core
+from afcjax.physics import params as P
 
 ELEMENTWISE = {
     "add", "subtract", "multiply", "divide", "maximum", "minimum", "compare", "select", "and", "or", "xor", "not",

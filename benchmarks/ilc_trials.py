@@ -25,7 +25,10 @@ def main(argv=None):
     import jax
     import numpy as np
 
-    from afcjax import core, ilc, learning, parallel, params as P, trials as T
+    from afcjax.simulation import core, parallel
+    from afcjax import ilc
+    from afcjax.physics import learning, params as P
+    from afcjax.analysis import trials as T
 
     payload = np.random.default_rng(0).uniform(0.0, 300.0, args.n)
     p, _ = core.batch_params({"vehicle.payload": payload})

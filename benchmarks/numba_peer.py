@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from afcjax import dopri
+from afcjax.simulation import dopri
 
 # Dormand-Prince 5(4) and Shampine's dense output: afcjax's own coefficients, as numpy arrays
 # (numba freezes global arrays into the compiled code).

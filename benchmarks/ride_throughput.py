@@ -23,7 +23,8 @@ import time
 import numpy as np
 
 import afcjax  # noqa: F401  (sets up the CPU devices)
-from afcjax import core, parallel, params as P
+from afcjax.simulation import core, parallel
+from afcjax.physics import params as P
 from throughput import payloads
 
 SOLVER = {"solver.rtol": 1e-6, "solver.atol": 1e-9}

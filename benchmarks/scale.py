@@ -33,7 +33,8 @@ def main():
                        "gains.kp": {"linspace": [0.2, 0.4, 10]}}}
     if a.dtype == "float32":
         spec_d.update(model={"dtype": "float32"}, base={"solver": {"rtol": 1e-5, "atol": 1e-7}})
-    from afcjax import sweep, sweepfile
+    from afcjax import sweep
+    from afcjax.files import sweepfile
 
     with tempfile.TemporaryDirectory() as tmp:
         out = a.out or Path(tmp) / "out"

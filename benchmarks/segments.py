@@ -16,8 +16,10 @@ import time
 import numpy as np
 
 import afcjax  # noqa: F401  (one XLA CPU device per core, set before jax is imported)
-from afcjax import chunks, parallel, sweepfile
-from afcjax.resume import all_jobs, chunk_size_for
+from afcjax.runs import chunks
+from afcjax.simulation import parallel
+from afcjax.files import sweepfile
+from afcjax.runs.resume import all_jobs, chunk_size_for
 
 
 def one_program(spec, size, jobs):

@@ -22,7 +22,10 @@ import jax.numpy as jnp
 import numpy as np
 
 import afcjax  # noqa: F401  (sets up the CPU devices)
-from afcjax import core, envelope, linear, model, params as P, spectral
+from afcjax.simulation import core
+from afcjax import envelope, linear
+from afcjax.physics import model, params as P
+from afcjax.analysis import spectral
 
 CONTROLLERS = {"passive": {}, "pd": {}, "pid": {}, "lqi": {}, "hook": {}, "afc": dict(mass="fixed")}
 

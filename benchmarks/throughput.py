@@ -64,7 +64,8 @@ def run_afcjax(n, n_acc):
     import jax
 
     import afcjax
-    from afcjax import core, parallel, params as P
+    from afcjax.simulation import core, parallel
+    from afcjax.physics import params as P
 
     base = {"vehicle.payload": payloads(n), "solver.rtol": RTOL, "solver.atol": ATOL}
     p, _ = core.batch_params(base)
@@ -90,8 +91,8 @@ def _diffrax_solver():
     import jax.numpy as jnp
 
     import afcjax  # noqa: F401  (x64, one CPU device per core)
-    from afcjax import model, params as P
-    from afcjax.roads import breakpoints
+    from afcjax.physics import model, params as P
+    from afcjax.physics.roads import breakpoints
 
     static = P.Static("afc", "filtered", "ilc")
     f = model.vector_field(static)
@@ -129,7 +130,7 @@ def _sharded(fn):
 def _compile(batched, m):
     """The same XLA options as afcjax's own jit (core.CPU_OPTIONS), so that the ratio compares
     integrators, not compiler settings; --diffrax-default-options measures diffrax without them."""
-    from afcjax import core
+    from afcjax.simulation import core
 
     opts = None if os.environ.get("DIFFRAX_DEFAULT_OPTIONS") else core.compiler_options()
     return batched.lower(m).compile(compiler_options=opts)
@@ -140,7 +141,7 @@ def _diffrax_accuracy(solve1, n, n_acc):
     import jax
     import jax.numpy as jnp
 
-    from afcjax import model
+    from afcjax.physics import model
 
     acc = jax.jit(jax.vmap(lambda mi: solve1(mi, diffrax.SaveAt(ts=jnp.asarray(T_ACC))).ys[:, model.ZS]))(
         jnp.asarray(payloads(n)[:n_acc]))
@@ -172,12 +173,13 @@ def run_diffrax(n, n_acc):
 
 def run_diffrax_dense(n, n_acc, chunk):
     """diffrax with afcjax's outputs: the extremes on the 1 ms grid (f evaluated at each point for
-    z_s'') and the quadratures at t_end, turned into the same metrics by afcjax.metrics.compute."""
+    z_s'') and the quadratures at t_end, turned into the same metrics by afcjax.simulation.metrics.compute."""
     import diffrax
     import jax
     import jax.numpy as jnp
 
-    from afcjax import core, dopri, metrics, model
+    from afcjax.simulation import core, dopri, metrics
+    from afcjax.physics import model
 
     solve1, static, f, params = _diffrax_solver()
     static = core.finalize_static(static, core.batch_params({"vehicle.payload": payloads(2)})[0])

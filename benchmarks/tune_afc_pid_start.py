@@ -15,7 +15,8 @@ from pathlib import Path
 
 import yaml
 
-from afcjax import tune, tunefile
+from afcjax import tune
+from afcjax.files import tunefile
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -17,7 +17,8 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
 
-from afcjax import tune, tunefile
+from afcjax import tune
+from afcjax.files import tunefile
 
 
 def main():

@@ -79,7 +79,8 @@ metrics: [e_max_after_2s, e_rms]
 plot: {{threshold: {{metric: e_max_after_2s, value: 0.005}}}}
 '''
 (OUT / "nb_payload.yaml").write_text(text)
-from afcjax import sweepfile, sweep
+from afcjax.files import sweepfile
+from afcjax import sweep
 spec = sweepfile.load(OUT / "nb_payload.yaml")
 df = sweep.run(spec, OUT / "nb_payload", overwrite=True, quiet=True)
 df.head()"""),
@@ -88,7 +89,7 @@ df, meta = sweep.load_results(OUT / "nb_payload")
 print(meta["scenarios_per_s"], "scenarios/s on", meta["device_count"], "devices")
 df.groupby("controller")[["e_max_after_2s", "e_rms"]].describe().T"""),
     ("code", """\
-from afcjax import plots
+from afcjax.reports import plots
 fig = plots.heatmap_figure(spec, df, "e_max_after_2s")"""),
     ("md", """**What the payload map says**: PD's error grows with both payload and force and never gets inside the
 5 mm band; AFC stays near 1.7 mm across the whole range (its residual is the road's bump, which no payload
@@ -126,7 +127,8 @@ if SMALL:
     text = text.replace("steps: 40", "steps: 3").replace("linspace: [0, 500, 3]", "values: [0, 500]")
     text = text.replace("linspace: [0, 5000, 3]", "values: [3500]")
 (OUT / "tune.yaml").write_text(text)
-from afcjax import tune, tunefile
+from afcjax import tune
+from afcjax.files import tunefile
 spec = tunefile.load(OUT / "tune.yaml")
 hist, gains, info = tune.optimise(spec, quiet=True)
 hist"""),
@@ -182,7 +184,7 @@ bias = {"sensors.accel_bias": [-0.5, 0.0, 0.5], "disturbance.harmonic.on": 0.0, 
 T = 6.0 if SMALL else 20.0
 fixed = afcjax.simulate("afc", mass="fixed", t_end=T, overrides=bias).metrics
 ilc = afcjax.simulate("afc", mass="ilc", t_end=T, overrides=bias).metrics
-g = afcjax.params.Gains()
+g = afcjax.physics.params.Gains()
 pd.DataFrame({"bias": bias["sensors.accel_bias"], "fixed: 0.04 - zs_final": 0.04 - fixed.zs_final,
               "fixed: M^ b_a / (Ka Kp)": 290.0 * np.array(bias["sensors.accel_bias"]) / (g.ka * g.kp),
               "ilc: mhat_final": ilc.mhat_final})"""),

@@ -1,6 +1,6 @@
 """Independent numpy model of MODEL.md, solved with scipy's DOP853 piecewise between breakpoints.
 
-Written from MODEL.md directly (not from afcjax.model) so the cross-check tests both the
+Written from MODEL.md directly (not from afcjax.physics.model) so the cross-check tests both the
 integrator and the model code.
 """
 from __future__ import annotations

@@ -42,7 +42,7 @@ def test_bad_file_is_refused(name, tmp_path, capsys):
 
 def test_yaml_numbers_follow_the_core_schema(tmp_path):
     """YAML 1.2 core schema, not PyYAML's 1.1: 010 is ten, 0o/0x are octal/hex, base 60 and _ are strings."""
-    from afcjax import io
+    from afcjax.files import io
 
     f = tmp_path / "n.yaml"
     f.write_text("a: 010\nb: 0o17\nc: 0x1F\nd: 1:40\ne: 1_000\nf: 0b11\ng: 1e-6\nh: -.inf\ni: on\nj: 12:30:00\n")

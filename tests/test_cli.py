@@ -29,7 +29,7 @@ def test_summary_tables_fit_the_terminal(monkeypatch):
     import numpy as np
     import pandas as pd
 
-    from afcjax import io
+    from afcjax.files import io
 
     monkeypatch.setenv("COLUMNS", "100")
     cols = {f"metric_{i}_worst": np.linspace(0.1, 1.0, 4) * (i + 1) for i in range(16)}

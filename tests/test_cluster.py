@@ -14,7 +14,8 @@ import pandas as pd
 import pytest
 from test_sweep import SMALL, write
 
-from afcjax import sweep, sweepfile
+from afcjax import sweep
+from afcjax.files import sweepfile
 
 
 def same(a, b):

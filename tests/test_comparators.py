@@ -7,7 +7,8 @@ import pytest
 import reference
 
 import afcjax
-from afcjax import core, lqi, metrics, model, params as P
+from afcjax.simulation import core, metrics
+from afcjax.physics import lqi, model, params as P
 
 FLAT = {"disturbance.harmonic.on": 0.0, "disturbance.road.height": 0.0}
 WEIGHTS = [(1e4, 100.0, 100.0, 1.0, 1e5), (1e2, 1.0, 0.0, 0.0, 1.0), (1e6, 1e4, 1e3, 10.0, 1e8), (3e5, 5.0, 0.0, 2e3, 1e3)]

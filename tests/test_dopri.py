@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from afcjax import dopri
+from afcjax.simulation import dopri
 
 M = np.array([[0.0, 1.0], [-40.0, -0.8]])  # a lightly damped oscillator, y' = M y
 Y0 = np.array([1.0, 0.0])

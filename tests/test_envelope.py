@@ -14,7 +14,9 @@ import pandas as pd
 import pytest
 from scipy.optimize import minimize
 
-from afcjax import core, envelope, spectral
+from afcjax.simulation import core
+from afcjax import envelope
+from afcjax.analysis import spectral
 
 RHO_T = (0.0, 1.0, 30.0, 1e3)  # (m/s^2)^2; 0 is the wheel-hop-undamped corner
 RHO_D = (1e-2, 1.0, 1e3, 1e7)  # 1/s^4

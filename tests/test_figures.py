@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 from matplotlib.contour import ContourSet
 
-from afcjax import plots
-from afcjax.metrics import declared
+from afcjax.reports import plots
+from afcjax.simulation.metrics import declared
 
 
 def spec_for(x, y, controllers=("pd", "afc"), base=None, **plot):
@@ -177,7 +177,7 @@ def test_bode_ranges_come_from_the_data_and_phases_share_a_branch():
     """No fixed floor: a decade below the smallest live response (results/linear/frf.csv holds
     AFC's 0.0027 and LQI's 0.085 at 0.1 Hz); an undamped peak is clipped a decade above the
     damped ones; phases unwrapped to end in (-180, 180]."""
-    from afcjax import linear_report
+    from afcjax.reports import linear_report
 
     frf = pd.DataFrame({"controller": np.repeat(["a", "b", "zero", "undamped"], 4), "f_hz": np.tile([0.1, 1, 10, 20], 4),
                         "magnitude": [0.0027, 1, 800, 500, 0.085, 2, 900, 600, 0, 0, 0, 0, 0.05, 3, 1e12, 700]})
@@ -258,8 +258,8 @@ def test_paper_wheel_figure_plots_the_contact_force_that_carries_the_static_load
     the tyre carries the static wheel load F_st, payload and constant force included."""
     from pathlib import Path
 
-    from afcjax import model
-    from afcjax.params import Params
+    from afcjax.physics import model
+    from afcjax.physics.params import Params
 
     tr = pd.read_csv(Path(__file__).parent.parent / "results/paper/trajectories.csv")
     p = Params()
@@ -294,7 +294,7 @@ def test_front_figure_states_its_limits_with_units():
     import dataclasses
     from pathlib import Path
 
-    from afcjax import tunefile
+    from afcjax.files import tunefile
 
     root = Path(__file__).parent.parent
     spec = tunefile.load(root / "sweeps/front_hook.yaml")
@@ -313,7 +313,8 @@ def test_class_c_trace_draws_the_floored_contact_force_over_f_st():
     the 3 500 N constant force (written out here), 0 where the wheel is off the road."""
     from types import SimpleNamespace
 
-    from afcjax import params as P, ride_report
+    from afcjax.physics import params as P
+    from afcjax import ride_report
 
     v = P.Vehicle()
     t = np.linspace(6.0, 10.0, 9)

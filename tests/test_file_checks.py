@@ -7,7 +7,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from afcjax import linear, linear_report, sweepfile
+from afcjax import linear
+from afcjax.reports import linear_report
+from afcjax.files import sweepfile
 
 
 def load(tmp_path, text):

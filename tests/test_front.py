@@ -1,4 +1,4 @@
-"""Trade-off fronts (afcjax.front, docs/MODEL.md 9.4) against independent references: the spectral
+"""Trade-off fronts (afcjax.analysis.front, docs/MODEL.md 9.4) against independent references: the spectral
 metrics of a fresh spectral.analyse call, a brute-force grid over the same two gains, the same
 problems solved one at a time, and a hand-checked dominance rule."""
 import jax
@@ -6,7 +6,9 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from afcjax import core, front as Fr, params as P, spectral
+from afcjax.simulation import core
+from afcjax.analysis import front as Fr, spectral
+from afcjax.physics import params as P
 
 BASE = {"disturbance.road.gd0": float(P.class_gd0(2)), "disturbance.road.speed": 20.0,
         "disturbance.constant.on": 0.0, "disturbance.harmonic.on": 0.0}
@@ -81,7 +83,7 @@ def test_weights_do_not_recompile(pd_front):
 
 
 def _cheb(F, w, ideal, nadir, L, s):
-    """The file's objective in numpy, written from docs/MODEL.md 9.4 (independent of afcjax.front)."""
+    """The file's objective in numpy, written from docs/MODEL.md 9.4 (independent of afcjax.analysis.front)."""
     f = (F - ideal) / (nadir - ideal)
     cheb = s.temperature * np.logaddexp.reduce(w * f / s.temperature, axis=-1)
     bounds = np.array([b for _, b in s.limits])

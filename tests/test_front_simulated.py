@@ -7,7 +7,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from afcjax import core, front as Fr, front_report, tune, tunefile
+from afcjax.simulation import core
+from afcjax.analysis import front as Fr
+from afcjax.reports import front_report
+from afcjax import tune
+from afcjax.files import tunefile
 
 FILE = """\
 name: simfront
@@ -141,7 +145,7 @@ def test_a_spectral_front_refined_by_simulated_steps(tmp_path, run):
 
 def test_no_envelope_efficiency_off_the_rational_road(front):
     """The LQ envelope is the rational road's (waviness 2): another waviness gets NaN, not a crash."""
-    from afcjax import params as P
+    from afcjax.physics import params as P
 
     U = np.array([[0.4, 0.6]])
     assert np.all(np.isfinite(list(front_report.efficiency(front, U, front.batch).values())))

@@ -7,8 +7,9 @@ import pytest
 import scipy.interpolate as si
 import scipy.signal as ss
 
-from afcjax import ilc, learning, params as P, simulate
-from afcjax.params import Params
+from afcjax import ilc, simulate
+from afcjax.physics import learning, params as P
+from afcjax.physics.params import Params
 
 DT = 1e-3
 SHORT = dict(t_end=4.0)  # one compiled trial program for most tests: 4 s, 6 lanes
@@ -197,7 +198,7 @@ def test_cli_run_and_the_worked_example_of_model_md(tmp_path):
 
 def test_converged_needs_a_settled_estimate():
     """e_rms flat within 5% is not enough: an estimate still moving by 3% a trial has not converged."""
-    from afcjax import trials as T
+    from afcjax.analysis import trials as T
 
     e = np.array([[4.0e-3], [3.9e-3], [3.9e-3], [3.9e-3]])
     ok = np.zeros((4, 1), int)
@@ -211,7 +212,7 @@ def test_converged_needs_a_settled_estimate():
 def test_an_interrupted_run_keeps_its_finished_chunks_and_resumes(tmp_path, monkeypatch, capsys):
     """Ctrl-C during the second of two chunks: exit 130, the first chunk kept. The rerun computes only the
     second, and its learning rows equal those of an uninterrupted run."""
-    from afcjax import trials as T
+    from afcjax.analysis import trials as T
 
     f = tmp_path / "ilc.yaml"
     f.write_text("name: resume\ntrials: 2\nmodel: {t_end: 1.0}\nbase: {trial.t_l: 0.5}\nchunk_size: 2\naxes:\n"

@@ -1,5 +1,6 @@
-"""The package's import graph has no cycle, counting imports inside functions too: a report imports
-its analysis, a registry imports the layers it updates, and never the other way round."""
+"""The package's import graph has no cycle, counting imports inside functions too, and its
+subpackages are layers: a module imports only from its own layer or the layers below it (a report
+imports its analysis, a registry imports the layers it updates, and never the other way round)."""
 import ast
 from pathlib import Path
 
@@ -52,6 +53,20 @@ def cycle(graph: dict):
             return found
 
 
+# Lowest first (docs/CONTRIBUTING.md, "Where code lives"). cli, the command-line conventions, imports
+# nothing of afcjax; the commands (afcjax.sweep, ..., every __main__) and the registry are above all.
+LAYERS = (("afcjax.cli",), ("afcjax.physics",), ("afcjax.simulation",), ("afcjax.linear",),
+          ("afcjax.analysis", "afcjax.envelope"), ("afcjax.files",), ("afcjax.reports",), ("afcjax.runs",))
+
+
+def layer(module: str) -> int:
+    if not module.endswith(".__main__"):
+        for i, names in enumerate(LAYERS):
+            if any(module == n or module.startswith(n + ".") for n in names):
+                return i
+    return len(LAYERS)
+
+
 def test_no_import_cycles():
     known = modules()
     assert {"afcjax.linear", "afcjax.envelope", "afcjax.registry"} <= set(known)
@@ -63,3 +78,21 @@ def test_the_cycle_finder_finds_one():
     with pytest.raises(AssertionError):
         assert cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) is None
     assert cycle({"a": {"b"}, "b": set()}) is None
+
+
+def upward(graph: dict) -> list:
+    """Each import of a higher layer's module, as "importer -> imported"."""
+    return sorted(f"{m} -> {i}" for m, deps in graph.items() for i in deps if layer(i) > layer(m))
+
+
+def test_the_subpackages_are_layers():
+    known = modules()
+    found = upward({m: imports(m, f, known) for m, f in known.items()})
+    assert not found, "imports from a higher layer: " + "; ".join(found)
+    assert {layer(m) for m in known} == set(range(len(LAYERS) + 1)), "a layer with no module"
+
+
+def test_the_layer_check_finds_an_upward_import():
+    assert upward({"afcjax.physics.model": {"afcjax.runs.chunks", "afcjax.physics.params"},
+                   "afcjax.linear.__main__": {"afcjax.reports.linear_report"}}) == [
+        "afcjax.physics.model -> afcjax.runs.chunks"]

@@ -61,7 +61,7 @@ def test_each_linear_metric_against_its_formula_on_the_reference_poles(controlle
     = the damping of the complex pole nearest the wheel's own frequency sqrt((k_s + k_t) / m_u) (the body
     mode is 8x lower), all on the eigenvalues of the reference model's Jacobian."""
     lin, m = analysed(controller, loop, outer)
-    v = afcjax.params.Vehicle()
+    v = afcjax.physics.params.Vehicle()
     for lane, payload in enumerate(PAYLOADS):
         J, _ = _reference_jacobian(controller, loop, outer, payload)
         keep = [i for i, n in enumerate(("zs", "vs", "zu", "vu", "q", "integ")) if n in lin.states]
@@ -76,7 +76,7 @@ def test_each_linear_metric_against_its_formula_on_the_reference_poles(controlle
 
 def test_passive_matrix_is_the_hand_written_one():
     lin, _ = analysed("passive")
-    v = afcjax.params.Vehicle()
+    v = afcjax.physics.params.Vehicle()
     ms = v.ms0 + np.array(PAYLOADS)
     for lane in range(len(PAYLOADS)):
         A = np.array([[0, 1, 0, 0], [-v.ks / ms[lane], -v.c / ms[lane], v.ks / ms[lane], v.c / ms[lane]], [0, 0, 0, 1],
@@ -87,7 +87,7 @@ def test_passive_matrix_is_the_hand_written_one():
 def test_what_afc_does_to_wheel_hop():
     """MODEL.md section 4: `ideal` leaves the wheel hop undamped at sqrt(k_t/m_u) with zero body
     transmissibility; `filtered` leaves about 3% of damping; passive has about 40%."""
-    v = afcjax.params.Vehicle()
+    v = afcjax.physics.params.Vehicle()
     ideal, m_ideal = analysed("afc", "ideal")
     wheel = linear.modes(ideal)["eig"][0]
     hop = wheel[np.argmax(np.abs(wheel.imag))]
@@ -190,7 +190,7 @@ def test_a_mixed_sweep_adds_linear_columns(tmp_path):
 
 
 def test_report_tables_and_the_ideal_loops_honest_bode():
-    from afcjax import linear_report
+    from afcjax.reports import linear_report
 
     modes, frf, _ = linear_report.tables({"afc (ideal)": dict(controller="afc", loop="ideal")})
     assert "mass estimate" in modes.label.iloc[-1]  # ilc's neutral M^ mode, reported apart
@@ -204,7 +204,9 @@ def test_bode_marks_each_vehicles_invariant_point():
     distinct vehicle; passive's, PD's and filtered AFC's |z_s''/z_r| pass through it (to 1e-12)."""
     import math
 
-    from afcjax import core, linear_report, params as P
+    from afcjax.simulation import core
+    from afcjax.reports import linear_report
+    from afcjax.physics import params as P
 
     V = P.Params().vehicle
     _, frf, models = linear_report.tables({"passive": dict(controller="passive"), "pd": dict(controller="pd"),
@@ -221,7 +223,7 @@ def test_bode_marks_each_vehicles_invariant_point():
 
 
 def test_a_linear_sweep_warns_for_what_the_linearisation_does_not_read(tmp_path):
-    from afcjax import sweepfile
+    from afcjax.files import sweepfile
 
     f = tmp_path / "w.yaml"
     f.write_text("name: w\ncontrollers: [{controller: afc, loop: sampled}]\naxes:\n  gains.A: [100, 600]\n"
@@ -248,7 +250,7 @@ def test_an_undamped_mode_reads_zero_not_unstable():
 def test_z_plane_points_are_the_one_period_maps_eigenvalues():
     """The plotted eigenvalues are those of lin.M (numpy's eigvals, not linear.modes), and a lane
     diverges (growth_rate > 0) exactly when one lies outside the unit circle."""
-    from afcjax import linear_plots
+    from afcjax.reports import linear_plots
 
     t = linear_plots.z_plane_table(ratios=(0.5, 2.2), periods=(0.001, 0.005))
     lin, _ = linear.analyse("afc", loop="sampled", mass="fixed",
@@ -265,7 +267,7 @@ def test_z_plane_points_are_the_one_period_maps_eigenvalues():
 
 
 def test_root_locus_points_are_the_filtered_loops_poles():
-    from afcjax import linear_plots
+    from afcjax.reports import linear_plots
 
     t = linear_plots.root_locus_table(ratios=(0.5, 1.5), taus=(0.005,))
     lin, _ = linear.analyse("afc", mass="fixed", overrides={"afc.mass0_ratio": [0.5, 1.5], "afc.tau_f": 0.005})
@@ -282,7 +284,8 @@ def test_travel_panel_marks_the_second_invariant_point():
     AFC's travel transmissibilities pass through it (1e-12)."""
     import math
 
-    from afcjax import linear_plots, linear_report, params as P
+    from afcjax.reports import linear_plots, linear_report
+    from afcjax.physics import params as P
 
     V = P.Params().vehicle
     _, frf, models = linear_report.tables({"passive": dict(controller="passive"), "pid": dict(controller="pid"),
@@ -300,7 +303,8 @@ def test_aw_psd_integrates_to_the_band_roads_spectral_aw():
     """The figure's accumulated a_w at the top of its frequency grid (a trapezoid in f over
     spectral.band_psd) equals spectral_aw on the band road (Simpson in ln n over band_variances):
     measured 2.4e-5 to 4.1e-5 relative (the trapezoid's error on 400 nodes) at class C, 20 m/s."""
-    from afcjax import linear_plots, spectral
+    from afcjax.reports import linear_plots
+    from afcjax.analysis import spectral
 
     loops = {k: linear_plots.PSD_LOOPS[k] for k in ("passive", "afc (filtered, M^ fixed)")}
     t = linear_plots.aw_psd_table(loops=loops)

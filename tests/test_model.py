@@ -5,8 +5,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import afcjax
-from afcjax import dopri, model
-from afcjax.params import Params, Static
+from afcjax.simulation import dopri
+from afcjax.physics import model
+from afcjax.physics.params import Params, Static
 
 QUIET = {"disturbance.constant.on": 0.0, "disturbance.harmonic.on": 0.0}
 TIGHT = {"solver.rtol": 1e-10, "solver.atol": 1e-12}
@@ -18,7 +19,7 @@ def test_passive_energy_never_increases():
     p = Params()
     y0 = model.initial_state(p, jnp.float64).at[model.ZS].set(0.05).at[model.VU].set(-0.3)
     grid = dopri.Grid(3.0, 3000, 1, 8)
-    off = afcjax.params.with_overrides(p, QUIET)
+    off = afcjax.physics.params.with_overrides(p, QUIET)
     sol = dopri.solve(model.vector_field(static), y0, off, grid=grid, observe=lambda t, y, dy, a: y,
                       breakpoints=jnp.asarray([jnp.inf]), rtol=1e-10, atol=1e-13, error_mask=model.ERROR_MASK)
     y = np.asarray(sol.traj)
@@ -100,8 +101,8 @@ def test_payload_adds_inertia_and_weight_to_the_dynamics():
 
 
 def test_fast_sine_matches_numpy():
-    """afcjax.trig.sin2pi (fused polynomial) against numpy's sin, in cycles, over a sweep's range."""
-    from afcjax.trig import cos2pi, sin2pi
+    """afcjax.physics.trig.sin2pi (fused polynomial) against numpy's sin, in cycles, over a sweep's range."""
+    from afcjax.physics.trig import cos2pi, sin2pi
 
     s = np.concatenate([np.linspace(-3, 3, 20001), np.random.default_rng(1).uniform(0, 400, 20000),
                         [0.25, 0.5, 0.75, -0.25, 1e-9]])

@@ -129,7 +129,7 @@ def test_envelope_paragraph_matches_the_committed_points():
 def test_payload_hw_paragraph_matches_the_committed_results():
     """"Inside the line": which controller has the smallest e_max_after_2s per cell of
     results/payload_hw/cells.csv, with the line from plots.capacity_force and the file's own actuator."""
-    from afcjax import plots
+    from afcjax.reports import plots
 
     r = _cells("payload_hw")  # two axes: one cell per scenario, rounded to 6 figures (failed: NaN)
     base = {f"actuator.{k}": v for k, v in yaml.safe_load((ROOT / "sweeps/payload_hw.yaml").read_text())["base"]["actuator"].items()}

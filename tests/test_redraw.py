@@ -8,7 +8,9 @@ import matplotlib.image as mpimg
 import numpy as np
 import pytest
 
-from afcjax import compare, figures, ilc, io, stamp, sweep, sweepfile, tune, tunefile
+from afcjax import compare, figures, ilc, sweep, tune
+from afcjax.files import io, sweepfile, tunefile
+from afcjax.reports import stamp
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -78,7 +80,7 @@ def test_every_committed_figure_has_a_redraw():
     todo = figures.plan(figures.committed_pngs(ROOT / "results"))
     assert None not in todo and len(todo) > 30
     modules = {c.split()[2] for c in todo}
-    aliases = {"afcjax.envelope": "afcjax.envelope_report", "afcjax.linear": "afcjax.linear_report"}
+    aliases = {"afcjax.envelope": "afcjax.reports.envelope_report", "afcjax.linear": "afcjax.reports.linear_report"}
     for m in modules:
         assert callable(getattr(importlib.import_module(aliases.get(m, m)), "redraw", None)), m
 

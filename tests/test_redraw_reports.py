@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from afcjax import envelope_report, front_study, linear_report, paper, ride_report, stamp
+from afcjax.reports import envelope_report, linear_report, stamp
+from afcjax import front_study, paper, ride_report
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "results"

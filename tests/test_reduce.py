@@ -1,4 +1,4 @@
-"""Streaming reductions (afcjax.reduce) against pandas on the whole table, the in-memory
+"""Streaming reductions (afcjax.runs.reduce) against pandas on the whole table, the in-memory
 reference they replace: exact selection, summaries, cells, status counts and worst picks, and
 their independence of how the rows are split into chunk files."""
 from types import SimpleNamespace
@@ -7,7 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from afcjax import metrics as M, reduce as R
+from afcjax.simulation import metrics as M
+from afcjax.runs import reduce as R
 
 
 @pytest.fixture
@@ -129,7 +130,7 @@ def test_sweep_reduction_does_not_depend_on_the_chunking(small, tmp_path):
 def test_plot_frame_draws_the_same_cells_as_the_scenarios(tmp_path):
     """The heatmap's cell values, failed flags and ratio check read the same off the reduced frame
     as off every scenario row."""
-    from afcjax import plots
+    from afcjax.reports import plots
 
     df = _table(np.random.default_rng(8))
     spec = _spec("max", ratio_to="pd")
@@ -181,7 +182,7 @@ def test_summary_worst_and_picks_where_nothing_failed(small, tmp_path):
 
 
 def test_plot_frame_of_a_mean_map(tmp_path):
-    from afcjax import plots
+    from afcjax.reports import plots
 
     df = _table(np.random.default_rng(9))
     spec = _spec("mean")

@@ -55,7 +55,7 @@ def both(controller, loop, mass, outer="pd", ride=False):
 
 
 def test_every_metric_is_compared():
-    assert set(TOL) == set(afcjax.metrics.METRICS)
+    assert set(TOL) == set(afcjax.simulation.metrics.METRICS)
 
 
 @pytest.mark.parametrize("controller,loop,mass,outer", CASES)
@@ -70,7 +70,7 @@ def test_trajectory_matches_scipy_dop853(controller, loop, mass, outer):
 def test_metrics_match_the_reference(controller, loop, mass, outer, ride):
     r, (ref, _) = both(controller, loop, mass, outer, ride)
     m = r.metrics.iloc[0]
-    assert set(ref) == set(TOL) if ride else set(ref) == set(TOL) - set(afcjax.metrics.RIDE_METRICS)
+    assert set(ref) == set(TOL) if ride else set(ref) == set(TOL) - set(afcjax.simulation.metrics.RIDE_METRICS)
     for k, (rel, floor) in TOL.items():
         if k not in ref:
             continue

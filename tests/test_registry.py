@@ -8,8 +8,12 @@ import jax
 import numpy as np
 import pytest
 
-from afcjax import controllers, core, declare, params as P, plots, registry, sweepfile, tunefile
-from afcjax.objective import make_objective, value_and_grad
+from afcjax.physics import controllers, declare, params as P
+from afcjax.simulation import core
+from afcjax.reports import plots
+from afcjax import registry
+from afcjax.files import sweepfile, tunefile
+from afcjax.analysis.objective import make_objective, value_and_grad
 
 
 def pd_body(p, m):
@@ -149,7 +153,7 @@ def test_parameter_reference_is_current():
     """docs/PARAMETERS.md is what `python -m afcjax.sweep --list-params` prints today."""
     from pathlib import Path
 
-    from afcjax import paramdoc
+    from afcjax.files import paramdoc
 
     committed = (Path(__file__).parent.parent / "docs" / "PARAMETERS.md").read_text()
     assert committed == paramdoc.markdown(), "regenerate: python -m afcjax.sweep --list-params > docs/PARAMETERS.md"
@@ -160,7 +164,8 @@ def test_metric_reference_is_current():
     """docs/METRICS.md is what `python -m afcjax.sweep --list-metrics` prints today, one row per declared column."""
     from pathlib import Path
 
-    from afcjax import metrics as M, paramdoc
+    from afcjax.simulation import metrics as M
+    from afcjax.files import paramdoc
 
     committed = (Path(__file__).parent.parent / "docs" / "METRICS.md").read_text()
     assert committed == paramdoc.metrics_markdown(), "regenerate: python -m afcjax.sweep --list-metrics > docs/METRICS.md"

@@ -8,7 +8,11 @@ import numpy as np
 import pytest
 
 import afcjax
-from afcjax import integrals, metrics as M, model, params as P, plots, registry, sweepfile, tunefile
+from afcjax.physics import integrals, model, params as P
+from afcjax.simulation import metrics as M
+from afcjax.reports import plots
+from afcjax import registry
+from afcjax.files import sweepfile, tunefile
 
 import reference
 

@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 import afcjax
-from afcjax import params as P, registry, roads, schema, sweepfile
+from afcjax.physics import params as P, roads
+from afcjax import registry
+from afcjax.files import schema, sweepfile
 
 import reference
 

@@ -9,8 +9,9 @@ import reference
 from scipy.signal import welch
 
 import afcjax
-from afcjax import dopri, ride, roads
-from afcjax.params import Road, class_gd0
+from afcjax.simulation import dopri
+from afcjax.physics import ride, roads
+from afcjax.physics.params import Road, class_gd0
 
 TIGHT = {"solver.rtol": 1e-9, "solver.atol": 1e-12}
 
@@ -104,11 +105,11 @@ def test_tabulated_and_summed_roads_give_the_same_ride():
     """One batch of 4 seeds over 8 lanes (AFC, ride metrics), with the table and forced to sum its
     lines: the same statuses and steps, and every ride metric within 1e-10 relative (measured
     2026-12-17: the same steps, ride metrics within 6.4e-12, e_ss and itae within 9e-10)."""
-    from afcjax import core
+    from afcjax.simulation import core
 
     over = {"disturbance.road.seed": np.arange(8) % 4.0, "disturbance.road.speed": np.repeat([10.0, 30.0], 4),
             "vehicle.payload": np.linspace(0, 300, 8), "disturbance.harmonic.on": 0.0}
-    static, p, _ = core.configure(afcjax.params.Static("afc", road="iso8608", t_end=8.0, road_lines=4), over)
+    static, p, _ = core.configure(afcjax.physics.params.Static("afc", road="iso8608", t_end=8.0, road_lines=4), over)
     assert static.branches.road_table == (4, 24576)  # 4 roads over 30 m/s x 8 s = 240 m, 32 cells per 0.35 m
     tab = core.compiled(static)(p)
     summed = core.compiled(static.with_branches(road_table=()))(p)
@@ -121,15 +122,15 @@ def test_tabulated_and_summed_roads_give_the_same_ride():
 def test_table_shape_follows_the_batch():
     """A table for few roads; the line sum for a drawn seed, for more roads than TABLE_BYTES holds,
     or off the iso8608 road."""
-    from afcjax import core
+    from afcjax.simulation import core
 
-    static = afcjax.params.Static("pd", road="iso8608")
+    static = afcjax.physics.params.Static("pd", road="iso8608")
     values = {"disturbance.road.seed": np.arange(8.0), "disturbance.road.waviness": [2.0],
               "disturbance.road.onset": [5.0], "disturbance.road.speed": [10.0, 20.0]}
     assert core.road_table(static, values.get, ()) == roads.table_shape(8, 400.0) == (8, 36864)
     assert core.road_table(static, values.get, ("disturbance.road.seed",)) == ()
     assert core.road_table(static, {**values, "disturbance.road.seed": np.arange(4096.0)}.get, ()) == ()
-    assert core.road_table(afcjax.params.Static("pd"), values.get, ()) == ()
+    assert core.road_table(afcjax.physics.params.Static("pd"), values.get, ()) == ()
 
 
 @functools.lru_cache(maxsize=None)
@@ -214,7 +215,7 @@ def test_bump_stops_limit_the_travel():
 
 
 def test_road_parameters_unread_by_the_bump_road_are_warned(tmp_path):
-    from afcjax import sweepfile
+    from afcjax.files import sweepfile
 
     f = tmp_path / "s.yaml"
     f.write_text("name: s\ncontrollers: [pd]\naxes:\n  disturbance.road.speed: [10, 20]\n  ride.delay: [0, 1]\n")

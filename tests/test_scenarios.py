@@ -1,11 +1,12 @@
-"""Scenarios by index (afcjax.scenarios) and the checks that run on them without building the grid."""
+"""Scenarios by index (afcjax.files.scenarios) and the checks that run on them without building the grid."""
 import tracemalloc
 
 import numpy as np
 import pytest
 
-from afcjax import checks, io, params as P, sweepfile
-from afcjax.scenarios import Space, permute_index
+from afcjax.files import checks, io, sweepfile
+from afcjax.physics import params as P
+from afcjax.files.scenarios import Space, permute_index
 
 
 def test_grid_index_matches_meshgrid():

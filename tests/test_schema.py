@@ -1,4 +1,4 @@
-"""The JSON Schemas of sweep, ILC and tune files (afcjax.schema): valid Draft 2020-12, current in
+"""The JSON Schemas of sweep, ILC and tune files (afcjax.files.schema): valid Draft 2020-12, current in
 docs/schema/, passed by every shipped file, and failed by the bad files whose fault is in the
 file's shape (an unknown key, a wrong type, an out-of-range value) rather than in how its values
 combine."""
@@ -8,7 +8,7 @@ import jsonschema
 import pytest
 import yaml
 
-from afcjax import io, schema
+from afcjax.files import io, schema
 
 ROOT = Path(__file__).resolve().parent.parent
 BAD = ROOT / "tests" / "badinput"
@@ -66,7 +66,7 @@ def test_a_shape_fault_fails_the_schema(name, kind, validators):
 
 def test_the_schema_knows_every_parameter_and_derived_axis(validators):
     """Each parameter's own range: a value just inside passes, one just outside fails (switches: 0/1)."""
-    from afcjax import params as P
+    from afcjax.physics import params as P
 
     ok = load(ROOT / "sweeps" / "payload.yaml")
     for path in ("vehicle.payload", "afc.Ts", "tyre.unilateral", "disturbance.road.seed"):

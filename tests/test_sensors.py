@@ -8,7 +8,8 @@ import pytest
 import reference
 
 import afcjax
-from afcjax import core, model, params as P, sensors
+from afcjax.simulation import core
+from afcjax.physics import model, params as P, sensors
 
 QUIET = {"disturbance.harmonic.on": 0.0, "disturbance.road.height": 0.0}
 
@@ -28,7 +29,7 @@ def test_zero_sensor_errors_change_nothing(loop):
     assert s0.branches.sensors is False and s1.branches.sensors is True
     assert base.status.tolist() == with_sensors.status.tolist() == ["ok"] * 3
     assert base.steps.tolist() == with_sensors.steps.tolist()
-    for k in afcjax.metrics.METRICS:
+    for k in afcjax.simulation.metrics.METRICS:
         if k in base and base[k].notna().all():
             np.testing.assert_allclose(with_sensors[k], base[k], rtol=1e-12, atol=1e-15, err_msg=k)
 

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import afcjax
-from afcjax import core as S
+from afcjax.simulation import core as S
 
 
 def test_batch_equals_loop_of_single_runs():
@@ -30,7 +30,7 @@ def test_actuator_branches_left_out_only_when_no_scenario_needs_them():
     over = {"vehicle.payload": [0.0, 150.0, 300.0], "actuator.tau": [0.0, 0.01, 0.0], "actuator.f_max": [inf, inf, 2000.0]}
     mixed = afcjax.simulate("afc", t_end=3.0, overrides=over).metrics  # lag and saturation compiled in
     batch, _ = S.batch_params({"vehicle.payload": 0.0})
-    pruned = S.finalize_static(afcjax.params.Static("afc", t_end=3.0), batch)
+    pruned = S.finalize_static(afcjax.physics.params.Static("afc", t_end=3.0), batch)
     assert pruned.branches.lag is False and pruned.branches.saturation is False
     plain = afcjax.simulate("afc", t_end=3.0, overrides={"vehicle.payload": 0.0}).metrics.iloc[0]
     assert mixed.steps[0] == plain.steps
@@ -46,8 +46,8 @@ def test_actuator_branches_left_out_only_when_no_scenario_needs_them():
 
 def test_metrics_shape_and_nan_rules():
     df = afcjax.simulate("pd", overrides={"vehicle.payload": [0.0, 50.0]}).metrics
-    ride = set(afcjax.metrics.RIDE_METRICS)
-    assert len(df) == 2 and set(afcjax.metrics.METRICS) - ride <= set(df.columns)
+    ride = set(afcjax.simulation.metrics.RIDE_METRICS)
+    assert len(df) == 2 and set(afcjax.simulation.metrics.METRICS) - ride <= set(df.columns)
     assert not ride & set(df.columns)  # the ride states and quadratures are compiled only on request
     assert df.mhat_final.isna().all() and (df.status == "ok").all()
 
@@ -136,8 +136,8 @@ def test_the_actuator_lag_is_first_order_against_scipy():
     out by hand and solved by scipy's DOP853: z_s(t) to 1e-8 m over 2 s (rtol 1e-10). Checks tau itself."""
     from scipy.integrate import solve_ivp
 
-    v, g = afcjax.params.Vehicle(), afcjax.params.Gains()
-    tau, r = 0.02, afcjax.params.Reference().height
+    v, g = afcjax.physics.params.Vehicle(), afcjax.physics.params.Gains()
+    tau, r = 0.02, afcjax.physics.params.Reference().height
     over = {"actuator.tau": tau, "disturbance.constant.on": 0.0, "disturbance.harmonic.on": 0.0,
             "solver.rtol": 1e-10, "solver.atol": 1e-13}
     sim = afcjax.simulate("pd", road="flat", t_end=2.0, overrides=over, trajectory_dt=1e-3)

@@ -18,7 +18,10 @@ import pytest
 import scipy.integrate as si
 import scipy.linalg as sla
 
-from afcjax import core, linear, model, params as P, spectral
+from afcjax.simulation import core
+from afcjax import linear
+from afcjax.physics import model, params as P
+from afcjax.analysis import spectral
 
 BASE = {"vehicle.payload": np.array([0.0, 300.0, 0.0, 300.0]), "disturbance.road.speed": np.array([10.0, 10.0, 30.0, 30.0])}
 LOOPS = {  # every continuous loop; non-AFC controllers ignore the mass law, AFC's M^ is fixed (a linear loop)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import afcjax
-from afcjax import spectral
+from afcjax.analysis import spectral
 
 SEEDS = np.arange(16.0)
 BASE = {"disturbance.harmonic.on": 0.0, "disturbance.road.gd0": 256e-6, "disturbance.road.speed": 20.0, "ride.delay": 4.0}

@@ -3,7 +3,9 @@ the Python API's values, the statuses name loops without a stationary RMS, and n
 import numpy as np
 import pandas as pd
 
-from afcjax import core, envelope, spectral, sweep
+from afcjax.simulation import core
+from afcjax import envelope, sweep
+from afcjax.analysis import spectral
 
 FILE = """
 name: spectral_small

@@ -1,4 +1,4 @@
-"""Committed figures are current: each stamped PNG (afcjax.stamp) was drawn by today's drawing code,
+"""Committed figures are current: each stamped PNG (afcjax.reports.stamp) was drawn by today's drawing code,
 and every committed figure is stamped (sweep, ILC, paper, linear, tune, envelope, fronts and ride)."""
 import importlib
 import subprocess
@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from afcjax import plots, stamp
+from afcjax.reports import plots, stamp
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -32,7 +32,7 @@ def test_the_stamp_round_trips(tmp_path):
     plt.close(fig)
     meta = stamp.read(tmp_path / "f.png")
     assert meta["afcjax-command"] == "python -m afcjax.sweep x.yaml"
-    assert meta["afcjax-drawer"] == "afcjax.plots.heatmap_figure"
+    assert meta["afcjax-drawer"] == "afcjax.reports.plots.heatmap_figure"
     assert meta["afcjax-drawing"] == stamp.drawing_hash(plots.heatmap_figure)
 
 
@@ -67,7 +67,7 @@ def test_a_sweep_figure_names_its_command(name):
 
 def test_the_hash_follows_names_imported_inside_a_drawing(monkeypatch):
     """heatmap_figure imports metrics.declared in its body: the metric declarations count."""
-    from afcjax import metrics
+    from afcjax.simulation import metrics
 
     before = stamp.drawing_hash(plots.heatmap_figure)
     monkeypatch.setitem(metrics.DECLARED, "aw", metrics.DECLARED["aw"]._replace(words="comfort"))

@@ -15,7 +15,8 @@ import pandas as pd
 import pytest
 
 import afcjax
-from afcjax import io, sweep, sweepfile
+from afcjax.files import io, sweepfile
+from afcjax import sweep
 
 SMALL = """\
 name: tiny
@@ -191,7 +192,7 @@ def test_outputs_and_meta(tiny_run):
 
 
 def test_heatmap_figure_objects(tiny_run):
-    from afcjax import plots
+    from afcjax.reports import plots
 
     spec, df, _ = tiny_run
     fig = plots.heatmap_figure(spec, df, "e_max_after_2s")
@@ -214,7 +215,7 @@ def test_heatmap_figure_objects(tiny_run):
 
 def test_failed_cells_are_marked(tmp_path):
     """A diverging cell is hatched, never coloured as a number."""
-    from afcjax import plots
+    from afcjax.reports import plots
 
     text = """\
     name: unstable
@@ -336,7 +337,8 @@ def test_one_device_without_sharding_gives_the_same_rows(tmp_path, tiny_run):
     _, full, _ = tiny_run
     f = write(tmp_path, SMALL.replace("chunk_size: 4\n", ""))
     env = dict(os.environ, AFCJAX_CPU_DEVICES="1")
-    code = ("import sys, afcjax, jax; from afcjax import parallel, core, params as P; "
+    code = ("import sys, afcjax, jax; from afcjax.simulation import parallel, core; "
+            "from afcjax.physics import params as P; "
             "assert jax.local_device_count() == 1 and parallel.sharded(P.Static()) is core.compiled(P.Static()); "
             "from afcjax.sweep import main; sys.exit(main(sys.argv[1:]))")
     r = subprocess.run([sys.executable, "-c", code, str(f), "--out", str(tmp_path / "out"), "--quiet"],
@@ -371,7 +373,7 @@ def test_dry_run_describes_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "out"
     assert sweep.main([str(f), "--out", str(out), "--dry-run"]) == 0
     text = capsys.readouterr().out
-    from afcjax import parallel
+    from afcjax.simulation import parallel
 
     size = parallel.round_up(4, parallel.n_devices())
     assert f"9 scenarios x 2 controller(s) = 18 rows, {2 * -(-9 // size)} chunk(s) of {size}" in text
@@ -384,7 +386,8 @@ def test_dry_run_describes_and_writes_nothing(tmp_path, capsys):
 def test_dry_run_calibrates_a_large_sweep(tmp_path, capsys):
     """A sweep of more than dryrun.SMALL calibration batches: one compile and an evenly spread batch per
     controller, and an estimate; nothing written."""
-    from afcjax import dryrun, parallel
+    from afcjax.runs import dryrun
+    from afcjax.simulation import parallel
 
     n = dryrun.SMALL * dryrun.LANES_PER_DEVICE * parallel.n_devices() + 1
     f = write(tmp_path, f"name: big\nmodel: {{t_end: 0.2}}\ncontrollers: [pd]\naxes:\n"
@@ -447,7 +450,7 @@ def test_heatmap_scale_options_and_capacity_line(tiny_run):
     capacity line sits where the steady force F* of docs/MODEL.md 8.4 equals F_max."""
     import dataclasses
 
-    from afcjax import plots
+    from afcjax.reports import plots
 
     spec, df, _ = tiny_run
     spec = dataclasses.replace(spec, plot={**spec.plot, "scale": "panel", "clip": 90.0, "capacity": True},
@@ -462,7 +465,7 @@ def test_heatmap_scale_options_and_capacity_line(tiny_run):
     line = [c for c in panels[0].collections if isinstance(c, ContourSet) and list(c.levels) == [0.0]]
     assert len(line) == 1  # the capacity line; the threshold's level is 0.005
     mp, fc = np.concatenate([p.vertices for p in line[0].get_paths()]).T
-    v = afcjax.params.Vehicle()
+    v = afcjax.physics.params.Vehicle()
     f_star = (fc + mp * v.g) * (1 + v.ks / v.kt) + v.ks * 0.04
     np.testing.assert_allclose(f_star, 6000.0, rtol=1e-12)
     np.testing.assert_allclose(fc, plots.capacity_force(spec.base, mp), rtol=0, atol=1e-9)
@@ -499,7 +502,8 @@ def test_a_chunk_in_segments_takes_the_steps_of_one_program(tmp_path):
     it; the steps are those of the single program (parallel.sharded) and the metrics agree to a few
     ulps (XLA contracts the metrics' arithmetic differently in the separate finishing program:
     2.7e-16 relative measured on the payload sweep)."""
-    from afcjax import chunks, parallel
+    from afcjax.runs import chunks
+    from afcjax.simulation import parallel
 
     spec = sweepfile.load(write(tmp_path, SMALL))
     for ctrl in spec.controllers:
@@ -518,7 +522,7 @@ def test_a_chunk_in_segments_takes_the_steps_of_one_program(tmp_path):
 def test_the_bar_moves_within_a_chunk(tmp_path, monkeypatch, capsys):
     """Short segments: each chunk reports a rising share of its run before it is written, and the bar
     still ends on exactly the sweep's scenario count (nothing credited twice)."""
-    from afcjax import chunks
+    from afcjax.runs import chunks
 
     monkeypatch.setattr(chunks, "SEGMENT_S", 1e-4)  # budgets shrink to their floor of 8 iterations
     spec = sweepfile.load(write(tmp_path, SMALL))

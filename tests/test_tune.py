@@ -5,8 +5,11 @@ import jax
 import numpy as np
 import pytest
 
-from afcjax import core, io, params as P, tune, tunefile
-from afcjax.objective import make_objective, value_and_grad
+from afcjax.simulation import core
+from afcjax.files import io, tunefile
+from afcjax.physics import params as P
+from afcjax import tune
+from afcjax.analysis.objective import make_objective, value_and_grad
 
 SMOOTH = {"e_rms": 10.0, "accel_rms": 0.1, "fa_rms": 1e-4}  # quadrature metrics: smooth in the gains
 
@@ -50,7 +53,7 @@ optimizer: {name: adam, learning_rate: 0.2, steps: 4, tol: 0}
 
 
 def test_short_run_lowers_objective_and_respects_bounds(tmp_path):
-    from afcjax import core as C
+    from afcjax.simulation import core as C
 
     f = tmp_path / "t.yaml"
     f.write_text(TUNE)

@@ -3,7 +3,7 @@ and working space on this car and road (docs/MODEL.md 9.2, Hrovat 1997).
 
 Plant: the quarter car with an ideal force u between body and wheel (it absorbs the passive spring
 and damper), states x = (z_s - z_u, z_s', z_u - z_r, z_u', r1, r2) on the `rational` road of
-afcjax.spectral, z_s'' = u / m_s. Cost
+afcjax.analysis.spectral, z_s'' = u / m_s. Cost
     J = E[z_s''^2] + rho_t E[(k_t (z_u - z_r) / F_st)^2] + rho_d E[(z_s - z_u)^2].
 The LQ state feedback (full state, road included, no preview) is the best causal controller for
 this road, so no afcjax loop lies below it on the `rational` road. Comfort in a_w adds the 8 Wk
@@ -27,7 +27,9 @@ import jax.numpy as jnp
 import numpy as np
 import pandas as pd
 
-from .. import core, lqi, lyapunov, params as P, spectral
+from ..simulation import core
+from ..physics import lqi, params as P
+from ..analysis import lyapunov, spectral
 
 EPS = 1e-3  # weight of E[z_s''^2] in the a_w problem: a_w* within about 0.5% of its eps -> 0 limit
 STATES = ("travel", "zs_dot", "tyre_deflection", "zu_dot", "road_1", "road_2")

@@ -1,7 +1,7 @@
-"""`python -m afcjax.envelope`: the envelope figure and its CSV (afcjax.envelope_report).
+"""`python -m afcjax.envelope`: the envelope figure and its CSV (afcjax.reports.envelope_report).
 The computation lives in the package and the report imports it, never the other way round."""
 import sys
 
-from afcjax import envelope_report
+from afcjax.reports import envelope_report
 
 sys.exit(envelope_report.main())

@@ -21,11 +21,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .. import core, model, params as P
+from ..simulation import core
+from ..physics import model, params as P
 
 INPUTS = ("zr", "fd")  # road height (m), external force on the body (N, downward)
 OUTPUTS = ("zs", "accel", "travel", "tyre_force", "fa")  # m, m/s^2, m (z_s - z_u), N (k_t (z_u - z_r)), N
-from ..metrics import LINEAR_METRICS  # noqa: E402  (max_real_pole, min_damping, wheel_hop_damping, spectral_radius, growth_rate)
+from ..simulation.metrics import LINEAR_METRICS  # noqa: E402  (max_real_pole, min_damping, wheel_hop_damping, spectral_radius, growth_rate)
 HELD = ("hold", "pending")  # rows that change only at sample instants
 GROUPS = {"zs": "body", "vs": "body", "zu": "wheel hop", "vu": "wheel hop", "q": "filter", "fa": "actuator lag",
           "integ": "integrator", "hold": "held force", "pending": "held force"}
@@ -88,7 +89,7 @@ def lane_jacobians(static: P.Static, solve=jnp.linalg.solve):
     """one(q) -> (A, B, C, D, x, cmd, res, J_U) for one lane of Prepared params q: the operating
     point by Newton's method, and jax.jacfwd of the vector field there. Pure JAX; `solve` is the
     Newton step's linear solver (lqi.solve_small where no LAPACK call may appear: the differentiable
-    spectral path of afcjax.spectral)."""
+    spectral path of afcjax.analysis.spectral)."""
     lay, names = _rows(static)
     idx = np.array([lay.row(n) for n in names])
     cont = np.array([n not in HELD for n in names])

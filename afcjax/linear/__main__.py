@@ -1,7 +1,7 @@
-"""`python -m afcjax.linear [FILE | --controller ...]`: the linear report (afcjax.linear_report).
+"""`python -m afcjax.linear [FILE | --controller ...]`: the linear report (afcjax.reports.linear_report).
 The analysis lives in the package and the report imports it, never the other way round."""
 import sys
 
-from afcjax import linear_report
+from afcjax.reports import linear_report
 
 sys.exit(linear_report.main())
