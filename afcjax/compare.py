@@ -69,7 +69,7 @@ def redraw(out: Path) -> list[Path]:
 
 
 def label(spec) -> str:
-    if spec.controller != "afc":
+    if not spec.afc:
         return spec.controller
     return "afc" + ("" if spec.outer == "pd" else f"+{spec.outer}") + ("" if spec.loop == "filtered" else f" ({spec.loop})")
 

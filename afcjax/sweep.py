@@ -23,7 +23,7 @@ from .files import io, sweepfile
 from .simulation import parallel
 from .runs.chunks import run_local
 from .runs.outputs import (MAPS, RUN, TRAJECTORY_FIGURE, assemble, draw_maps, load_results, redraw, save_trajectories,
-                      units, versions)
+                           units, versions)
 from .runs.resume import Refused, all_jobs, chunk_path, chunk_size_for, is_job, job_scenarios, n_jobs, prepare_out
 from .files.sweepfile import static_for
 

@@ -1,5 +1,5 @@
 """`python -m afcjax.tune FILE`: gradient-based gain tuning over a scenario batch (optax); a file
-with a `front:` section runs a trade-off front instead (afcjax.analysis.front, front_report).
+with a `front:` section runs a trade-off front instead (afcjax.analysis.front, afcjax.reports.front_report).
 
 Gains are optimised in log space (so they stay positive) and projected onto their
 bounds after every step. Gradients are forward mode through the adaptive integrator.

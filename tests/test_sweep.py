@@ -369,10 +369,12 @@ def test_unused_swept_parameter_is_warned_and_its_rows_repeat(tmp_path, capsys):
 
 
 def test_dry_run_describes_and_writes_nothing(tmp_path, capsys):
-    f = write(tmp_path, SMALL.replace("controllers: [pd, afc]", "controllers: [pd, {controller: afc, loop: sampled}]"))
+    f = write(tmp_path, SMALL.replace("controllers: [pd, afc]",
+                                      "controllers: [pd, {controller: afc, loop: sampled, outer: pid}]"))
     out = tmp_path / "out"
     assert sweep.main([str(f), "--out", str(out), "--dry-run"]) == 0
     text = capsys.readouterr().out
+    assert "controller pd: pd\n" in text and ": afc, loop sampled, mass ilc, outer pid\n" in text  # the outer law too
     from afcjax.simulation import parallel
 
     size = parallel.round_up(4, parallel.n_devices())

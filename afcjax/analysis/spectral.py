@@ -46,7 +46,7 @@ wheel_load = model.wheel_load  # F_st, the normaliser of every tyre load (docs/M
 
 @functools.lru_cache(maxsize=1)
 def wk_state_space():
-    """(A, B, C, D) of ride.py's Wk cascade (8 states), by differentiating its own equations."""
+    """(A, B, C, D) of afcjax/physics/ride.py's Wk cascade (8 states), by differentiating its own equations."""
     x0, u0 = np.zeros(ride.N_STATES), 0.0
     dx = lambda x, u: jnp.stack(ride.derivatives(list(x), u)[0])
     y = lambda x, u: ride.derivatives(list(x), u)[1]

@@ -15,7 +15,7 @@ method on the envelope theorem's gradient (dJ*/drho = the optimum's mean squares
 rho_t = 0, which is optimal if the tyre constraint is slack there.
 
 All of it is plain jnp (lqi.care, lyapunov.solve), batched over points and differentiable.
-`python -m afcjax.envelope` writes the envelope figure and its CSV (envelope_report.py).
+`python -m afcjax.envelope` writes the envelope figure and its CSV (afcjax/reports/envelope_report.py).
 """
 from __future__ import annotations
 

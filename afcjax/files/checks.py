@@ -109,8 +109,7 @@ def unused(space: Space, cases, also_read=()) -> list[str]:
     out = []
     for case in cases:
         st = case.static
-        config = f"{st.controller}" + (f", loop {st.loop}, mass {st.mass}" if st.controller == "afc" else "")
-        config += f", outer {st.outer}" if st.controller == "afc" and st.outer != "pd" else ""
+        config = st.describe()
         for a in space.names:
             if a not in also_read and not P.uses(st, a):
                 out.append(f"{a} is swept but controller {case.label!r} ({config}, road {st.road}) does not "

@@ -1,5 +1,5 @@
 """The parameter reference (docs/PARAMETERS.md, `python -m afcjax.sweep --list-params`), generated
-from the declarations in params.py: every key, its unit, default, allowed values and who reads it."""
+from the declarations in afcjax/physics/params.py: every key, its unit, default, allowed values and who reads it."""
 from __future__ import annotations
 
 from ..physics import params as P

@@ -40,7 +40,7 @@ MAX_STEPS = 100_000_000
 
 
 @dataclass(frozen=True)
-class Controller:
+class Controller(P.Configuration):
     label: str
     controller: str
     loop: str = "filtered"
@@ -461,7 +461,7 @@ def load(path, *, force=False, kind="sweep") -> SweepSpec:
             raise doc.error(broken.key, broken.message)
     spectral = set(mets) & set(M.SPECTRAL_METRICS + M.ENVELOPE_METRICS)
     if spec.plot["capacity"] and any(not np.all(np.isfinite(possible_values(spec, c, "actuator.f_max")))
-                                     for c in controllers if c.controller != "passive"):
+                                     for c in controllers if c.law is not None):
         raise doc.error("plot.capacity", "draws F* = F_max, but actuator.f_max is not set (inf: no saturation) for "
                         "every controller; set it in base: or sweep it")
     ref = spec.plot["ratio_to"]

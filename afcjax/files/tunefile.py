@@ -23,7 +23,7 @@ BATCH_KEYS = ("axes", "samples")
 
 
 @dataclass
-class TuneSpec:
+class TuneSpec(P.Configuration):
     name: str
     file: str
     hash: str

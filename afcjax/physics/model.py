@@ -64,9 +64,9 @@ _AFC_LOOP_STATES = {"filtered": ("q",), "ideal": (), "sampled": ("hold",)}
 def dynamic_names(static: Static) -> tuple:
     """The configuration's dynamic state rows. Unresolved automatic flags (None) compile in."""
     names = ["zs", "vs", "zu", "vu"]
-    if static.controller == "afc":
+    if static.afc:
         names += _AFC_LOOP_STATES[static.loop]
-        names += ["pending"] if static.loop == "sampled" and static.branches.has("delay") else []
+        names += ["pending"] if static.sampled and static.branches.has("delay") else []
         names.append("mhat")
     if static.law is not None:
         names += ["fa"] if static.branches.has("lag") else []
@@ -266,7 +266,7 @@ def outer(static: Static, p: Params, st: dict, noise):
 
 def command(static: Static, p: Params, st: dict, noise):
     """The force command of every controller but the `ideal` AFC loop (which needs S)."""
-    if static.controller != "afc":
+    if not static.afc:
         return outer(static, p, st, noise)
     if static.loop == "filtered":
         return outer(static, p, st, noise) + st["q"]
@@ -276,7 +276,7 @@ def command(static: Static, p: Params, st: dict, noise):
 def actuator(static: Static, p: Params, fd, st: dict, noise):
     """(F_a measured, saturated command into the lag, unsaturated command, body force sum S)."""
     S = body_forces(static, p, fd, st)
-    if static.controller == "afc" and static.loop == "ideal":  # solve the algebraic loop: M^ zs'' = F_outer
+    if static.afc and static.loop == "ideal":  # solve the algebraic loop: M^ zs'' = F_outer
         fa = (sprung_mass(p) / st["mhat"]) * outer(static, p, st, noise) - S
         return fa, jnp.zeros_like(S), fa, S
     u = command(static, p, st, noise)
@@ -384,7 +384,7 @@ def _outputs(static: Static, t, y, dy, p: Params) -> dict:
     lay = layout(static)
     st = with_mass(static, p, t, lay.view(y))
     a_s = dy[VS]
-    if static.controller == "afc" and static.loop == "ideal":
+    if static.afc and static.loop == "ideal":
         fa = actuator(static, p, external_force(p.disturbance, t), st, _noise(static, p, t))[0]
     else:  # the measured force, without the external-force terms that only `ideal` needs
         u = _saturate(static, p, command(static, p, st, _noise(static, p, t)))
@@ -420,7 +420,7 @@ def extreme_names(static: Static) -> tuple:
     metrics), which XLA CPU fuses into one kernel with their arithmetic."""
     names = ("zs", "zs_neg", "accel_abs", "fa_abs", "e_abs_after_2s", "travel_abs")
     names += ("ride_travel_abs",) if ride_on(static) else ()
-    return names + (("mhat", "mhat_neg") if static.controller == "afc" else ())
+    return names + (("mhat", "mhat_neg") if static.afc else ())
 
 
 def extremes(static: Static):

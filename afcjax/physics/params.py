@@ -261,8 +261,35 @@ class Branches:
         return getattr(self, name) is not False
 
 
+class Configuration:
+    """A controller's words (`controller`, `loop`, `mass`, `outer`) decoded in one place: the outer
+    law, whether AFC wraps it, whether its loop is sampled. `Static`, a sweep file's controller and
+    a tune file's spec read them here; `controller` stays the label files and CSVs use."""
+
+    @property
+    def law(self) -> str | None:
+        """The outer control law: the controller's own, AFC's `outer`, or None (passive)."""
+        return self.outer if self.controller == "afc" else None if self.controller == "passive" else self.controller
+
+    @property
+    def afc(self) -> bool:
+        """AFC wraps the outer law."""
+        return self.controller == "afc"
+
+    @property
+    def sampled(self) -> bool:
+        """AFC's sampled-data loop (zero-order hold at afc.Ts)."""
+        return self.afc and self.loop == "sampled"
+
+    def describe(self) -> str:
+        """'pd', or 'afc, loop filtered, mass ilc' with ', outer hook' where the outer law is not PD."""
+        if not self.afc:
+            return self.controller
+        return f"afc, loop {self.loop}, mass {self.mass}" + (f", outer {self.outer}" if self.outer != "pd" else "")
+
+
 @dataclass(frozen=True)
-class Static:
+class Static(Configuration):
     """What is fixed per compiled program (MODEL.md section 6): the user's choices, and in
     `branches` what the batch decided."""
 
@@ -286,21 +313,6 @@ class Static:
     def with_branches(self, **flags) -> "Static":
         """This configuration with some branches decided."""
         return dataclasses.replace(self, branches=dataclasses.replace(self.branches, **flags))
-
-    @property
-    def law(self) -> str | None:
-        """The outer control law: the controller's own, AFC's `outer`, or None (passive)."""
-        return self.outer if self.controller == "afc" else None if self.controller == "passive" else self.controller
-
-    @property
-    def afc(self) -> bool:
-        """AFC wraps the outer law."""
-        return self.controller == "afc"
-
-    @property
-    def sampled(self) -> bool:
-        """AFC's sampled-data loop (zero-order hold at afc.Ts)."""
-        return self.controller == "afc" and self.loop == "sampled"
 
     @property
     def n_grid(self) -> int:

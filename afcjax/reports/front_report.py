@@ -197,6 +197,6 @@ def draw(spec, points: pd.DataFrame, out: Path):
     from . import plots, stamp
 
     fig = plots.front_figure(points, spec.front["settings"], f"{spec.name}: {spec.controller}"
-                             + (f" ({spec.mass} M^, outer {spec.outer})" if spec.controller == "afc" else ""))
+                             + (f" ({spec.mass} M^, outer {spec.outer})" if spec.afc else ""))
     stamp.save_png(fig, out / "front.png", plots.front_figure, f"python -m afcjax.tune {spec.file}")
     plots.plt.close(fig)

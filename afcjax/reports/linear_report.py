@@ -1,5 +1,5 @@
-"""`python -m afcjax.linear` (also `afcjax linear`, `python -m afcjax.reports.linear_report`): modes, frequency responses and the
-figures of the linear analysis (docs/MODEL.md 8.5), for the shipped controllers at the paper's
+"""`python -m afcjax.linear` (also `afcjax linear`, `python -m afcjax.reports.linear_report`): modes,
+frequency responses and the figures of the linear analysis (docs/MODEL.md 8.5), for the shipped controllers at the paper's
 nominal point, and the sampled loop's stability band over the simulated `afc_mass` map.
 
 Writes to results/linear/: modes.csv, frf.csv, vehicles.csv, z_plane.csv, root_locus.csv, aw_psd.csv,

@@ -150,7 +150,7 @@ def stability_margin(ctrl, base: dict, x: str, y: str, xs, ys):
     X, Y = np.meshgrid(np.asarray(xs, float), np.asarray(ys, float))
     over = {**base, x: X.ravel(), y: Y.ravel()}
     _, m = linear.analyse(ctrl.controller, loop=ctrl.loop, mass="fixed", outer=ctrl.outer, overrides=over)
-    rate = m["growth_rate"] if ctrl.controller == "afc" and ctrl.loop == "sampled" else m["max_real_pole"]
+    rate = m["growth_rate"] if ctrl.sampled else m["max_real_pole"]
     return np.asarray(rate, float).reshape(X.shape)
 
 

@@ -5,8 +5,9 @@ older code, or from other data than what is committed beside it, is found by a t
 
 The drawing hash covers the drawing function's source, the sources of the afcjax functions it calls
 (transitively) and the module-level constants they read (styles, scales, metric declarations), plus
-STYLE_VERSION. It does not cover where the function lives, so moving a module does not stale a
-figure; changing how it is drawn does.
+STYLE_VERSION. The stamp names the drawer by its module path, and the hashed sources include their
+import lines, so moving a module stales its figures as changing how they are drawn does: stamp
+them again with `python -m afcjax.figures`.
 """
 from __future__ import annotations
 
@@ -30,7 +31,7 @@ def _names(code: types.CodeType):
 
 
 def _local_imports(fn) -> dict:
-    """{name: object} of what fn imports from afcjax inside its body (`from .metrics import declared`)."""
+    """{name: object} of what fn imports from afcjax inside its body (`from ..simulation.metrics import declared`)."""
     out, consts, module = {}, [], None
     for ins in dis.get_instructions(fn):
         if ins.opname == "LOAD_CONST":

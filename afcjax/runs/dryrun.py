@@ -26,8 +26,7 @@ def describe(spec, size) -> list[str]:
     lines = [f"{spec.file}: sweep {spec.name!r}: {n:,} scenarios x {nc} controller(s) = {n * nc:,} rows, "
              f"{chunks * nc:,} chunk(s) of {size} on {parallel.n_devices()} device(s)"]
     for c in spec.controllers:
-        extra = f", loop {c.loop}, mass {c.mass}" if c.controller == "afc" else ""
-        lines.append(f"  controller {c.label}: {c.controller}{extra}" + (f"; base {c.base}" if c.base else ""))
+        lines.append(f"  controller {c.label}: {c.describe()}" + (f"; base {c.base}" if c.base else ""))
     if spec.samples:
         s = spec.samples
         lines.append(f"  varying ({s['method']} draws, seed {s['seed']}):")

@@ -28,7 +28,7 @@ def save_trajectories(spec, picks, out):
                           dtype=spec.model["dtype"], ride=spec.model["ride"], road_lines=spec.model["road_lines"])
         for row, i in enumerate(idx):
             traj = {k: v[row] for k, v in r.traj.items()}
-            if ctrl.controller != "afc" and "mhat" in traj:  # no estimate outside AFC: not its unused parameter
+            if not ctrl.afc and "mhat" in traj:  # no estimate outside AFC: not its unused parameter
                 traj["mhat"] = np.full_like(traj["mhat"], np.nan)
             frames.append(pd.DataFrame({"scenario": i, "controller": ctrl.label, "t": r.t, **traj}))
     if not frames:

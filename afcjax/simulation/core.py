@@ -11,8 +11,7 @@ import numpy as np
 import pandas as pd
 
 from . import dopri, metrics
-from ..physics import model, params as P
-from ..physics import roads
+from ..physics import model, params as P, roads
 from ..physics.roads import breakpoints
 
 
@@ -172,7 +171,7 @@ def resolve_auto(static: P.Static, value, drawn=()) -> P.Static:
     if static.law is None:
         static = static.with_branches(lag=False, saturation=False, slew=False, sensors=False)
     if static.points_per_step == 0:
-        static = dataclasses.replace(static, points_per_step=5 if static.controller == "afc" else 11)
+        static = dataclasses.replace(static, points_per_step=5 if static.afc else 11)
     if static.max_steps == 0:
         ts_min = float(np.min(np.asarray(value("afc.Ts"))))
         speed = float(np.max(np.asarray(value("disturbance.road.speed"))))

@@ -9,8 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import dopri
-from ..physics import integrals
-from ..physics import model
+from ..physics import integrals, model
 from ..physics.model import ZS, extreme_names
 
 class Window(NamedTuple):
