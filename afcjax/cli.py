@@ -46,6 +46,15 @@ class Paragraphs(argparse.HelpFormatter):
         return "\n\n".join(super(Paragraphs, self)._fill_text(part, width, indent) for part in text.split("\n\n"))
 
 
+def summary(doc: str) -> str:
+    """A command's description from its module docstring: the first paragraph, without the leading
+    "`python -m afcjax.NAME`: " and starting with a capital."""
+    first = doc.split("\n\n")[0].strip()
+    if first.startswith("`") and "`: " in first:
+        first = first.split("`: ", 1)[1]
+    return first[:1].upper() + first[1:]
+
+
 def parser(prog: str, description: str, epilog: str | None = None, quiet: str = "no progress output",
            **kw) -> argparse.ArgumentParser:
     """The parser of one command, with the options every command shares: -V/--version, and -q/--quiet
@@ -89,8 +98,30 @@ def parse(ap: argparse.ArgumentParser, argv=None) -> argparse.Namespace:
     return args
 
 
+def quietly(main, *args) -> int:
+    """main(*args)'s exit code; a reader that closes the pipe early (`afcjax figures --list | head`)
+    ends the command without a traceback, with the shell's code for SIGPIPE (141)."""
+    try:
+        code = main(*args) or 0
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # Python flushes stdout again at exit
+        return 141
+
+
+def run(main):
+    """`python -m afcjax.NAME`: sys.exit with main()'s code (see quietly)."""
+    sys.exit(quietly(main))
+
+
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
+    return quietly(_dispatch, sys.argv[1:] if argv is None else argv)
+
+
+def _dispatch(argv) -> int:
     if argv and argv[0] in ("-h", "--help"):
         print(usage())
         return 0
@@ -110,4 +141,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run(main)

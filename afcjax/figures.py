@@ -95,9 +95,16 @@ def main(argv=None) -> int:
     ap.add_argument("--list", action="store_true", help="print each command and its figures, draw nothing")
     a = cli.parse(ap, argv)
     todo = plan(committed_pngs(a.root))
+    if not todo:
+        print(f"error: no figures under {a.root}/: run this in the checkout, or pass --root", file=sys.stderr)
+        return 2
     unstamped = todo.pop(None, [])
     if a.only:
-        todo = {c: p for c, p in todo.items() if a.only in c}
+        every, todo = sorted(todo), {c: p for c, p in todo.items() if a.only in c}
+        if not todo:
+            print(f"error: --only {a.only!r} matches no command; the commands are:\n  " + "\n  ".join(every),
+                  file=sys.stderr)
+            return 2
     if a.list:
         for command, pngs in todo.items():
             print(f"{command}: {len(pngs)} figure(s) in {_out(pngs)}/")
@@ -127,4 +134,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli.run(main)

@@ -1,7 +1,6 @@
 """`python -m afcjax.paper`: the paper's PD vs AFC comparison, figures 10-14."""
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
 
@@ -93,7 +92,7 @@ def draw_wheel(table: pd.DataFrame, out: Path):
 
 
 def main(argv=None):
-    ap = cli.parser(prog="afcjax paper", description=__doc__.split(":", 1)[1].strip(),
+    ap = cli.parser(prog="afcjax paper", description=cli.summary(__doc__),
                     quiet="print only the output folder, not the summary table")
     ap.add_argument("--out", type=Path, default=Path("results/paper"), help="output folder (default results/paper)")
     ap.add_argument("--redraw", action="store_true", help="draw the figures again from trajectories.csv and "
@@ -113,4 +112,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli.run(main)

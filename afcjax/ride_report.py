@@ -12,7 +12,6 @@ trace.parquet, response_psd.csv); --redraw draws them again from those, simulati
 """
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
 from types import SimpleNamespace
@@ -277,4 +276,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli.run(main)

@@ -62,17 +62,17 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         print(f"{out}: {resumed} of {total} chunk(s) were computed by an earlier run of this file; "
               + ("nothing to compute" if resumed == total else f"computing the other {total - resumed}")
               + " (--overwrite recomputes them all)", flush=True)
-    # The bar counts scenarios (a sweep of few chunks still says how far it is), and a ticker
-    # redraws it every second so that its clock runs while a chunk computes.
+    # The bar counts rows, a scenario under one controller (a sweep of few chunks still says how far
+    # it is), and a ticker redraws it every second so that its clock runs while a chunk computes.
     done_before = sum(job_scenarios(name, spec, size) for name in have)
-    bar = tqdm(total=n * len(spec.controllers), initial=done_before, unit="scenario", disable=quiet,
+    bar = tqdm(total=n * len(spec.controllers), initial=done_before, unit="row", disable=quiet,
                desc=spec.name, dynamic_ncols=True)
     ticking = _tick(bar)
-    count = {"chunks": 0, "scenarios": 0}
+    count = {"chunks": 0, "rows": 0}
     t_run = time.perf_counter()
     clock = {"rate_from": t_run}  # the bar's rate and ETA leave compile time out
 
-    credited = {}  # scenarios of a running chunk already on the bar, by its share of simulated time
+    credited = {}  # rows of a running chunk already on the bar, by its share of simulated time
 
     def progress(job, share):
         ci, lo, hi = job
@@ -84,7 +84,7 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
         ci, lo, hi = job
         io.atomic_write(chunk_path(out, ci, lo), lambda p: df.to_parquet(p, index=False))
         count["chunks"] += 1
-        count["scenarios"] += hi - lo
+        count["rows"] += hi - lo
         bar.update(hi - lo - credited.pop(job, 0))
         bar.set_postfix_str(f"{resumed + count['chunks']} of {total} chunks")
         if after_chunk is not None:
@@ -129,7 +129,7 @@ def run(spec, out: Path, *, overwrite=False, quiet=False, chunk_size=None, dask_
     if count["chunks"] or not (out / RUN).exists():
         io.atomic_json(out / RUN, dict(
             versions=versions(), start_time=t_start.isoformat(), wall_time_s=wall,
-            scenarios_per_s=(count["scenarios"] / run_s) if count["scenarios"] else None,
+            rows_per_s=(count["rows"] / run_s) if count["rows"] else None,
             chunk_size=size, device_count=ndev, compile_s=compile_s,
             backend=("dask " + (scheduler or f"LocalCluster({dask_workers})")) if (dask_workers or scheduler) else "local",
             resumed_chunks=resumed, computed_chunks=count["chunks"]))
@@ -219,7 +219,7 @@ def main(argv=None, hooks=None):
         print(schema.text(args.schema), end="")
         return 0
     if args.file is None:
-        ap.error("a sweep file is required (or --list-params, --schema)")
+        ap.error("a sweep file is required (or --list-params, --list-metrics, --schema)")
     try:
         if args.chunk_size is not None and args.chunk_size < 1:
             raise io.FileError(args.file, "--chunk-size", None, f"must be >= 1; got {args.chunk_size}")
@@ -264,4 +264,4 @@ def main(argv=None, hooks=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli.run(main)

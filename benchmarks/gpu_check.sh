@@ -12,7 +12,7 @@ out=${1:-results/gpu}
 mkdir -p "$out"
 python -c "import jax; d = jax.devices()[0]; print(d.platform, d.device_kind)" | tee "$out/device.txt"
 AFCJAX_CACHE_DIR=off python -m afcjax.sweep sweeps/payload.yaml --out "$out/payload" --quiet --overwrite
-python -c "import json; m = {**json.load(open('$out/payload/meta.json')), **json.load(open('$out/payload/run.json'))}; print('payload sweep:', m['rows'], 'rows in', round(m['wall_time_s'], 1), 's,', round(m['scenarios_per_s']), 'scen/s')" | tee -a "$out/device.txt"
+python -c "import json; m = {**json.load(open('$out/payload/meta.json')), **json.load(open('$out/payload/run.json'))}; print('payload sweep:', m['rows'], 'rows in', round(m['wall_time_s'], 1), 's,', round(m['rows_per_s']), 'rows/s')" | tee -a "$out/device.txt"
 for n in 10000 100000 1000000; do
   python benchmarks/throughput.py --n "$n" --n-acc 2 --solvers afcjax,diffrax 2>&1 | tail -4 | tee "$out/throughput_$n.txt"
 done

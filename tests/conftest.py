@@ -27,6 +27,15 @@ def pytest_collection_modifyitems(items):
             item.add_marker(pytest.mark.xdist_group(name))
 
 
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """A test that draws leaves no figure open for the next test on its worker (matplotlib warns
+    past 20 open figures); the commands close their own."""
+    yield
+    if "matplotlib.pyplot" in sys.modules:
+        sys.modules["matplotlib.pyplot"].close("all")
+
+
 @pytest.fixture(scope="session")
 def paper_runs():
     """Passive, PD and AFC on the paper's scenario (tight tolerance, 1 ms trajectory), shared."""

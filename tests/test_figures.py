@@ -351,8 +351,9 @@ def test_stability_edge_is_where_the_one_period_map_leaves_the_unit_circle():
     """plot.stability's field (plots.stability_margin) on a sampled-AFC grid has the sign of
     ln(spectral radius) of lin.M (numpy's eigenvalues), and the map draws its 0 contour."""
     from afcjax import linear
+    from afcjax.files.sweepfile import Controller
 
-    ctrl = SimpleNamespace(controller="afc", loop="sampled", outer="pd", label="afc")
+    ctrl = Controller(label="afc", controller="afc", loop="sampled", outer="pd")
     xs, ys = np.array([1.0, 1.7, 2.0]), np.array([0.0005, 0.005])
     rate = plots.stability_margin(ctrl, {}, "afc.mass0_ratio", "afc.Ts", xs, ys)
     X, Y = np.meshgrid(xs, ys)

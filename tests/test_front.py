@@ -100,7 +100,8 @@ def test_front_point_beats_a_brute_force_grid(pd_front):
     F, L, ok = fr.metrics(U)
     assert ok.mean() > 0.9  # the stiffest corner's loops fail the stability check; they cost FAILED_COST
     for i in range(1, len(W) - 1):
-        grid = np.where(ok, _cheb(F, W[i], ideal, nadir, L, SETTINGS), np.inf)
+        with np.errstate(invalid="ignore"):  # a failed loop's metrics are not numbers: masked out by ok
+            grid = np.where(ok, _cheb(F, W[i], ideal, nadir, L, SETTINGS), np.inf)
         mine = _cheb(f["F"][i], W[i], ideal, nadir, f["L"][i], SETTINGS)
         assert mine == pytest.approx(f["J"][i], rel=1e-9)  # the numpy objective is the solver's
         assert mine <= grid.min() + 1e-9 * abs(grid.min()), (i, mine, grid.min())
@@ -149,6 +150,9 @@ def test_an_anchor_a_front_point_beats_is_solved_again_from_it(pd_front):
     assert np.abs(bad["F"] / f["F"] - 1).max() > 1e-3  # the wrong ideal point puts the points elsewhere
     a2, f2, ideal2, nadir2 = fr.settle(stuck, bad, W, bad_ideal, bad_nadir, F0)
     assert a2["J"][0] == pytest.approx(a["J"][0], rel=1e-9)
+    best_aw = np.where(bad["ok"], bad["F"][:, 0] / F0[0] + Fr.penalty(bad["L"], fr.settings), np.inf)
+    assert a2["seed"][0] == np.argmin(best_aw) and a2["solves"][0] >= 2  # started from that point
+    assert a2["seed"][1] == -1 and a2["solves"][1] == 1  # the road-holding anchor was not beaten
     np.testing.assert_allclose(ideal2, ideal, rtol=1e-9)
     np.testing.assert_allclose(nadir2, nadir, rtol=1e-8)
     # the same points as the front solved under the right ideal point (measured 8.2e-10); J is a
@@ -239,6 +243,8 @@ def test_front_file_end_to_end(tmp_path, capsys):
         assert (tmp_path / "out" / name).stat().st_size > 0
     f = pd.read_csv(tmp_path / "out" / "front.csv")
     assert list(f.kind) == ["anchor", "anchor", "front", "front", "front"]
+    assert (f.solves >= 1).all() and set(f.started_from.dropna()) <= set(f.point[f.kind == "front"])
+    assert (f.started_from.notna() <= (f.solves > 1)).all()  # a point started elsewhere was solved again
     assert (f.c_gnd.between(-1000, 1000)).all() and (f.c_gnd != 0).any()
     row = f.iloc[3]
     over = {**{k: v for k, v in (("disturbance.constant.on", 0.0), ("disturbance.harmonic.on", 0.0),

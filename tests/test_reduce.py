@@ -164,6 +164,17 @@ def test_scatter_sample_is_bounded_and_keeps_every_failure(tmp_path, monkeypatch
         assert drawn["vehicle.payload"].nunique() == 6  # every x value is drawn
 
 
+def test_a_metric_named_lowest_is_worst_at_its_minimum():
+    """A summary's worst follows the declared direction: a metric whose words say lowest or
+    smallest (z_s is upward, so zs_min is the deepest sag) is worst at its minimum, and one that
+    says largest or highest at its maximum."""
+    words = {k: m.words.split()[0] for k, m in M.DECLARED.items()}
+    low = {k for k, w in words.items() if w in ("lowest", "smallest")}
+    high = {k for k, w in words.items() if w in ("largest", "highest", "peak")}
+    assert {"zs_min", "mhat_min", "min_damping"} <= low and "zs_max" in high
+    assert low <= set(M.HIGHER_IS_BETTER) and not high & set(M.HIGHER_IS_BETTER)
+
+
 def test_summary_worst_and_picks_where_nothing_failed(small, tmp_path):
     """With every scenario ok the worst values are real numbers (max, or min where lower is worse),
     and the worst picks rank ok rows: the largest e_rms, the smallest mhat_min."""

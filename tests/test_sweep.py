@@ -496,7 +496,7 @@ def test_the_bar_says_when_it_is_compiling(tmp_path, capsys):
     sweep.run(spec, tmp_path / "o")
     err = capsys.readouterr().err
     assert "compiling pd ..." in err and "afc compiled in" in err
-    assert "18/18" in err and "6 of 6 chunks" in err  # the bar counts scenarios: 9 x 2 controllers
+    assert "18/18" in err and "6 of 6 chunks" in err  # the bar counts rows: 9 scenarios x 2 controllers
 
 
 def test_a_chunk_in_segments_takes_the_steps_of_one_program(tmp_path):

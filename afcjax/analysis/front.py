@@ -335,10 +335,12 @@ class Front:
         its J is lower; the ideal and nadir points then move, so the front is solved once more from
         its own points and exchanged. Repeated while an anchor improves, at most settings.exchanges
         times (0: never). Returns (anchors, front, ideal, nadir); `solves` (k,) in front and anchors
-        counts the solves behind each kept result (its `steps` and `converged` are the last one's)."""
+        counts the solves behind each kept result (its `steps` and `converged` are the last one's),
+        and an anchor's `seed` is the front point its kept solve started from (-1: its own start)."""
         s, m = self.settings, len(self.settings.objectives)
         a = {k: np.array(v) for k, v in a.items()}
         a.setdefault("solves", np.ones(m, int))
+        a.setdefault("seed", np.full(m, -1))
         for _ in range(s.exchanges):
             cost = front["F"] / F0 + np.asarray(penalty(front["L"], s))[..., None]  # (point, i)
             cost = np.where(front["ok"][:, None], cost, np.inf)
@@ -353,6 +355,7 @@ class Front:
             for key, v in again.items():
                 a[key][beaten[keep]] = v[keep]
             a["solves"][beaten[keep]] += 1
+            a["seed"][beaten[keep]] = j[beaten[keep]]
             ideal, nadir = ideal_and_nadir(a["F"])
             seed, solves = front["seed"], front["solves"]
             front = self.solve_front(front["u"], W, ideal, nadir)

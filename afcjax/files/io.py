@@ -205,7 +205,7 @@ def check_keys(doc: Doc, mapping, allowed, prefix):
 
 
 def type_name(x):
-    return {dict: "a mapping", list: "a list", str: "a string", bool: "true/false", type(None): "nothing"}.get(
+    return {dict: "a mapping", list: "a list", str: "a string", bool: "a boolean", type(None): "nothing"}.get(
         type(x), type(x).__name__)
 
 
@@ -214,7 +214,8 @@ def number(doc: Doc, key, x, *, integer=False, finite=True):
     whose own rules say where inf is allowed: params.check_value)."""
     ok = isinstance(x, int) if integer else isinstance(x, (int, float))
     if isinstance(x, bool) or not ok:
-        raise doc.error(key, f"must be {'an integer' if integer else 'a number'}; got {type_name(x)} {x!r}")
+        shown = str(x).lower() if isinstance(x, bool) else repr(x)  # as YAML wrote it
+        raise doc.error(key, f"must be {'an integer' if integer else 'a number'}; got {type_name(x)} {shown}")
     if finite and not math.isfinite(x):
         raise doc.error(key, f"must be a finite number; got {x}")
     return x

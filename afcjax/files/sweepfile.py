@@ -401,7 +401,8 @@ def header(path, top):
     name = d.get("name")
     if not isinstance(name, str) or not re.fullmatch(NAME_PATTERN, name):
         raise doc.error("name", "must be a non-empty string naming the results folder (results/<name>): letters, "
-                        f"digits and . _ + -, starting with a letter or digit; got {name!r}")
+                        "digits and . _ + -, starting with a letter or digit; "
+                        + ("it is missing" if "name" not in d else f"got {name!r}"))
     base = flatten(doc, d.get("base"), "", "base")
     for p_, (v, k) in base.items():
         _check_values(doc, k, p_, v)

@@ -1,7 +1,6 @@
 """`python -m afcjax.linear [FILE | --controller ...]`: the linear report (afcjax.reports.linear_report).
 The analysis lives in the package and the report imports it, never the other way round."""
-import sys
-
+from afcjax import cli
 from afcjax.reports import linear_report
 
-sys.exit(linear_report.main())
+cli.run(linear_report.main)

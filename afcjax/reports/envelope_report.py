@@ -9,7 +9,6 @@ eta_aw (in a_w) at their own tyre load and travel. AFC's M^ is fixed at M^_0 (th
 """
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
@@ -152,8 +151,7 @@ def redraw(out: Path) -> list[Path]:
 
 
 def main(argv=None) -> int:
-    ap = cli.parser(prog="afcjax envelope", description=__doc__.split("\n\n")[0],
-                    formatter_class=argparse.RawDescriptionHelpFormatter,
+    ap = cli.parser(prog="afcjax envelope", description=cli.summary(__doc__),
                     epilog="Writes envelope.png, envelope.csv (the slices) and points.csv (controllers) "
                            "under --out. docs/MODEL.md 9.2 defines every quantity.", quiet="no progress lines")
     ap.add_argument("--out", default="results/envelope", help="output folder (default: results/envelope)")
@@ -191,4 +189,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli.run(main)

@@ -69,8 +69,10 @@ def tune_front(spec, say=print) -> tuple[pd.DataFrame, dict]:
     for i, (n, bound) in enumerate(s.limits):
         rows[f"worst_{n}"] = L[:, i]
     rows["feasible"] = Fr.feasible(L, ok, s.limits)
-    for key in ("converged", "steps", "grad_norm"):
+    for key in ("converged", "steps", "grad_norm", "solves"):
         rows[key] = np.concatenate([a[key], f[key]])
+    seed = np.concatenate([a["seed"], f["seed"]])  # a front index: its point number follows the anchors
+    rows["started_from"] = pd.Series(seed + len(a["u"]), dtype="Int64").where(seed >= 0)  # empty: its own start
     rows["J"] = np.concatenate([a["J"], f["J"]])
     rows["on_bound"] = fr.on_bound(U)
     rows["nondominated"] = Fr.nondominated(F, rows.feasible.to_numpy())

@@ -10,7 +10,6 @@ without analysing anything).
 from __future__ import annotations
 
 import dataclasses
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -235,9 +234,10 @@ def main(argv=None):
     ap.add_argument("file", nargs="?", help="a sweep file: analyse its controllers at its base point")
     ap.add_argument("--controller", choices=P.CONTROLLERS, help="analyse this controller only (default: passive, "
                     "pd, pid, lqi, afc filtered and ideal)")
-    ap.add_argument("--loop", default="filtered", choices=P.LOOPS)
-    ap.add_argument("--mass", default="ilc", choices=P.MASS_LAWS)
-    ap.add_argument("--outer", default="pd", choices=P.OUTERS)
+    ap.add_argument("--loop", default="filtered", choices=P.LOOPS, help="AFC's loop (default filtered; AFC only)")
+    ap.add_argument("--mass", default="ilc", choices=P.MASS_LAWS,
+                    help="AFC's mass law (default ilc; the linear loop holds M^ fixed; AFC only)")
+    ap.add_argument("--outer", default="pd", choices=P.OUTERS, help="the outer law AFC wraps (default pd; AFC only)")
     ap.add_argument("--out", type=Path, default=Path("results/linear"), help="output folder (default results/linear)")
     ap.add_argument("--redraw", action="store_true", help="draw the figures again from the CSVs in the output folder, "
                     "without analysing anything")
@@ -344,4 +344,4 @@ def redraw(out: Path) -> list[Path]:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli.run(main)

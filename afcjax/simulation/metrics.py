@@ -77,7 +77,8 @@ def _load_rms(w):
 
 DECLARED = {
     # over the run [0, t_end] (docs/MODEL.md section 5)
-    "zs_min": Metric("m", "lowest body position z_s", "signed", formula=lambda w: -w.peak("zs_neg")),
+    "zs_min": Metric("m", "lowest body position z_s", "signed", worse="lower",  # z_s is upward: the deepest sag
+                     formula=lambda w: -w.peak("zs_neg")),
     "zs_max": Metric("m", "highest body position z_s", "signed", formula=lambda w: w.peak("zs")),
     "zs_final": Metric("m", "body position z_s at t_end", "signed", formula=lambda w: w.final("zs")),
     "e_rms": Metric("m", "RMS track error", formula=_rms("e2")),

@@ -16,7 +16,7 @@ wrong_type_chunk_size.yaml: {expect: ["chunk_size", "an integer", "'four'"]}
 wrong_type_axis_value.yaml: {expect: ["axes.vehicle.payload.values", "a number", "'heavy'"]}
 wrong_type_axes_list.yaml: {expect: ["axes", "mapping", "a list"]}
 wrong_type_name.yaml: {expect: ["name", "non-empty string"]}
-wrong_type_bool_value.yaml: {expect: ["base.vehicle.payload", "a number", "true/false"]}
+wrong_type_bool_value.yaml: {expect: ["base.vehicle.payload", "a number", "a boolean true"]}
 wrong_type_base_list.yaml: {expect: ["base", "mapping of parameters"]}
 negative_payload.yaml: {expect: ["axes.vehicle.payload", ">= 0", "got -5"]}
 zero_tyre_stiffness.yaml: {expect: ["base.vehicle.kt", "> 0", "got 0"]}
