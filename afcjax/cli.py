@@ -22,7 +22,8 @@ COMMANDS = {
 # Said once, in every command's --help and in the console script's usage.
 REFERENCE = ("Files: README.md 'Sweep files' and 'Tuning'; every parameter (unit, default, range, who reads it): "
              "docs/PARAMETERS.md (afcjax sweep --list-params); every result column: docs/METRICS.md.")
-EXIT_CODES = "Exit codes: 0 done, 1 a run failed, 2 bad input or usage, 130 interrupted (finished work kept)."
+EXIT_CODES = ("Exit codes: 0 done, 1 a run failed, 2 bad input or usage, 130 interrupted (finished work kept), "
+              "141 the reader of its output closed the pipe (| head).")
 
 
 def usage() -> str:
@@ -50,8 +51,8 @@ def summary(doc: str) -> str:
     """A command's description from its module docstring: the first paragraph, without the leading
     "`python -m afcjax.NAME`: " and starting with a capital."""
     first = doc.split("\n\n")[0].strip()
-    if first.startswith("`") and "`: " in first:
-        first = first.split("`: ", 1)[1]
+    if first.startswith("`") and ": " in first:  # "`python -m afcjax.X ...` (`afcjax x`): what it does"
+        first = first.split(": ", 1)[1]
     return first[:1].upper() + first[1:]
 
 
@@ -100,16 +101,31 @@ def parse(ap: argparse.ArgumentParser, argv=None) -> argparse.Namespace:
 
 def quietly(main, *args) -> int:
     """main(*args)'s exit code; a reader that closes the pipe early (`afcjax figures --list | head`)
-    ends the command without a traceback, with the shell's code for SIGPIPE (141)."""
+    ends the command without a traceback, with the shell's code for SIGPIPE (141). A broken pipe
+    anywhere else (a socket, a worker) is raised as any error is."""
     try:
         code = main(*args) or 0
         sys.stdout.flush()
         return code
     except BrokenPipeError:
+        if not _stdout_closed():
+            raise
         import os
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # Python flushes stdout again at exit
         return 141
+
+
+def _stdout_closed() -> bool:
+    """Has the reader of stdout gone (a pipe's write end polls POLLERR once its reader closes)?"""
+    import select
+
+    try:
+        poll = select.poll()
+        poll.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(events & select.POLLERR for _, events in poll.poll(0))
+    except (AttributeError, OSError, ValueError):  # no poll (Windows), or stdout is not a file
+        return False
 
 
 def run(main):

@@ -87,7 +87,7 @@ def redraw(command: str, pngs) -> list[Path]:
 
 
 def main(argv=None) -> int:
-    ap = cli.parser(prog="afcjax figures", description=__doc__.split("\n\n")[0],
+    ap = cli.parser(prog="afcjax figures", description=cli.summary(__doc__),
                     epilog="Each command also redraws its own figures: add --redraw to it.",
                     quiet="only errors and the total")
     ap.add_argument("--root", type=Path, default=ROOT, help="where the committed figures are (default results)")

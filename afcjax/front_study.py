@@ -141,7 +141,7 @@ def redraw(out: Path) -> list[Path]:
 
 
 def main(argv=None) -> int:
-    ap = cli.parser(prog="afcjax fronts", description=__doc__.split("\n\n")[0],
+    ap = cli.parser(prog="afcjax fronts", description=cli.summary(__doc__),
                     epilog="Writes fronts.png, fronts.csv, reference.yaml and envelope_curve.csv "
                            "(the LQ envelope drawn) under --out.", quiet="no progress lines")
     ap.add_argument("--results", type=Path, default=Path("results"), help="where the tune-front_* folders are (results)")

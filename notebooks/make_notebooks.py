@@ -86,7 +86,7 @@ df = sweep.run(spec, OUT / "nb_payload", overwrite=True, quiet=True)
 df.head()"""),
     ("code", """\
 df, meta = sweep.load_results(OUT / "nb_payload")
-print(meta["scenarios_per_s"], "scenarios/s on", meta["device_count"], "devices")
+print(meta["rows_per_s"], "rows/s on", meta["device_count"], "devices")
 df.groupby("controller")[["e_max_after_2s", "e_rms"]].describe().T"""),
     ("code", """\
 from afcjax.reports import plots

@@ -68,3 +68,39 @@ def test_every_command_shares_one_convention(name, capsys):
     with pytest.raises(SystemExit) as e:
         command(["-q", "-v"])
     assert e.value.code == 2 and "not allowed with argument" in capsys.readouterr().err
+
+
+def test_a_description_is_the_docstring_without_its_command():
+    assert cli.summary("`python -m afcjax.x FILE` (`afcjax x`): draws it.\n\nMore.") == "Draws it."
+    assert cli.summary("`python -m afcjax.paper`: the paper's figures.") == "The paper's figures."
+    assert cli.summary("No command here.\n\nMore.") == "No command here."
+
+
+def test_a_closed_pipe_ends_the_command_quietly(tmp_path):
+    """`afcjax figures --list | head -1`: exit 141 and no traceback once the reader has gone; a
+    broken pipe that is not stdout's is raised."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from afcjax import cli\n"
+            "def main():\n    for _ in range(100000): print('x' * 100)\n"
+            "cli.run(main)\n")
+    r = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    r.stdout.read(10)
+    r.stdout.close()  # the reader goes, as head does
+    assert r.wait(timeout=60) == 141 and b"Traceback" not in r.stderr.read()
+
+    def broken():
+        raise BrokenPipeError("a socket")
+    with pytest.raises(BrokenPipeError):  # pytest's captured stdout is open: not the reader's pipe
+        cli.quietly(broken)
+
+
+def test_figures_refuses_a_folder_without_figures(tmp_path, capsys):
+    from afcjax import figures
+
+    assert figures.main(["--root", str(tmp_path), "--list"]) == 2
+    assert "no figures under" in capsys.readouterr().err
+    assert figures.main(["--only", "no such command", "--list"]) == 2
+    err = capsys.readouterr().err
+    assert "matches no command" in err and "python -m afcjax.sweep sweeps/payload.yaml" in err

@@ -161,6 +161,15 @@ def test_an_anchor_a_front_point_beats_is_solved_again_from_it(pd_front):
     np.testing.assert_allclose(f2["J"], f["J"], rtol=0, atol=1e-7)
 
 
+def test_started_from_names_the_point_numbers():
+    """Seeds are front indices; front.csv numbers the anchors first, so front index j is point m + j."""
+    from afcjax.reports.front_report import started_from
+
+    got = started_from(np.array([2, -1]), np.array([-1, 0, 3, -1]))
+    assert got.isna().tolist() == [False, True, True, False, False, True]
+    assert got.dropna().tolist() == [4, 2, 5]
+
+
 def test_ideal_point_bounds_the_front(pd_front):
     fr, W, a, f, ideal, nadir = pd_front
     assert np.all(f["F"][f["ok"]] >= ideal - 1e-6 * np.abs(ideal))

@@ -63,7 +63,7 @@ def _tune(doc, t, static):
         if g not in allowed:
             hint = P.closest(str(g), allowed)
             raise doc.error(key, f"cannot tune {g!r} for {controller}"
-                            + (f"/{mass}/outer {static.outer}" if controller == "afc" else "")
+                            + (f"/{mass}/outer {static.outer}" if static.afc else "")
                             + f"; allowed: {', '.join(allowed)}"
                             + (f" (did you mean {hint!r}?)" if hint and hint != g else ""))
         spec = spec or {}

@@ -45,6 +45,13 @@ def effective_gains(frame, batch, static):
     return frame
 
 
+def started_from(anchor_seeds, front_seeds) -> pd.Series:
+    """front.csv's `started_from`: the seeds (front indices, -1: none) of the anchors, then of the
+    front points, as point numbers (the anchors come first); NA where a point was never restarted."""
+    seed = np.concatenate([anchor_seeds, front_seeds])
+    return pd.Series(seed + len(anchor_seeds), dtype="Int64").where(seed >= 0)
+
+
 def tune_front(spec, say=print) -> tuple[pd.DataFrame, dict]:
     """Solve the front; returns (points, info): one row per anchor and per weight vector."""
     fs = spec.front
@@ -71,8 +78,7 @@ def tune_front(spec, say=print) -> tuple[pd.DataFrame, dict]:
     rows["feasible"] = Fr.feasible(L, ok, s.limits)
     for key in ("converged", "steps", "grad_norm", "solves"):
         rows[key] = np.concatenate([a[key], f[key]])
-    seed = np.concatenate([a["seed"], f["seed"]])  # a front index: its point number follows the anchors
-    rows["started_from"] = pd.Series(seed + len(a["u"]), dtype="Int64").where(seed >= 0)  # empty: its own start
+    rows["started_from"] = started_from(a["seed"], f["seed"])
     rows["J"] = np.concatenate([a["J"], f["J"]])
     rows["on_bound"] = fr.on_bound(U)
     rows["nondominated"] = Fr.nondominated(F, rows.feasible.to_numpy())

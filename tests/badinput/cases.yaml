@@ -189,3 +189,4 @@ front_refine_steps_zero.yaml: {cmd: tune, expect: ["front.refine.steps", "[1, 20
 front_exchange_negative.yaml: {cmd: tune, expect: ["front.exchange", "[0, 20]", "got -1"]}
 front_exchange_fraction.yaml: {cmd: tune, expect: ["front.exchange", "an integer", "1.5"]}
 plot_stability_not_bool.yaml: {expect: ["plot.stability", "must be true or false", "'yes'"]}
+missing_name.yaml: {expect: ["name:", "it is missing"]}

@@ -1,0 +1,2 @@
+model: {t_end: 0.5}
+controllers: [pd]
