@@ -83,6 +83,9 @@ def rational_lane(static: P.Static):
     Pure jnp from the vector field (linear.lane_jacobians with a LAPACK-free Newton step)."""
     jac = linear.lane_jacobians(linear.analysis_static(static), solve=_solve_vec)
     Aw, Bw, Cw, Dw = (jnp.asarray(m) for m in wk_state_space())
+    names = linear.state_names(static)
+    # A full-state law's int z_r dt is the road filter's r1 (r1' = r2 = z_r) up to a constant: one state
+    road_int = names.index("road_int") if "road_int" in names else None
 
     def one(q):
         A, B, C, D = jac(q)[:4]
@@ -96,8 +99,13 @@ def rational_lane(static: P.Static):
             jnp.concatenate([z(2, k), Ar, z(2, 8)], 1),
             jnp.concatenate([jnp.outer(Bw[:, 0], ca), jnp.outer(Bw[:, 0], da * e_r), Aw], 1)])
         g = jnp.zeros(k + 10).at[k + 1].set(1.0)  # the white noise drives r2'
-        X, err = lyapunov.solve_checked(Aa, W * jnp.outer(g, g))
         row = lambda c, d, w: jnp.concatenate([c, d * e_r, w])
+        if road_int is not None:  # r1's column joins road_int's, and r1 goes
+            keep = np.array([i for i in range(k + 10) if i != k])
+            Aa = Aa.at[:, road_int].add(Aa[:, k])[keep][:, keep]
+            g = g[keep]
+            row = lambda c, d, w, full=row: full(c, d, w)[keep]  # r1's entry is 0 in every output row
+        X, err = lyapunov.solve_checked(Aa, W * jnp.outer(g, g))
         rows = {name: row(C[i], D[i, 0], jnp.zeros(8)) for name, i in C_ROWS.items()}
         rows["aw"] = row(Dw[0, 0] * ca, Dw[0, 0] * da, Cw[0])
         var = {name: r @ X @ r for name, r in rows.items()}
@@ -173,7 +181,8 @@ def lane_status(lin: linear.Linearised) -> np.ndarray:
     status = lin.status.copy()
     if lin.M is not None:
         return np.where(status == "ok", "sampled_loop", status).astype(object)
-    lam = np.linalg.eigvals(np.where(np.isfinite(lin.A), lin.A, 0.0))
+    loop = [i for i, n in enumerate(lin.states) if n not in linear.INPUT_INTEGRALS]  # the road's own zero pole is no loop's
+    lam = np.linalg.eigvals(np.where(np.isfinite(lin.A), lin.A, 0.0)[:, loop][:, :, loop])
     scale = np.maximum(np.abs(lam).max(1), 1.0)
     top = lam.real.max(1)
     status = np.where((status == "ok") & (top > 1e-9 * scale), "unstable", status)

@@ -34,7 +34,8 @@ def recorded(static: P.Static):
     lay = model.layout(static)
 
     def obs(t, y, dy, p):
-        m = model.measure(static, p, lay.view(y), model._noise(static, p, t))
+        st = model.with_road(lay.view(y), lambda: model.road(static, p, t))
+        m = model.measure(static, p, st, model._noise(static, p, t))
         return jnp.stack([m.e, m.de])
 
     return obs

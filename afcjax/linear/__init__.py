@@ -28,8 +28,11 @@ INPUTS = ("zr", "fd")  # road height (m), external force on the body (N, downwar
 OUTPUTS = ("zs", "accel", "travel", "tyre_force", "fa")  # m, m/s^2, m (z_s - z_u), N (k_t (z_u - z_r)), N
 from ..simulation.metrics import LINEAR_METRICS  # noqa: E402  (max_real_pole, min_damping, wheel_hop_damping, spectral_radius, growth_rate)
 HELD = ("hold", "pending")  # rows that change only at sample instants
+# Rows whose rate is an input alone (a full-state law's int z_r dt): 0 at the operating point, not
+# solved for there, and no mode of the loop (their zero eigenvalue is the road's, not the car's).
+INPUT_INTEGRALS = ("road_int",)
 GROUPS = {"zs": "body", "vs": "body", "zu": "wheel hop", "vu": "wheel hop", "q": "filter", "fa": "actuator lag",
-          "integ": "integrator", "hold": "held force", "pending": "held force"}
+          "integ": "integrator", "hold": "held force", "pending": "held force", "road_int": "road"}
 NEWTON_STEPS = 3  # affine away from the clip: one step lands, the others polish the rounding
 T_OP = 1.0e6  # the time the vector field is evaluated at: after every onset and window
 
@@ -60,6 +63,11 @@ def _rows(static):
     lay = model.layout(static)
     names = [n for n in lay.names if n != "mhat"]  # M^ is a parameter here (mass fixed)
     return lay, names
+
+
+def state_names(static: P.Static) -> tuple:
+    """The rows of A (and of Linearised.states) for a configuration."""
+    return tuple(_rows(analysis_static(static))[1])
 
 
 def linearise(static: P.Static, p: P.Params) -> Linearised:
@@ -93,6 +101,7 @@ def lane_jacobians(static: P.Static, solve=jnp.linalg.solve):
     lay, names = _rows(static)
     idx = np.array([lay.row(n) for n in names])
     cont = np.array([n not in HELD for n in names])
+    free = np.flatnonzero([n not in INPUT_INTEGRALS for n in names])
     f_u = model.vector_field_inputs(static)
     sampled = static.sampled
     update = model.sample_update(static) if sampled else None
@@ -114,8 +123,8 @@ def lane_jacobians(static: P.Static, solve=jnp.linalg.solve):
     def one(q):
         x = jnp.zeros(len(names))
         for _ in range(NEWTON_STEPS):
-            J = jax.jacfwd(residual)(x, q)
-            x = x - solve(J, residual(x, q))
+            J = jax.jacfwd(residual)(x, q)[free][:, free]
+            x = x.at[free].add(-solve(J, residual(x, q)[free]))
         y = full(x, q)
         u = tuple(u0(q))
 
@@ -124,7 +133,7 @@ def lane_jacobians(static: P.Static, solve=jnp.linalg.solve):
 
         def g(x, u):
             yy = full(x, q)
-            st = model.layout(static).view(yy)
+            st = model.with_road(model.layout(static).view(yy), lambda: u[0])
             fa, _, _, _ = model.actuator(static, q, u[1], st, None)
             a_s = f_u(T_OP, yy, u, q)[model.VS]
             return jnp.stack([yy[model.ZS], a_s, yy[model.ZS] - yy[model.ZU], q.vehicle.kt * (yy[model.ZU] - u[0]), fa])
@@ -134,7 +143,7 @@ def lane_jacobians(static: P.Static, solve=jnp.linalg.solve):
         B = jax.jacfwd(lambda v: f_x(x, tuple(v)))(uu)
         C = jax.jacfwd(g)(x, u)
         D = jax.jacfwd(lambda v: g(x, tuple(v)))(uu)
-        st = model.layout(static).view(y)
+        st = model.with_road(model.layout(static).view(y), lambda: u[0])
         _, _, cmd, _ = model.actuator(static, q, u[1], st, None)
         res = jnp.max(jnp.abs(residual(x, q)))
         J_U = jax.jacfwd(lambda z: update(T_OP, full(z, q), q)[idx])(x) if sampled else jnp.zeros((len(names),) * 2)
@@ -164,7 +173,7 @@ def modes(lin: Linearised) -> dict:
     the discrete eigenvalue."""
     sampled = lin.M is not None
     mat = lin.M if sampled else lin.A
-    keep = [i for i, n in enumerate(lin.states) if sampled or n not in HELD]
+    keep = [i for i, n in enumerate(lin.states) if (sampled or n not in HELD) and n not in INPUT_INTEGRALS]
     mat = mat[:, keep][:, :, keep]
     names = [lin.states[i] for i in keep]
     ok = np.all(np.isfinite(mat), axis=(1, 2))

@@ -15,13 +15,17 @@ from .lqi import gain as lqi_gain
 
 
 class Measured(NamedTuple):
-    """What an outer law sees: errors from the measured z_s, z_s' (sensors.py), the wheel states
-    and the integral of the measured error (laws with an `integ` state)."""
+    """What an outer law sees: errors from the measured z_s, z_s' (sensors.py), the wheel states,
+    the integral of the measured error (laws with an `integ` state) and, for a law with a
+    `road_int` state, the road: z_r under the wheel and its integral, which are the rational road's
+    two shaping-filter states (docs/MODEL.md 9.2): a full-state law, as the LQ envelope's."""
     e: object  # r - z_s,m, m
     de: object  # e' = -z_s',m (the reference is a step at t = 0), m/s
     zu: object  # wheel position, m
     vu: object  # wheel velocity, m/s
     integ: object  # int e dt, m s (0 where the law has no integral state)
+    zr: object = None  # road height under the wheel, m (None where the law has no road_int state)
+    road_int: object = None  # int z_r dt, m s (None likewise)
 
 
 class Law(NamedTuple):
@@ -63,7 +67,7 @@ LAWS = {
     "lqi": Law(lqi, ("q1", "q2", "q3", "q4", "q5", "ru", "antiwindup"), ("integ",), lambda p: -p.law_k[4], lqi_gain),
     "hook": Law(hook, ("kp", "ka", "c_sky", "c_gnd"), scaled=("kp",)),
 }
-STATES = ("integ",)  # the extra states model.py integrates for a law (int e dt)
+STATES = ("integ", "road_int")  # the extra states model.py integrates for a law: int e dt, int z_r dt
 
 
 def check_law(name: str, law: Law, known_gains) -> None:

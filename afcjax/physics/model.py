@@ -244,7 +244,14 @@ def measure(static: Static, p: Params, st: dict, noise) -> Measured:
         noise = noise or {}
         zs = zs + s.position_bias + noise.get("position", 0.0)
         vs = vs + s.velocity_bias + noise.get("velocity", 0.0)
-    return Measured(p.reference.height - zs, -vs, st["zu"], st["vu"], st.get("integ", 0.0))
+    road_seen = (st["zr"], st["road_int"]) if "road_int" in st else ()  # with_road put z_r in st
+    return Measured(p.reference.height - zs, -vs, st["zu"], st["vu"], st.get("integ", 0.0), *road_seen)
+
+
+def with_road(st: dict, zr) -> dict:
+    """The state's view with z_r beside it where the law sees the road (a `road_int` state):
+    zr is a function of nothing, called only then, so other programs do not evaluate the road."""
+    return {**st, "zr": zr()} if "road_int" in st else st
 
 
 def estimate(static: Static, p: Params, fa, a_s, mhat, noise):
@@ -322,7 +329,7 @@ def vector_field_inputs(static: Static):
     def f(t, y, u_in, p: Params):
         zr, fd = u_in
         v = p.vehicle
-        st = with_mass(static, p, t, lay.view(y))
+        st = with_road(with_mass(static, p, t, lay.view(y)), lambda: zr)
         m_s = sprung_mass(p)
         noise = _noise(static, p, t)
         fa, usat, u, S = actuator(static, p, fd, st, noise)
@@ -341,6 +348,8 @@ def vector_field_inputs(static: Static):
             d["fa"] = _lag_rate(static, p, usat, st["fa"])
         if lay.has("integ"):
             d["integ"] = _integral_rate(static, p, m, u)
+        if lay.has("road_int"):
+            d["road_int"] = zr
         zero = jnp.zeros_like(a_s)
         blocks = _blocks([d.get(n, zero) for n in lay.names], zero)
         sig = integrals.Signals(t, e, a_s, fa, ft, (ft_free > static_wheel_load(p)).astype(a_s.dtype),
@@ -364,7 +373,7 @@ def sample_update(static: Static):
     lay = layout(static)
 
     def update(t, y, p: Params):
-        st = with_mass(static, p, t, lay.view(y))
+        st = with_road(with_mass(static, p, t, lay.view(y)), lambda: road(static, p, t))
         noise = None
         if noise_channels(static):
             noise = sensors.sampled(p.sensors, jnp.round(t / p.afc.Ts), noise_channels(static))
@@ -382,7 +391,7 @@ def sample_update(static: Static):
 def _outputs(static: Static, t, y, dy, p: Params) -> dict:
     """Every per-grid-point output by name (OBS). zs'' comes from the interpolant's derivative."""
     lay = layout(static)
-    st = with_mass(static, p, t, lay.view(y))
+    st = with_road(with_mass(static, p, t, lay.view(y)), lambda: road(static, p, t))
     a_s = dy[VS]
     if static.afc and static.loop == "ideal":
         fa = actuator(static, p, external_force(p.disturbance, t), st, _noise(static, p, t))[0]
