@@ -155,9 +155,10 @@ def test_an_anchor_a_front_point_beats_is_solved_again_from_it(pd_front):
     assert a2["seed"][1] == -1 and a2["solves"][1] == 1  # the road-holding anchor was not beaten
     np.testing.assert_allclose(ideal2, ideal, rtol=1e-9)
     np.testing.assert_allclose(nadir2, nadir, rtol=1e-8)
-    # the same points as the front solved under the right ideal point (measured 8.2e-10); J is a
-    # small difference from the ideal point, so it carries the ideal's 1e-9 as about 3e-8 absolute
-    np.testing.assert_allclose(f2["F"], f["F"], rtol=5e-9)
+    # the same points as the front solved under the right ideal point (measured 8.2e-10 on one CPU,
+    # 5.4e-9 on another, whose vector maths rounds differently: the comfort end's optimum is flat); J
+    # is a small difference from the ideal point, so it carries the ideal's 1e-9 as about 3e-8 absolute
+    np.testing.assert_allclose(f2["F"], f["F"], rtol=2e-8)
     np.testing.assert_allclose(f2["J"], f["J"], rtol=0, atol=1e-7)
 
 

@@ -80,16 +80,27 @@ def _importable(fn):
     return getattr(importlib.import_module(spec.name), fn.__qualname__) if spec is not None else fn
 
 
+MANTISSA_BITS = 24  # 6e-8 relative: a 1-ulp difference crosses a rounding boundary once in 2^28 numbers
+
+
 def data_hash(fig) -> str:
     """sha256 over the numbers and words a figure draws: every axes' limits, scales and tick
     positions, every line's points, every collection's offsets, values and path vertices (meshes,
     scatters, contours, fills), every image and every text the drawing sets (titles, labels,
     legends; automatic tick labels are only made when the figure renders, and follow from the
-    tick positions). Two figures drawn from the same data by the same code hash alike."""
+    tick positions). Two figures drawn from the same data by the same code hash alike, also on
+    another CPU: the numbers are hashed to 1 part in 2^MANTISSA_BITS, because numpy's and
+    matplotlib's vector maths (log scales, autoscaled limits) round the last bits differently on
+    other instruction sets, far below a pixel."""
     import numpy as np
 
     h = hashlib.sha256()
-    add = lambda a: h.update(np.ascontiguousarray(np.ma.filled(np.ma.asarray(a, float), np.nan)).tobytes())  # noqa: E731
+
+    def add(a):
+        m, e = np.frexp(np.ma.filled(np.ma.asarray(a, float), np.nan))  # exact: m in [0.5, 1)
+        q = np.ldexp(np.round(m * 2.0**MANTISSA_BITS), e - MANTISSA_BITS) + 0.0  # + 0.0: no -0.0
+        h.update(np.ascontiguousarray(q).tobytes())
+
     for ax in fig.axes:
         add([*ax.get_xlim(), *ax.get_ylim()])
         add(ax.get_xticks())
