@@ -7,10 +7,13 @@ Rows:
                 integrator, the peer every other row is a ratio to
   value         the front's objective for a block of 16 problems (one vmapped solve), warm
   value + grad  the same with its forward-mode gradient (one tangent per tuned parameter), warm
+  compile       lowering and compiling the solve of one block (S L-BFGS steps of 16 vmapped problems)
+  block         that compiled solve, called once: what each block of a front costs
   front         the anchors (2 objectives x 8 starts) and W weight vectors, S L-BFGS steps each,
                 first solve (compile included) and second solve (programs reused)
 
-    python benchmarks/front_simulated.py [--seeds 16] [--t-end 8] [--weights 8] [--steps 10] [--reps 3] [--no-front]
+    python benchmarks/front_simulated.py [--seeds 16] [--t-end 8] [--weights 8] [--steps 10] [--reps 3]
+                                         [--no-block] [--no-front]
 """
 from __future__ import annotations
 
@@ -74,7 +77,8 @@ def main():
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--seeds", type=int, default=16)
     ap.add_argument("--t-end", type=float, default=8.0)
-    ap.add_argument("--no-front", action="store_true", help="the throughput rows only")
+    ap.add_argument("--no-block", action="store_true", help="leave out the compile and block rows")
+    ap.add_argument("--no-front", action="store_true", help="leave out the front row")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "front_sim_hook.yaml"
@@ -109,6 +113,19 @@ def main():
     print(f"  value         {scenarios / t_val:8.1f} scenarios/s  ({t_val:6.2f} s)  {t_val / t_sim:.2f}x simulate")
     print(f"  value + grad  {scenarios / t_grad:8.1f} scenario-gradients/s  ({t_grad:6.2f} s)  "
           f"{t_grad / t_sim:.2f}x simulate, {t_grad / t_val:.2f}x value", flush=True)
+    if not a.no_block:  # the solve's compile and one call, apart (the front row has both in its first solve)
+        t0 = time.perf_counter()
+        solve_block = fr.run.lower(U, w, ideal, nadir, anchor, cap).compile()
+        t_compile = time.perf_counter() - t0
+        print(f"  compile       {t_compile:8.1f} s for the solve of a block ({k} problems, {s.steps} L-BFGS steps)",
+              flush=True)
+        t0 = time.perf_counter()
+        jax.block_until_ready(solve_block(U, w, ideal, nadir, anchor, cap))
+        t_block = time.perf_counter() - t0
+        print(f"  block         {t_block:8.1f} s a call = {t_block / s.steps:6.1f} s per L-BFGS step of {k} problems "
+              f"({t_block / s.steps / t_grad:.2f}x value + grad); a front of 2 blocks "
+              f"(16 anchor runs, up to 16 weights, exchange off) about {2 * t_block:.0f} s after the compile",
+              flush=True)
     if a.no_front:
         return
 

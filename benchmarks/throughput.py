@@ -2,8 +2,10 @@
 
 Workload: the paper's AFC scenario (filtered loop, ILC), payload ~ U(0, 300) kg (seed 0),
 20 s, rtol 1e-6, atol 1e-9, float64. Each solver runs in its own process (so peak RSS is
-its own); afcjax, numba and diffrax report the median of 3 timed runs after a warm-up, the scipy
-loop one pass; accuracy is max |z_s - ref| on a 10 ms grid against scipy DOP853 at rtol 1e-11.
+its own); afcjax, numba and diffrax report the median of 3 timed runs after a warm-up, in --rounds
+interleaved rounds (A B C A B C ...: the rate is the median over rounds, each ratio the median of the
+rounds' ratios, with their range), the scipy loop one pass; accuracy (first round) is max |z_s - ref|
+on a 10 ms grid against scipy DOP853 at rtol 1e-11.
 Rows:
   afcjax          a sweep chunk: the metrics, with extremes on the 1 ms grid from the dense output
   numba           benchmarks/numba_peer.py: the same outputs from a scalar loop per scenario, prange
@@ -12,7 +14,7 @@ Rows:
                   f evaluated there for z_s''), the quadratures from t_end, chunked to fit memory
   scipy           solve_ivp(RK45) on an independent numpy model, a Python loop
 
-    python benchmarks/throughput.py [--n 2048] [--n-scipy 20] [--n-acc 6] [--dense-chunk 256]
+    python benchmarks/throughput.py [--rounds 5] [--n 2048] [--n-scipy 20] [--n-acc 6] [--dense-chunk 256]
 """
 from __future__ import annotations
 
@@ -76,8 +78,10 @@ def run_afcjax(n, n_acc):
     compile_s = time.perf_counter() - t0
     wall, out = median_wall(lambda: exe(p))
     steps = np.asarray(out.steps)
-    r = afcjax.simulate("afc", overrides={**base, "vehicle.payload": payloads(n)[:n_acc]}, trajectory_dt=0.01)
-    err = max(np.max(np.abs(r.traj["zs"][i] - reference(m))) for i, m in enumerate(payloads(n)[:n_acc]))
+    err = float("nan")  # measured in the first round only (--rounds)
+    if n_acc:
+        r = afcjax.simulate("afc", overrides={**base, "vehicle.payload": payloads(n)[:n_acc]}, trajectory_dt=0.01)
+        err = max(np.max(np.abs(r.traj["zs"][i] - reference(m))) for i, m in enumerate(payloads(n)[:n_acc]))
     return dict(solver="afcjax", scen_per_s=n / wall, compile_s=compile_s, steps_mean=steps.mean(),
                 steps_max=int(steps.max()), max_err=err, devices=parallel.n_devices(), n=n,
                 ok=int((np.asarray(out.status) == 0).sum()),
@@ -137,6 +141,8 @@ def _compile(batched, m):
 
 
 def _diffrax_accuracy(solve1, n, n_acc):
+    if not n_acc:
+        return float("nan")
     import diffrax
     import jax
     import jax.numpy as jnp
@@ -227,8 +233,10 @@ def run_numba(n, n_acc):
         t0 = time.perf_counter()
         m, acc, rej, status, _ = NP.run(ms)
         walls.append(time.perf_counter() - t0)
-    _, _, _, _, rec = NP.run(ms[:n_acc], n_rec=n_acc)
-    err = max(np.max(np.abs(rec[i] - reference(mi))) for i, mi in enumerate(ms[:n_acc]))
+    err = float("nan")
+    if n_acc:
+        _, _, _, _, rec = NP.run(ms[:n_acc], n_rec=n_acc)
+        err = max(np.max(np.abs(rec[i] - reference(mi))) for i, mi in enumerate(ms[:n_acc]))
     return dict(solver="numba", scen_per_s=n / float(np.median(walls)), compile_s=compile_s, steps_mean=acc.mean(),
                 steps_max=int(acc.max()), max_err=err, devices=numba.get_num_threads(), n=n,
                 ok=int((status == 0).sum()), e_max_after_2s_mean=float(np.mean(m["e_max_after_2s"])))
@@ -288,29 +296,39 @@ def main():
     ap.add_argument("--solvers", default=",".join(SOLVERS), help=f"comma-separated subset of {', '.join(SOLVERS)}")
     ap.add_argument("--diffrax-default-options", action="store_true",
                     help="compile diffrax without afcjax's XLA options (fast math, NaN/inf kept)")
+    ap.add_argument("--rounds", type=int, default=5, help="interleaved rounds of every solver but scipy (each in its "
+                    "own process); rates and ratios are medians over them")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.diffrax_default_options:
         os.environ["DIFFRAX_DEFAULT_OPTIONS"] = "1"
     if a.child:
         return child(a.child, a.n, a.n_acc, a.dense_chunk)
-    rows = {}
-    for which in a.solvers.split(","):
-        n = a.n_scipy if which == "scipy" else a.n
-        print(f"running {which} (n={n}) ...", file=sys.stderr, flush=True)
-        r = subprocess.run([sys.executable, __file__, "--child", which, "--n", str(n), "--n-acc", str(a.n_acc),
-                            "--dense-chunk", str(a.dense_chunk)], capture_output=True, text=True, env=os.environ)
-        line = [ln for ln in r.stdout.splitlines() if ln.startswith("RESULT ")]
-        if r.returncode or not line:
-            sys.exit(f"{which} failed:\n{r.stderr[-3000:]}")
-        rows[which] = json.loads(line[0][7:])
-        print(f"  {which}: {rows[which]['scen_per_s']:.1f} scen/s", file=sys.stderr, flush=True)
-    print(f"{'solver':<14} {'n':>6} {'dev':>3} {'scen/s':>9} {'compile s':>9} {'steps mean':>10} {'steps max':>9} "
-          f"{'max|dzs| m':>11} {'peak RSS MB':>11} {'mean e_max_after_2s m':>21}")
-    for r in rows.values():
-        print(f"{r['solver']:<14} {r['n']:>6} {r['devices']:>3} {r['scen_per_s']:>9.1f} {r['compile_s']:>9.2f} "
-              f"{r['steps_mean']:>10.0f} {r['steps_max']:>9d} {r['max_err']:>11.2e} {r['peak_rss_mb']:>11.0f} "
-              f"{r.get('e_max_after_2s_mean', float('nan')):>21.10e}")
+    solvers = a.solvers.split(",")
+    rows, rates = {}, {w: [] for w in solvers}
+    for k in range(a.rounds):  # interleaved: A B C ... A B C, so that a slow hour slows every solver alike
+        for which in solvers:
+            if which == "scipy" and k:  # a Python loop: one pass, its rate is not a ratio target
+                continue
+            n = a.n_scipy if which == "scipy" else a.n
+            print(f"round {k + 1}/{a.rounds}: {which} (n={n}) ...", file=sys.stderr, flush=True)
+            r = subprocess.run([sys.executable, __file__, "--child", which, "--n", str(n),
+                                "--n-acc", str(0 if k else a.n_acc), "--dense-chunk", str(a.dense_chunk)],
+                               capture_output=True, text=True, env=os.environ)
+            line = [ln for ln in r.stdout.splitlines() if ln.startswith("RESULT ")]
+            if r.returncode or not line:
+                sys.exit(f"{which} failed:\n{r.stderr[-3000:]}")
+            res = json.loads(line[0][7:])
+            rows.setdefault(which, res)  # the first round's row: accuracy, compile, steps, RSS
+            rates[which].append(res["scen_per_s"])
+            print(f"  {which}: {res['scen_per_s']:.1f} scen/s", file=sys.stderr, flush=True)
+    print(f"{'solver':<14} {'n':>6} {'dev':>3} {'scen/s':>9} {'range':>15} {'compile s':>9} {'steps mean':>10} "
+          f"{'steps max':>9} {'max|dzs| m':>11} {'peak RSS MB':>11} {'mean e_max_after_2s m':>21}")
+    for w, r in rows.items():
+        lo, hi = min(rates[w]), max(rates[w])
+        print(f"{r['solver']:<14} {r['n']:>6} {r['devices']:>3} {np.median(rates[w]):>9.1f} {f'{lo:.0f}-{hi:.0f}':>15} "
+              f"{r['compile_s']:>9.2f} {r['steps_mean']:>10.0f} {r['steps_max']:>9d} {r['max_err']:>11.2e} "
+              f"{r['peak_rss_mb']:>11.0f} {r.get('e_max_after_2s_mean', float('nan')):>21.10e}")
     af = rows.get("afcjax")
     if af is None:
         return
@@ -320,7 +338,11 @@ def main():
             verdict = ("the same accuracy" if same else "afcjax more accurate" if af["max_err"] < r["max_err"]
                        else f"afcjax LESS accurate than {k}: speed-up not at matched accuracy")
             print(f"accuracy: afcjax {af['max_err']:.2e} m vs {k} {r['max_err']:.2e} m at the same rtol/atol -> {verdict}")
-    print(" ".join(f"speedup_vs_{k}={af['scen_per_s'] / r['scen_per_s']:.2f}" for k, r in rows.items() if k != "afcjax"))
+    print(f"speed-up of afcjax, median over {a.rounds} interleaved round(s) of each round's ratio (range):")
+    for k in rows:
+        if k != "afcjax":
+            ratio = np.asarray(rates["afcjax"][:len(rates[k])]) / np.asarray(rates[k])
+            print(f"  speedup_vs_{k}={np.median(ratio):.2f} ({ratio.min():.2f}-{ratio.max():.2f}, {len(ratio)} round(s))")
 
 
 if __name__ == "__main__":

@@ -156,10 +156,12 @@ def test_an_anchor_a_front_point_beats_is_solved_again_from_it(pd_front):
     np.testing.assert_allclose(ideal2, ideal, rtol=1e-9)
     np.testing.assert_allclose(nadir2, nadir, rtol=1e-8)
     # the same points as the front solved under the right ideal point (measured 8.2e-10 on one CPU,
-    # 5.4e-9 on another, whose vector maths rounds differently: the comfort end's optimum is flat); J
-    # is a small difference from the ideal point, so it carries the ideal's 1e-9 as about 3e-8 absolute
+    # 5.4e-9 on another, whose vector maths rounds differently: the comfort end's optimum is flat). J
+    # normalises F by this front's narrow span (a_w within 2e-4, tyre load 0.4 %) from the ideal
+    # point, so F's few 1e-9 become about 1e-7 in J (below 1e-7 on one CPU, 1.4e-7 on the other);
+    # the wrong ideal point above moved F by more than 1e-3
     np.testing.assert_allclose(f2["F"], f["F"], rtol=2e-8)
-    np.testing.assert_allclose(f2["J"], f["J"], rtol=0, atol=1e-7)
+    np.testing.assert_allclose(f2["J"], f["J"], rtol=0, atol=5e-7)
 
 
 def test_started_from_names_the_point_numbers():
