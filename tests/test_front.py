@@ -66,11 +66,13 @@ def test_batched_problems_equal_the_same_problems_one_at_a_time(pd_front):
     cold = fr.solve(fr.starts()[0], W, ideal, nadir, False)
     one = jax.jit(fr.run_one)  # the same problem from the same start, unbatched
     for i in (1, 2):
-        u, j, _, _ = one(jnp.asarray(cold["start"][i]), jnp.asarray(W[i]), jnp.asarray(ideal), jnp.asarray(nadir), False,
+        u, j, *_ = one(jnp.asarray(cold["start"][i]), jnp.asarray(W[i]), jnp.asarray(ideal), jnp.asarray(nadir), False,
                          jnp.full(2, jnp.inf))
         assert np.abs(cold["start"][i] - cold["u"][i]).max() > 0.05  # a solve that had to travel
-        # J is flat at the optimum, so u agrees less closely than J
-        np.testing.assert_allclose(np.asarray(u), cold["u"][i], rtol=0, atol=1e-7)
+        # J is flat at the optimum and noisy at about 1e-10 relative (the Lyapunov solves), so where
+        # each solve stops on that noise, u agrees less closely than J (measured 1.8e-7 and 5e-8;
+        # J 5e-11 and 1.3e-10)
+        np.testing.assert_allclose(np.asarray(u), cold["u"][i], rtol=0, atol=5e-7)
         np.testing.assert_allclose(float(j), cold["J"][i], rtol=1e-8)
 
 
@@ -154,7 +156,7 @@ def test_an_anchor_a_front_point_beats_is_solved_again_from_it(pd_front):
     assert a2["seed"][0] == np.argmin(best_aw) and a2["solves"][0] >= 2  # started from that point
     assert a2["seed"][1] == -1 and a2["solves"][1] == 1  # the road-holding anchor was not beaten
     np.testing.assert_allclose(ideal2, ideal, rtol=1e-9)
-    np.testing.assert_allclose(nadir2, nadir, rtol=1e-8)
+    np.testing.assert_allclose(nadir2, nadir, rtol=3e-8)  # the tyre load at the comfort optimum (measured 1.6e-8)
     # the same points as the front solved under the right ideal point (measured 8.2e-10 on one CPU,
     # 5.4e-9 on another, whose vector maths rounds differently: the comfort end's optimum is flat). J
     # normalises F by this front's narrow span (a_w within 2e-4, tyre load 0.4 %) from the ideal

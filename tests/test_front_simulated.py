@@ -111,7 +111,7 @@ def test_simulated_problems_batched_equal_one_at_a_time(front):
     F0 = F[0]
     W = np.array([[0.5, 0.5], [0.8, 0.2]])
     batched = front.solve(u0, W, np.zeros(2), F0, False)
-    u, j, _, _ = core.jit(front.run_one)(jnp.asarray(u0), jnp.asarray(W[0]), jnp.zeros(2), jnp.asarray(F0),
+    u, j, *_ = core.jit(front.run_one)(jnp.asarray(u0), jnp.asarray(W[0]), jnp.zeros(2), jnp.asarray(F0),
                                          jnp.asarray(False), jnp.full(2, jnp.inf))
     assert batched["J"][0] == pytest.approx(float(j), rel=5e-8)  # measured 1.8e-8 after 4 L-BFGS steps
     # the optimum is flat: after 4 steps u agrees to 1.1e-6 where J agrees to 1.8e-8

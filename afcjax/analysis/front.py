@@ -7,11 +7,12 @@ One weight vector is one augmented-Chebyshev problem over the tuned parameters u
 F_i the batch mean (or worst) of objective i over the lanes (payloads), excess_l the relative
 excess of limit l's worst lane over its bound (an exterior penalty: 0 inside). The ideal and
 nadir points come from the anchor problems (one objective each, from several starts), solved
-first; all problems of a stage run as one vmapped optimiser loop (lax.scan), and the iterate with the
-lowest J is returned. The problems are not convex (AFC around hook has local optima that a longer
+first; all problems of a stage run as one vmapped optimiser loop, and the iterate with the lowest J
+is returned. The problems are not convex (AFC around hook has local optima that a longer
 budget does not leave), so the front is then exchanged: a point whose problem another point's
 optimum solves better is solved again from there (Front.exchange). The default optimiser is L-BFGS
-(optax, zoom line search), projected onto the box; Adam converged to within a grid's resolution on
+projected onto the box, its line search one evaluation per iteration of the loop (flat_lbfgs), so
+that vmapped problems do not wait for each other; Adam converged to within a grid's resolution on
 only half of PD's problems in 200 steps.
 
 The objectives name the front's speed. Spectral ones (the rational road, reverse mode through the
@@ -34,6 +35,7 @@ from ..simulation import core, dopri
 from .. import linear
 from ..physics import model, params as P
 from . import spectral
+from . import flat_lbfgs
 from .objective import FAILED_COST
 
 # objective or limit name -> the rational-road variance it reads (docs/MODEL.md 9.1)
@@ -50,6 +52,7 @@ SIM_LIMITS = (*SIM_OBJECTIVES, "fa_rms", "fa_peak", "liftoff_share", "ride_trave
 BOUND_TOL = 1e-6  # a parameter within this share of its range from a bound sits on it
 LIMIT_MARGIN = 1e-3  # the penalty starts this share inside each limit (an exterior penalty overshoots a little)
 GRAD_TOL = 1e-6  # a projected gradient (unit box) this small, relative to max(1, |J|), is a KKT point
+EVALS_PER_STEP = 5  # a spectral problem's evaluation budget, per L-BFGS step allowed
 STARTS = 8  # anchor runs per objective: the file's start and 7 Halton points
 
 
@@ -198,11 +201,9 @@ class Front:
                 opt = optax.lbfgs(linesearch=optax.scale_by_backtracking_linesearch(max_backtracking_steps=15))
                 value_grad = lambda u, state: plain(u)
                 update = lambda g, state, u, v: opt.update(g, state, u, value=v, grad=g, value_fn=value)
-            elif s.method == "lbfgs":
-                opt = optax.lbfgs()
-                vg = optax.value_and_grad_from_state(value)
-                value_grad = lambda u, state: vg(u, state=state)
-                update = lambda g, state, u, v: opt.update(g, state, u, value=v, grad=g, value_fn=value)
+            elif s.method == "lbfgs":  # the box is kept by the solver: J is read at its points as they are
+                vg = jax.value_and_grad(lambda u: J(u, w, ideal, nadir, anchor, cap)[0])
+                return flat_lbfgs.minimise(vg, u0, s.steps, GRAD_TOL, EVALS_PER_STEP * s.steps)
             else:
                 opt = optax.adam(optax.cosine_decay_schedule(s.learning_rate, s.steps))
                 value_grad = lambda u, state: plain(u)
@@ -221,7 +222,7 @@ class Front:
 
             init = (u0, opt.init(u0), (jnp.asarray(jnp.inf), u0, jnp.asarray(jnp.inf)))
             (_, _, (j, u, gnorm)), history = jax.lax.scan(step, init, None, length=s.steps)
-            return u, j, gnorm, history
+            return u, j, gnorm, history, jnp.asarray(-1)  # evaluations: not counted inside optax's line search
 
         self.run_one = run  # one problem, unbatched (the reference the batched solve is tested against)
         self.run = core.jit(jax.vmap(run))  # every call has `bucket` problems: one program
@@ -250,7 +251,7 @@ class Front:
                                np.broadcast_to(np.asarray(anchor, float), (k,))[:, None]], 1)
         split = lambda r: self.run(r[:, :n], r[:, n:n + m], r[:, n + m:n + 2 * m], r[:, n + 2 * m:n + 3 * m],
                                    r[:, -1] > 0.5, r[:, n + 3 * m:n + 4 * m])
-        u, j, gnorm, hist = self._chunks(split, rows)
+        u, j, gnorm, hist, evals = self._chunks(split, rows)
         scale = np.maximum(np.abs(j), 1e-12)
         # steps: the first iterate within tol of the best; converged: the last tenth of the run stays there
         steps = np.argmax(hist <= (j + s.tol * scale)[:, None], 1) + 1
@@ -258,7 +259,8 @@ class Front:
         # or a KKT point: on a bound, every gradient component pushing out through it (clipped away)
         kkt = gnorm <= GRAD_TOL * np.maximum(1.0, np.abs(j))
         converged = (np.all(np.abs(tail - j[:, None]) <= 10 * s.tol * scale[:, None], 1) | kkt) & (j < FAILED_COST)
-        out = dict(u=u, J=j, grad_norm=gnorm, steps=steps, converged=converged, history=hist, start=rows[:, :n])
+        out = dict(u=u, J=j, grad_norm=gnorm, steps=steps, converged=converged, history=hist, start=rows[:, :n],
+                   evaluations=evals)
         out["F"], out["L"], out["ok"] = self.metrics(u)
         return out
 

@@ -1,0 +1,134 @@
+"""Projected L-BFGS on the unit box with one objective evaluation per loop iteration. Pure JAX.
+
+Vmapped, a line search that is a loop inside each L-BFGS step (optax's zoom) runs every problem of
+the batch until the slowest has found its step: a problem at its optimum runs it to its limit at
+every step, and an L-BFGS step of a 16-problem block cost 35 evaluations (benchmarks/NOTES.md).
+Here the step and its line search are one state machine, advanced by one evaluation per iteration
+of a single while loop: each problem takes the evaluations it needs and stops where it is done
+(a KKT point, its step budget, or the objective's noise floor), and the batch costs its slowest problem's evaluations, not the sum over steps of each step's
+slowest. A problem's iterates do not depend on the others in its batch.
+
+The direction is optax's L-BFGS (`scale_by_lbfgs`); components that would leave the box through a
+bound the iterate sits on are dropped from it. The step satisfies the weak Wolfe conditions on the
+projected path x(t) = clip(u + t d) (Armijo on the actual displacement; Lewis and Overton's bisection,
+growing by the slope's secant), which keeps s.y > 0 off the bounds; a pair with s.y <= 0 (a bound cut the
+step) restarts the memory instead of entering it.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import optax
+
+C1, C2 = 1e-4, 0.9  # the weak Wolfe constants (sufficient decrease, curvature)
+GROW = 100.0  # the largest growth of a trial step past one whose slope is still steep
+MAX_TRIALS = 20  # evaluations in one line search; then its best Armijo point, or the problem stalls
+# The spectral objectives are noisy at about 1e-10 relative (the Lyapunov solves), and there
+# Armijo steps accept noise. A problem stops after FLAT_STEPS steps in a row that each lowered J by
+# less than FTOL (scipy's L-BFGS-B default, factr 1e7 x machine epsilon) and were found only by
+# shrinking the trial below T_NOISE. Small gains at full steps are kept: an ill-conditioned valley
+# (a six-gain full-state law, tests/test_fullstate.py) descends by such steps for hundreds of them,
+# and stopping on small gains alone left its points 1e-3 short of the envelope.
+FTOL = 1e7 * 2.220446049250313e-16
+FLAT_STEPS = 2
+T_NOISE = 0.01
+
+
+class Carry(NamedTuple):
+    u: jax.Array  # the accepted iterate, in the box
+    j: jax.Array  # J(u)
+    g: jax.Array  # grad J(u), 0 where not finite
+    d: jax.Array  # the search direction from u
+    state: optax.ScaleByLBFGSState
+    t: jax.Array  # the trial step
+    lo: jax.Array  # the bracket: the largest step known to satisfy Armijo...
+    hi: jax.Array  # ...and the smallest known to break it (inf: none yet)
+    lo_point: tuple  # (x, j, g) at lo (x = u while lo = 0)
+    trials: jax.Array
+    k: jax.Array  # accepted steps
+    evals: jax.Array
+    done: jax.Array
+    history: jax.Array  # J after each accepted step (index 0: the start)
+    flat: jax.Array  # accepted steps in a row that gained less than FTOL
+
+
+def projected(u, g):
+    """The gradient less any component pushing out through a bound u sits on."""
+    return jnp.where(((u <= 0) & (g > 0)) | ((u >= 1) & (g < 0)), 0.0, g)
+
+
+def minimise(value_and_grad, u0, steps: int, grad_tol: float, max_evals: int):
+    """Minimise J over the unit box from u0: value_and_grad(u) -> (J, grad), u in the box. At most
+    `steps` accepted steps and `max_evals` evaluations; a problem stops where its projected gradient
+    is below grad_tol * max(1, |J|), where a step gains less than FTOL, or where a line search fails. Returns (u, J, projected gradient norm, history (steps,): J
+    after each step, the last repeated once stopped, evaluations)."""
+    lbfgs = optax.scale_by_lbfgs()
+
+    def evaluate(u):
+        j, g = value_and_grad(u)
+        return j, jnp.where(jnp.isfinite(g), g, 0.0)
+
+    def kkt(u, j, g):
+        return jnp.linalg.norm(projected(u, g)) <= grad_tol * jnp.maximum(1.0, jnp.abs(j))
+
+    def direction(u, g, state):
+        """A descent direction that keeps to the box, and the state after it; steepest descent
+        (optax's first step, scaled to at most unit length) where L-BFGS's is not one."""
+        p, new = lbfgs.update(g, state, u)
+        d = -p
+        d = jnp.where(((u <= 0) & (d < 0)) | ((u >= 1) & (d > 0)), 0.0, d)
+        restart = g @ d >= 0
+        p0, fresh = lbfgs.update(g, lbfgs.init(u), u)
+        d0 = -projected(u, p0)
+        return jnp.where(restart, d0, d), jax.tree_util.tree_map(lambda a, b: jnp.where(restart, a, b), fresh, new)
+
+    def body(c: Carry) -> Carry:
+        x = jnp.clip(c.u + c.t * c.d, 0.0, 1.0)
+        jt, gt = evaluate(x)
+        s = x - c.u
+        slope0 = c.g @ s
+        armijo = jnp.isfinite(jt) & (jt <= c.j + C1 * slope0) & (slope0 < 0)
+        curvature = gt @ s >= C2 * slope0
+        stuck = jnp.all(x == c.lo_point[0]) & (c.lo > 0)  # doubling no longer moves: a bound holds it
+        trials = c.trials + 1
+        accept = armijo & (curvature | stuck)
+        give_up = ~accept & (trials >= MAX_TRIALS)
+        take_lo = give_up & (c.lo > 0)  # the best Armijo point found
+        stall = give_up & ~take_lo
+        # the bracket (Lewis-Overton): shrink past a failed decrease, grow past a steep slope
+        hi = jnp.where(armijo, c.hi, c.t)
+        lo = jnp.where(armijo, c.t, c.lo)
+        lo_point = jax.tree_util.tree_map(lambda a, b: jnp.where(armijo, a, b), (x, jt, gt), c.lo_point)
+        # past a steep slope, to the zero of the slope's secant, 2x to 100x further
+        grow = jnp.clip(slope0 / jnp.minimum(slope0 - gt @ s, -1e-300), 2.0, GROW)
+        t = jnp.where(jnp.isfinite(hi), 0.5 * (lo + hi), grow * c.t)
+        # a step, accepted here or at lo
+        xa, ja, ga = jax.tree_util.tree_map(lambda a, b: jnp.where(accept, a, b), (x, jt, gt), lo_point)
+        moved = accept | take_lo
+        sa, ya = xa - c.u, ga - c.g
+        fresh_pair = sa @ ya > 0
+        kept = jax.tree_util.tree_map(lambda a, b: jnp.where(fresh_pair, a, b), c.state, lbfgs.init(xa))
+        d_new, state_new = direction(xa, ga, kept)
+        k = c.k + moved
+        history = jnp.where(moved, c.history.at[jnp.minimum(k, steps - 1)].set(ja), c.history)
+        t_taken = jnp.where(accept, c.t, c.lo)
+        gain_small = (c.j - ja <= FTOL * jnp.maximum(1.0, jnp.maximum(jnp.abs(c.j), jnp.abs(ja)))) & (t_taken < T_NOISE)
+        flat = jnp.where(moved, jnp.where(gain_small, c.flat + 1, 0), c.flat)
+        done = c.done | stall | (moved & ((k >= steps - 1) | (flat >= FLAT_STEPS) | kkt(xa, ja, ga)))
+        pick = lambda a, b: jax.tree_util.tree_map(lambda p, q: jnp.where(moved, p, q), a, b)
+        u, j, g, d, state = pick((xa, ja, ga, d_new, state_new), (c.u, c.j, c.g, c.d, c.state))
+        one = jnp.ones_like(c.t)
+        return Carry(u, j, g, d, state, jnp.where(moved, one, t), jnp.where(moved, 0.0, lo),
+                     jnp.where(moved, jnp.inf, hi), pick((xa, ja, ga), lo_point), jnp.where(moved, 0, trials),
+                     k, c.evals + 1, done, history, flat)
+
+    j0, g0 = evaluate(u0)
+    d0, state0 = direction(u0, g0, lbfgs.init(u0))
+    init = Carry(u0, j0, g0, d0, state0, jnp.asarray(1.0, u0.dtype), jnp.asarray(0.0, u0.dtype),
+                 jnp.asarray(jnp.inf, u0.dtype), (u0, j0, g0), jnp.asarray(0), jnp.asarray(0), jnp.asarray(1),
+                 kkt(u0, j0, g0) | ~jnp.isfinite(j0), jnp.full(steps, j0), jnp.asarray(0))
+    c = jax.lax.while_loop(lambda c: ~c.done & (c.evals < max_evals), body, init)
+    history = jnp.where(jnp.arange(steps) > c.k, c.j, c.history)
+    return c.u, c.j, jnp.linalg.norm(projected(c.u, c.g)), history, c.evals
