@@ -63,7 +63,8 @@ def minimise(value_and_grad, u0, steps: int, grad_tol: float, max_evals: int):
     """Minimise J over the unit box from u0: value_and_grad(u) -> (J, grad), u in the box. At most
     `steps` accepted steps and `max_evals` evaluations; a problem stops where its projected gradient
     is below grad_tol * max(1, |J|), where a step gains less than FTOL, or where a line search fails. Returns (u, J, projected gradient norm, history (steps,): J
-    after each step, the last repeated once stopped, evaluations)."""
+    after each step, the last repeated once it stopped by its own test, NaN after max_evals cut it
+    off; evaluations)."""
     lbfgs = optax.scale_by_lbfgs()
 
     def evaluate(u):
@@ -130,5 +131,7 @@ def minimise(value_and_grad, u0, steps: int, grad_tol: float, max_evals: int):
                  jnp.asarray(jnp.inf, u0.dtype), (u0, j0, g0), jnp.asarray(0), jnp.asarray(0), jnp.asarray(1),
                  kkt(u0, j0, g0) | ~jnp.isfinite(j0), jnp.full(steps, j0), jnp.asarray(0))
     c = jax.lax.while_loop(lambda c: ~c.done & (c.evals < max_evals), body, init)
-    history = jnp.where(jnp.arange(steps) > c.k, c.j, c.history)
+    # a problem that stopped by its own test holds its J; one cut off by max_evals has no more
+    # values (NaN), so that a flat tail of its history cannot call it converged
+    history = jnp.where(jnp.arange(steps) > c.k, jnp.where(c.done, c.j, jnp.nan), c.history)
     return c.u, c.j, jnp.linalg.norm(projected(c.u, c.g)), history, c.evals
