@@ -35,4 +35,4 @@ front:
       vehicle.payload: [0, 200, 400]
       disturbance.road.speed: [10, 30]
       disturbance.road.class: [B, D]
-optimizer: {name: lbfgs, steps: 60}
+optimizer: {name: lbfgs, steps: 200}

@@ -77,11 +77,13 @@ def minimise(value_and_grad, u0, steps: int, grad_tol: float, max_evals: int):
     def direction(u, g, state):
         """A descent direction that keeps to the box, and the state after it; steepest descent
         (optax's first step, scaled to at most unit length) where L-BFGS's is not one."""
-        p, new = lbfgs.update(g, state, u)
+        # the memory sees the projected gradient: a bound's component, which cannot move, would
+        # otherwise enter y and shrink the curvature scale (tiny steps along the free ones)
+        p, new = lbfgs.update(projected(u, g), state, u)
         d = -p
         d = jnp.where(((u <= 0) & (d < 0)) | ((u >= 1) & (d > 0)), 0.0, d)
         restart = g @ d >= 0
-        p0, fresh = lbfgs.update(g, lbfgs.init(u), u)
+        p0, fresh = lbfgs.update(projected(u, g), lbfgs.init(u), u)
         d0 = -projected(u, p0)
         return jnp.where(restart, d0, d), jax.tree_util.tree_map(lambda a, b: jnp.where(restart, a, b), fresh, new)
 
@@ -97,7 +99,10 @@ def minimise(value_and_grad, u0, steps: int, grad_tol: float, max_evals: int):
         accept = armijo & (curvature | stuck)
         give_up = ~accept & (trials >= MAX_TRIALS)
         take_lo = give_up & (c.lo > 0)  # the best Armijo point found
-        stall = give_up & ~take_lo
+        # a failed search along L-BFGS's direction is tried once more from steepest descent (fresh
+        # memory); the problem stalls where that fails too
+        retry = give_up & ~take_lo & (c.state.count > 1)
+        stall = give_up & ~take_lo & ~retry
         # the bracket (Lewis-Overton): shrink past a failed decrease, grow past a steep slope
         hi = jnp.where(armijo, c.hi, c.t)
         lo = jnp.where(armijo, c.t, c.lo)
@@ -108,7 +113,7 @@ def minimise(value_and_grad, u0, steps: int, grad_tol: float, max_evals: int):
         # a step, accepted here or at lo
         xa, ja, ga = jax.tree_util.tree_map(lambda a, b: jnp.where(accept, a, b), (x, jt, gt), lo_point)
         moved = accept | take_lo
-        sa, ya = xa - c.u, ga - c.g
+        sa, ya = xa - c.u, projected(xa, ga) - projected(c.u, c.g)
         fresh_pair = sa @ ya > 0
         kept = jax.tree_util.tree_map(lambda a, b: jnp.where(fresh_pair, a, b), c.state, lbfgs.init(xa))
         d_new, state_new = direction(xa, ga, kept)
@@ -120,10 +125,14 @@ def minimise(value_and_grad, u0, steps: int, grad_tol: float, max_evals: int):
         done = c.done | stall | (moved & ((k >= steps - 1) | (flat >= FLAT_STEPS) | kkt(xa, ja, ga)))
         pick = lambda a, b: jax.tree_util.tree_map(lambda p, q: jnp.where(moved, p, q), a, b)
         u, j, g, d, state = pick((xa, ja, ga, d_new, state_new), (c.u, c.j, c.g, c.d, c.state))
+        d_re, state_re = direction(c.u, c.g, lbfgs.init(c.u))
+        d, state = jax.tree_util.tree_map(lambda a, b: jnp.where(retry, a, b), (d_re, state_re), (d, state))
+        anew = moved | retry  # a new line search starts
         one = jnp.ones_like(c.t)
-        return Carry(u, j, g, d, state, jnp.where(moved, one, t), jnp.where(moved, 0.0, lo),
-                     jnp.where(moved, jnp.inf, hi), pick((xa, ja, ga), lo_point), jnp.where(moved, 0, trials),
-                     k, c.evals + 1, done, history, flat)
+        return Carry(u, j, g, d, state, jnp.where(anew, one, t), jnp.where(anew, 0.0, lo),
+                     jnp.where(anew, jnp.inf, hi), pick((xa, ja, ga), jax.tree_util.tree_map(
+                         lambda a, b: jnp.where(retry, a, b), (c.u, c.j, c.g), lo_point)),
+                     jnp.where(anew, 0, trials), k, c.evals + 1, done, history, flat)
 
     j0, g0 = evaluate(u0)
     d0, state0 = direction(u0, g0, lbfgs.init(u0))
