@@ -2,7 +2,7 @@
 given number of weight vectors, and a scipy peer that solves the same problems one at a time.
 
 Rows, per front file:
-  first solve     anchors (2 objectives x 8 starts) + the front's problems, compile included
+  first solve     anchors (2 objectives x 16 starts) + the front's problems, compile included
   second solve    the same on the same Front (programs reused): the cost of a new weight set
   per problem     second solve / (anchor runs + front problems), the exchange off (one solve each)
   scipy peer      scipy.optimize.minimize (L-BFGS-B, bounds) on the same objective, jitted value and

@@ -137,8 +137,8 @@ def main():
     t0 = time.perf_counter()
     _, f, _, _ = fr.anchors_and_front(W)
     second = time.perf_counter() - t0
-    problems = 2 * Fr.STARTS + len(W)
-    print(f"  front         {len(W)} weights + {2 * Fr.STARTS} anchor runs, {s.steps} L-BFGS steps: first solve "
+    problems = 2 * Fr.SIM_STARTS + len(W)
+    print(f"  front         {len(W)} weights + {2 * Fr.SIM_STARTS} anchor runs, {s.steps} L-BFGS steps: first solve "
           f"{first:6.1f} s (compile included), second {second:6.1f} s = {second / problems:5.1f} s per problem; "
           f"{int(f['converged'].sum())}/{len(W)} converged, {int(np.sum(f['ok']))}/{len(W)} with every lane ok")
 

@@ -297,5 +297,5 @@ def test_epsilon_constraint_beats_the_grid_under_the_same_cap(pd_front):
         seeded = fr.best_under_caps("spectral_aw", {"spectral_tyre_load_rms": cap}, seed)
     finally:
         del fr.solve
-    assert len(starts) == 1 and len(starts[0]) == Fr.STARTS + 1 and np.array_equal(starts[0][-1], seed[0])
+    assert len(starts) == 1 and len(starts[0]) == len(fr.starts()) + 1 and np.array_equal(starts[0][-1], seed[0])
     assert seeded["feasible"][0] and seeded["F"][0, 0] <= F[keep, 0].min() * (1 + 1e-9)

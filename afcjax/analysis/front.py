@@ -53,7 +53,10 @@ BOUND_TOL = 1e-6  # a parameter within this share of its range from a bound sits
 LIMIT_MARGIN = 1e-3  # the penalty starts this share inside each limit (an exterior penalty overshoots a little)
 GRAD_TOL = 1e-6  # a projected gradient (unit box) this small, relative to max(1, |J|), is a KKT point
 EVALS_PER_STEP = 5  # a spectral problem's evaluation budget, per L-BFGS step allowed
-STARTS = 8  # anchor runs per objective: the file's start and 7 Halton points
+# anchor runs per objective: the file's start and Halton points. The problems are not convex: with
+# 8 starts AFC's comfort anchor ended at a corner of its box (a_w 0.03% above the interior optimum
+# that the 15th start finds); a simulated run costs a block of the slow objective, so it keeps 8
+STARTS, SIM_STARTS = 16, 8
 
 
 @dataclass(frozen=True)
@@ -303,11 +306,13 @@ class Front:
         return np.where(np.isfinite(F0) & (F0 > 0), F0, 1.0)
 
     def starts(self) -> np.ndarray:
-        """The file's start and STARTS - 1 Halton points of the unit box (deterministic)."""
+        """The file's start and STARTS - 1 (simulated: SIM_STARTS - 1) Halton points of the unit box
+        (deterministic)."""
         from scipy.stats import qmc
 
         u0 = np.array([k.to_unit(k.init) for k in self.knobs], float)
-        return np.vstack([u0, qmc.Halton(len(self.knobs), scramble=False).random(STARTS)[1:]])
+        count = SIM_STARTS if self.simulated else STARTS
+        return np.vstack([u0, qmc.Halton(len(self.knobs), scramble=False).random(count)[1:]])
 
     def anchors_and_front(self, W):
         """The anchors (each objective alone, normalised by the start's value) from every start; the
