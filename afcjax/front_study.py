@@ -52,7 +52,7 @@ def envelope_curve(base: dict, payloads, travel: float) -> pd.DataFrame:
 def at_passive(sweeps: Path, name: str, ref: dict, points: pd.DataFrame, say=print) -> dict:
     """The best comfort at the passive car's road holding: spectral_aw alone, with the file's limits
     (travel at the passive car's worst lane, force) and the tyre load's mean capped at passive's
-    (an epsilon constraint, Front.best_under_caps, from 8 starts and every point of the front
+    (an epsilon constraint, Front.best_under_caps, from Front.starts() and every point of the front
     `points`, its front.csv); its gains, efficiency and validation."""
     from .analysis import front as Fr
     from .reports import front_report

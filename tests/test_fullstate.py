@@ -88,12 +88,12 @@ def test_full_state_law_simulates_as_the_car_written_out(law):
 def test_a_front_tuned_on_the_rational_road_reaches_the_envelope(law):
     """Six gains in linear space, from the passive car (all 0): z_s'' RMS (the envelope's comfort)
     against tyre load, with the travel held to 10.4 mm, one payload. Every point that converged off
-    its bounds has eta = 1 to 1e-4 (measured: 1 +- 1e-13 at four of six; the tyre end needs gains
-    past 1e5 and stops on them). The unit box of six gains over +-1e5 is badly scaled: at 300
-    steps two of those four had not converged yet (eta 1 - 4e-4 and 1 - 7e-7)."""
+    its bounds has eta = 1 to 1e-4 (measured: 1 +- 1e-13 at five of six; the tyre end needs gains
+    past 1e5 and stops on them). The unit box of six gains over +-1e5 is badly scaled: two of the
+    five take about 680 steps, and at 600 they had not converged (eta 1 - 9e-5 and 1 - 1.7e-3)."""
     knobs = tuple(Fr.Knob(f"gains.{n}", 0.0, -1e5, 1e5, False) for n in GAINS)
     settings = Fr.Settings(objectives=("spectral_accel_rms", "spectral_tyre_load_rms"),
-                           limits=(("spectral_travel_rms", 0.0104),), steps=600)
+                           limits=(("spectral_travel_rms", 0.0104),), steps=1000)
     p, _ = core.batch_params({**BASE, "vehicle.payload": [150.0]})
     static = core.finalize_static(P.Static(law, "filtered", "fixed", "bump_hole", 20.0, 1e-3), p)
     fr = Fr.Front(static, p, knobs, settings, bucket=4)

@@ -197,7 +197,7 @@ def write(spec, points: pd.DataFrame, info: dict, out: Path):
     hist = pd.DataFrame(info["history"].T, columns=[f"J_{i}" for i in points.point])
     hist.insert(0, "step", np.arange(len(hist)))
     io.atomic_write(out / "history.csv", lambda p: hist.to_csv(p, index=False, float_format="%.8g"))
-    draw(spec, points, out)
+    draw(spec, pd.read_csv(out / "front.csv"), out)  # from the CSV as written: `--redraw` gives the same pixels
 
 
 def draw(spec, points: pd.DataFrame, out: Path):
