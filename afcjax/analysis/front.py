@@ -191,8 +191,9 @@ class Front:
         J = objective(self.values, s)
 
         def run(u0, w, ideal, nadir, anchor, cap):
-            """Projected L-BFGS (or Adam) on the unit box: the objective is read at the clipped
-            point and every iterate is clipped; the best iterate is returned."""
+            """Projected L-BFGS on the unit box (flat_lbfgs: spectral objectives), or, for simulated
+            ones and Adam, optax's in-step loop with the objective read at the clipped point, every
+            iterate clipped and the best iterate returned."""
             fun = lambda u: J(jnp.clip(u, 0.0, 1.0), w, ideal, nadir, anchor, cap)
             value = lambda u: fun(u)[0]
             if self.simulated:  # forward mode through the adaptive loop: value and gradient in one pass
