@@ -4,7 +4,6 @@ vmapped problems that do not depend on each other."""
 import jax
 import jax.numpy as jnp
 import numpy as np
-import pytest
 from scipy.optimize import minimize
 
 from afcjax.analysis import flat_lbfgs
