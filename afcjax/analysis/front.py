@@ -194,20 +194,19 @@ class Front:
             """Projected L-BFGS on the unit box (flat_lbfgs: spectral objectives), or, for simulated
             ones and Adam, optax's in-step loop with the objective read at the clipped point, every
             iterate clipped and the best iterate returned."""
-            fun = lambda u: J(jnp.clip(u, 0.0, 1.0), w, ideal, nadir, anchor, cap)
-            value = lambda u: fun(u)[0]
+            if s.method == "lbfgs" and not self.simulated:  # the box is kept by the solver: J is read at its points as they are
+                vg = jax.value_and_grad(lambda u: J(u, w, ideal, nadir, anchor, cap)[0])
+                return flat_lbfgs.minimise(vg, u0, s.steps, GRAD_TOL, EVALS_PER_STEP * s.steps)
+            value = lambda u: J(jnp.clip(u, 0.0, 1.0), w, ideal, nadir, anchor, cap)[0]
             if self.simulated:  # forward mode through the adaptive loop: value and gradient in one pass
                 forward = jax.jacfwd(lambda u: (lambda v: (v, v))(value(u)), has_aux=True)  # one solve
                 plain = lambda u: forward(u)[::-1]
             else:
                 plain = jax.value_and_grad(value)
-            if s.method == "lbfgs" and self.simulated:  # a line search on values only (no reverse mode)
+            if s.method == "lbfgs":  # simulated: a line search on values only (no reverse mode)
                 opt = optax.lbfgs(linesearch=optax.scale_by_backtracking_linesearch(max_backtracking_steps=15))
                 value_grad = lambda u, state: plain(u)
                 update = lambda g, state, u, v: opt.update(g, state, u, value=v, grad=g, value_fn=value)
-            elif s.method == "lbfgs":  # the box is kept by the solver: J is read at its points as they are
-                vg = jax.value_and_grad(lambda u: J(u, w, ideal, nadir, anchor, cap)[0])
-                return flat_lbfgs.minimise(vg, u0, s.steps, GRAD_TOL, EVALS_PER_STEP * s.steps)
             else:
                 opt = optax.adam(optax.cosine_decay_schedule(s.learning_rate, s.steps))
                 value_grad = lambda u, state: plain(u)
@@ -217,10 +216,9 @@ class Front:
                 u, state, best = c
                 j, g = value_grad(u, state)
                 g = jnp.where(jnp.isfinite(g), g, 0.0)
-                # the projected gradient: no component pushing out through a bound
-                gp = jnp.where(((u <= 0) & (g > 0)) | ((u >= 1) & (g < 0)), 0.0, g)
                 better = j < best[0]
-                best = jax.tree_util.tree_map(lambda a, b: jnp.where(better, a, b), (j, u, jnp.linalg.norm(gp)), best)
+                gnorm = jnp.linalg.norm(flat_lbfgs.projected(u, g))
+                best = jax.tree_util.tree_map(lambda a, b: jnp.where(better, a, b), (j, u, gnorm), best)
                 upd, state = update(g, state, u, j)
                 return (jnp.clip(optax.apply_updates(u, upd), 0.0, 1.0), state, best), j
 
